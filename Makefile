@@ -1,0 +1,68 @@
+# StrideLab: `make run` starts the lab on SQLite, `make test` runs the whole suite.
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+FRONTEND_STAMP := frontend/node_modules/.installed
+STATIC_STAMP := backend/static/index.html
+CHROMIUM ?= /usr/bin/chromium
+
+.PHONY: run test install lint typecheck pytest vitest frontend chromium postgres lock bench screenshots clean
+
+install: $(STAMP)
+
+$(STAMP): requirements.lock pyproject.toml
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install -q --upgrade pip
+	$(BIN)/python -m pip install -q -r requirements.lock
+	$(BIN)/python -m pip install -q --no-deps --no-build-isolation -e . || $(BIN)/python -m pip install -q --no-deps -e .
+	touch $@
+
+$(FRONTEND_STAMP): frontend/package.json frontend/package-lock.json
+	cd frontend && npm ci --no-audit --no-fund
+	touch $@
+
+frontend: $(STATIC_STAMP)
+
+$(STATIC_STAMP): $(FRONTEND_STAMP) $(STAMP) $(shell find frontend/src -type f 2>/dev/null) frontend/index.html
+	$(BIN)/stridelab openapi > frontend/openapi.json
+	cd frontend && npm run -s generate-api && npm run -s build
+
+chromium:
+	@test -x $(CHROMIUM) || { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; }
+
+postgres:
+	@pg_isready -q -h 127.0.0.1 -p 5432 || { pg_ctlcluster --skip-systemctl-redirect $$(ls /etc/postgresql) main start && sleep 2; }
+	@pg_isready -h 127.0.0.1 -p 5432
+
+run: install frontend
+	$(BIN)/stridelab lab
+
+lint: install
+	$(BIN)/ruff check backend sim_worker tests bench migrations
+	$(BIN)/ruff format --check backend sim_worker tests bench migrations
+
+typecheck: install
+	$(BIN)/mypy
+
+vitest: $(FRONTEND_STAMP)
+	cd frontend && npm run -s typecheck && npx vitest run
+
+pytest: install frontend chromium postgres
+	STRIDELAB_CHROMIUM=$(CHROMIUM) $(BIN)/pytest
+
+test: lint typecheck vitest pytest
+
+lock:
+	$(BIN)/python -m pip install -q uv
+	$(BIN)/uv pip compile pyproject.toml --extra dev --python-version 3.11 -q -o requirements.lock
+
+bench: install
+	$(BIN)/python bench/trial_speed.py --json
+
+screenshots: install frontend chromium
+	$(BIN)/python -m tests.browser.screenshots docs/screenshots
+
+clean:
+	rm -rf $(VENV) frontend/node_modules backend/static var
