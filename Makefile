@@ -6,6 +6,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 FRONTEND_STAMP := frontend/node_modules/.installed
 STATIC_STAMP := backend/static/index.html
+API_TYPES := frontend/src/api/schema.d.ts
 CHROMIUM ?= /usr/bin/chromium
 
 .PHONY: run test install lint typecheck pytest vitest frontend chromium postgres lock bench screenshots clean
@@ -25,12 +26,16 @@ $(FRONTEND_STAMP): frontend/package.json frontend/package-lock.json
 
 frontend: $(STATIC_STAMP)
 
-$(STATIC_STAMP): $(FRONTEND_STAMP) $(STAMP) $(shell find frontend/src -type f 2>/dev/null) frontend/index.html
+# The dashboard's API types are generated from the server's OpenAPI schema on every build.
+$(API_TYPES): $(STAMP) $(FRONTEND_STAMP) $(shell find backend -name '*.py' 2>/dev/null)
 	$(BIN)/stridelab openapi > frontend/openapi.json
-	cd frontend && npm run -s generate-api && npm run -s build
+	cd frontend && npm run -s generate-api
+
+$(STATIC_STAMP): $(API_TYPES) $(shell find frontend/src -type f -not -name schema.d.ts 2>/dev/null) frontend/index.html
+	cd frontend && npm run -s build
 
 chromium:
-	@test -x $(CHROMIUM) || { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; }
+	@test -x $(CHROMIUM) || { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends chromium fonts-liberation >/dev/null; }
 
 postgres:
 	@pg_isready -q -h 127.0.0.1 -p 5432 || { pg_ctlcluster --skip-systemctl-redirect $$(ls /etc/postgresql) main start && sleep 2; }
@@ -46,7 +51,7 @@ lint: install
 typecheck: install
 	$(BIN)/mypy
 
-vitest: $(FRONTEND_STAMP)
+vitest: $(API_TYPES)
 	cd frontend && npm run -s typecheck && npx vitest run
 
 pytest: install frontend chromium postgres
@@ -62,7 +67,7 @@ bench: install
 	$(BIN)/python bench/trial_speed.py --json
 
 screenshots: install frontend chromium
-	$(BIN)/python -m tests.browser.screenshots docs/screenshots
+	$(BIN)/python scripts/screenshots.py docs/screenshots
 
 clean:
 	rm -rf $(VENV) frontend/node_modules backend/static var

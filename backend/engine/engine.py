@@ -1,0 +1,330 @@
+"""Ask-and-tell PG / PGPR (Fig. 5) over a tree of runs (section 6.1.2), with a JSON state."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from backend.engine.gradient import component, normalised
+from backend.engine.spec import EngineSpec
+
+STATE_VERSION = 1
+
+
+class EngineError(Exception):
+    """A call the engine's state does not allow (unknown policy, bad fitness, conflicting tell)."""
+
+
+@dataclass(frozen=True)
+class Policy:
+    """Policy m of iteration i: values of every parameter; sign -1/0/+1 of rho_j per learned one."""
+
+    run_id: int
+    iteration: int
+    index: int
+    values: dict[str, float]
+    perturbation: dict[str, int]
+
+
+@dataclass(frozen=True)
+class RunInfo:
+    """A run of the tree; `iteration` counts its completed iterations (its X is X^iteration)."""
+
+    run_id: int
+    parent_id: int | None
+    name: str
+    forked_at_iteration: int | None
+    frozen: dict[str, float]
+    iteration: int
+    finished: bool
+
+
+@dataclass(frozen=True)
+class IterationReport:
+    """Everything iteration i of a run used and produced (Fig. 5 lines 4-20)."""
+
+    run_id: int
+    iteration: int
+    n_policies: int
+    x_before: dict[str, float]
+    x_after: dict[str, float]
+    mean_fitness: float
+    f_minus: dict[str, float | None]
+    f_zero: dict[str, float | None]
+    f_plus: dict[str, float | None]
+    gradient: dict[str, float]
+    relevance: dict[str, float | None]
+    relevant: list[str]
+    frozen_now: list[str]
+    best_fitness: float
+    best_values: dict[str, float]
+    experiments: int
+    split_into: int | None
+
+    def to_json(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_json(cls, data: dict[str, Any]) -> IterationReport:
+        return cls(**data)
+
+
+@dataclass
+class _Run:
+    run_id: int
+    parent_id: int | None
+    name: str
+    forked_at_iteration: int | None
+    x: dict[str, float]
+    active: list[str]  # J^iteration, in spec order
+    frozen: dict[str, float] = field(default_factory=dict)
+    iteration: int = 0
+    relevance_sum: dict[str, float] = field(default_factory=dict)  # sum lambda^(i-t) grad_j^t
+    relevance_weight: dict[str, float] = field(default_factory=dict)  # sum lambda^(i-t)
+    may_split: bool = False
+    told: dict[int, float] = field(default_factory=dict)  # current iteration's fitnesses
+    closed: dict[int, list[float]] = field(default_factory=dict)  # past iterations' fitnesses
+    experiments: int = 0
+    best_fitness: float | None = None
+    best_values: dict[str, float] | None = None
+    finished: bool = False
+
+    def to_json(self) -> dict[str, Any]:
+        data = asdict(self)
+        data["told"] = [[m, f] for m, f in sorted(self.told.items())]
+        data["closed"] = [[i, f] for i, f in sorted(self.closed.items())]
+        return data
+
+    @classmethod
+    def from_json(cls, data: dict[str, Any]) -> _Run:
+        fields = dict(data)
+        fields["told"] = {int(m): float(f) for m, f in data["told"]}
+        fields["closed"] = {int(i): [float(v) for v in f] for i, f in data["closed"]}
+        return cls(**fields)
+
+
+class Engine:
+    """The campaign's runs; create with `Engine.create(spec, seed)` or `Engine.from_json(state)`."""
+
+    def __init__(self, spec: EngineSpec, seed: int, runs: list[_Run]) -> None:
+        self.spec = spec
+        self.seed = seed
+        self._runs = runs
+        self._by_name = {p.name: p for p in spec.parameters}
+
+    @classmethod
+    def create(cls, spec: EngineSpec, seed: int) -> Engine:
+        if type(seed) is not int or seed < 0:
+            raise EngineError("seed must be an integer >= 0")
+        tree = spec.split or spec.algorithm == "pg"
+        root = _Run(
+            run_id=0,
+            parent_id=None,
+            name="PG" if tree else "PGPR",
+            forked_at_iteration=None,
+            x={p.name: float(p.initial) for p in spec.parameters},  # line 2: X <- X^0
+            active=[p.name for p in spec.learned],  # line 2: J^0 = {1..k}
+            relevance_sum={p.name: 0.0 for p in spec.learned},
+            relevance_weight={p.name: 0.0 for p in spec.learned},
+            may_split=spec.split,
+        )
+        return cls(spec, seed, [root])
+
+    # -- queries -------------------------------------------------------------------------------
+
+    @property
+    def runs(self) -> list[RunInfo]:
+        return [
+            RunInfo(
+                r.run_id,
+                r.parent_id,
+                r.name,
+                r.forked_at_iteration,
+                dict(r.frozen),
+                r.iteration,
+                r.finished,
+            )
+            for r in self._runs
+        ]
+
+    @property
+    def finished(self) -> bool:
+        return all(r.finished for r in self._runs)
+
+    def ask(self) -> list[Policy]:
+        """The open policies of every active run's current iteration, not yet told."""
+        return [
+            policy
+            for run in self._runs
+            if not run.finished
+            for policy in self._policies(run)
+            if policy.index not in run.told
+        ]
+
+    # -- Fig. 5 line 4: p^(i-1) = Lambda |J^(i-1)| random policies near X^(i-1) on J^(i-1) ------
+
+    def _signs(self, run: _Run) -> list[list[int]]:
+        stream = np.random.SeedSequence([self.seed, run.run_id, run.iteration + 1])
+        shape = (self.spec.Lambda * len(run.active), len(run.active))
+        signs: list[list[int]] = np.random.default_rng(stream).integers(-1, 2, size=shape).tolist()
+        return signs
+
+    def _policies(self, run: _Run) -> list[Policy]:
+        learned = [p.name for p in self.spec.learned]
+        policies = []
+        for m, row in enumerate(self._signs(run)):
+            sign = dict(zip(run.active, row, strict=True))
+            values = {
+                name: self._clip(name, x + sign.get(name, 0) * self._by_name[name].eps)
+                for name, x in run.x.items()
+            }
+            perturbation = {name: sign.get(name, 0) for name in learned}
+            policies.append(Policy(run.run_id, run.iteration + 1, m, values, perturbation))
+        return policies
+
+    def _clip(self, name: str, value: float) -> float:
+        p = self._by_name[name]
+        return min(max(value, p.lower), p.upper)
+
+    # -- line 5: evaluate F at every policy ----------------------------------------------------
+
+    def tell(self, run_id: int, iteration: int, index: int, fitness: float) -> None:
+        """Record F(_m X^(i-1)); a repeated tell of the same value is a no-op."""
+        run = next((r for r in self._runs if r.run_id == run_id), None)
+        if run is None:
+            raise EngineError(f"unknown run {run_id}")
+        if (
+            isinstance(fitness, bool)
+            or not isinstance(fitness, int | float)
+            or not math.isfinite(fitness)
+        ):
+            raise EngineError(f"fitness must be a finite number, got {fitness!r}")
+        value, p = float(fitness), self.spec.Lambda * len(run.active)
+        if iteration in run.closed and 0 <= index < len(run.closed[iteration]):
+            previous = run.closed[iteration][index]  # a late duplicate of a closed iteration
+        elif iteration == run.iteration + 1 and not run.finished and 0 <= index < p:
+            previous = run.told.setdefault(index, value)
+        else:
+            raise EngineError(f"unknown policy: run {run_id}, iteration {iteration}, index {index}")
+        if previous != value:
+            raise EngineError(
+                f"policy ({run_id}, {iteration}, {index}) was already told fitness {previous!r}"
+            )
+
+    # -- lines 6-20, then splits ---------------------------------------------------------------
+
+    def step(self) -> list[IterationReport]:
+        """Close every run whose current iteration has all its fitnesses; draw nothing else."""
+        return [
+            self._close(run)
+            for run in list(self._runs)
+            if not run.finished and len(run.told) == self.spec.Lambda * len(run.active)
+        ]
+
+    def _close(self, run: _Run) -> IterationReport:
+        spec, i = self.spec, run.iteration + 1
+        signs, fitness = self._signs(run), [run.told[m] for m in range(len(run.told))]
+        x_before, policies = dict(run.x), self._policies(run)
+        comps = {
+            j: component([row[k] for row in signs], fitness) for k, j in enumerate(run.active)
+        }  # lines 7-13
+        relevance: dict[str, float | None] = {}
+        for j, c in comps.items():  # line 14, over the iterations that had an estimate of grad_j
+            if c.estimated:
+                run.relevance_sum[j] = spec.forgetting * run.relevance_sum[j] + c.gradient
+                run.relevance_weight[j] = spec.forgetting * run.relevance_weight[j] + 1.0
+            weight = run.relevance_weight[j]
+            relevance[j] = abs(run.relevance_sum[j]) / weight if weight > 0 else None
+        relevant = [  # lines 15-16; a parameter never estimated yet is kept
+            j
+            for j in run.active
+            if (r := relevance[j]) is None or r > spec.T_r or i < spec.PR_start
+        ]
+        direction = normalised([c.gradient for c in comps.values()])  # line 19
+        for j, d in zip(run.active, direction, strict=True):  # line 20
+            step = spec.eta * (self._by_name[j].range if spec.eta_mode == "fraction" else 1.0)
+            run.x[j] = self._clip(j, run.x[j] + step * d)
+        best = max(range(len(fitness)), key=lambda m: fitness[m])
+        if run.best_fitness is None or fitness[best] > run.best_fitness:
+            run.best_fitness, run.best_values = fitness[best], dict(policies[best].values)
+        run.experiments += len(fitness)
+        run.closed[i], run.told, run.iteration = fitness, {}, i
+        dropped = [j for j in run.active if j not in relevant]
+        frozen_now, child = self._drop(run, dropped) if dropped else ([], None)
+        run.finished = i >= spec.n_iter or not run.active
+        assert run.best_values is not None
+        return IterationReport(
+            run_id=run.run_id,
+            iteration=i,
+            n_policies=len(fitness),
+            x_before=x_before,
+            x_after=dict(run.x),
+            mean_fitness=sum(fitness) / len(fitness),
+            f_minus={j: c.f_minus for j, c in comps.items()},
+            f_zero={j: c.f_zero for j, c in comps.items()},
+            f_plus={j: c.f_plus for j, c in comps.items()},
+            gradient={j: c.gradient for j, c in comps.items()},
+            relevance=relevance,
+            relevant=relevant,
+            frozen_now=frozen_now,
+            best_fitness=run.best_fitness,
+            best_values=dict(run.best_values),
+            experiments=run.experiments,
+            split_into=child,
+        )
+
+    def _drop(self, run: _Run, dropped: list[str]) -> tuple[list[str], int | None]:
+        """Remove J^(i-1) minus J^i: PGPR freezes them; a splitting run forks a child instead."""
+        frozen = {**run.frozen, **{j: run.x[j] for j in dropped}}
+        if self.spec.algorithm == "pgpr" and not self.spec.split:
+            run.active = [j for j in run.active if j not in dropped]
+            run.frozen = frozen
+            return dropped, None
+        if (
+            not run.may_split
+            or run.iteration >= self.spec.n_iter
+            or len(dropped) == len(run.active)
+        ):
+            return [], None
+        run.may_split = False
+        child = replace(
+            run,
+            run_id=len(self._runs),
+            parent_id=run.run_id,
+            name=f"PGPR-{len(frozen)}",
+            forked_at_iteration=run.iteration,
+            x=dict(run.x),
+            active=[j for j in run.active if j not in dropped],
+            frozen=frozen,
+            relevance_sum=dict(run.relevance_sum),
+            relevance_weight=dict(run.relevance_weight),
+            may_split=True,
+            told={},
+            closed={},
+            best_values=dict(run.best_values or {}),
+        )
+        self._runs.append(child)
+        return [], child.run_id
+
+    # -- state ---------------------------------------------------------------------------------
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "version": STATE_VERSION,
+            "spec": self.spec.to_json(),
+            "seed": self.seed,
+            "runs": [r.to_json() for r in self._runs],
+        }
+
+    @classmethod
+    def from_json(cls, data: dict[str, Any]) -> Engine:
+        if data.get("version") != STATE_VERSION:
+            raise EngineError(f"unsupported engine state version {data.get('version')!r}")
+        return cls(
+            EngineSpec.from_json(data["spec"]),
+            int(data["seed"]),
+            [_Run.from_json(r) for r in data["runs"]],
+        )
