@@ -1,0 +1,90 @@
+"""Dependencies of the routes: settings, a database session per request, the caller, roles."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from typing import Annotated
+
+from fastapi import Depends, HTTPException, Path, Query, Request, status
+from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
+from sqlalchemy.orm import Session
+
+from backend.core.config import Settings
+from backend.db.enums import Role
+from backend.db.models import User
+from backend.db.session import session_factory
+from backend.services import auth
+from backend.services.queue import QueuePolicy
+
+_bearer = HTTPBearer(auto_error=False, description="a login token or an API token")
+
+
+def get_settings(request: Request) -> Settings:
+    settings: Settings = request.app.state.settings
+    return settings
+
+
+def get_session(request: Request) -> Iterator[Session]:
+    """One transaction per request: committed when the route returns, rolled back if it raises."""
+    factory = session_factory(get_settings(request).database_url)
+    with factory() as session, session.begin():
+        yield session
+
+
+SettingsDep = Annotated[Settings, Depends(get_settings)]
+SessionDep = Annotated[Session, Depends(get_session, scope="function")]
+
+
+def queue_policy(settings: SettingsDep) -> QueuePolicy:
+    return QueuePolicy(settings.lease_s, settings.max_attempts, settings.max_proposals)
+
+
+QueuePolicyDep = Annotated[QueuePolicy, Depends(queue_policy)]
+
+
+def current_user(
+    session: SessionDep,
+    credentials: Annotated[HTTPAuthorizationCredentials | None, Depends(_bearer)],
+) -> User:
+    if credentials is None:
+        raise HTTPException(
+            status.HTTP_401_UNAUTHORIZED,
+            "missing bearer token (Authorization: Bearer <token>)",
+            headers={"WWW-Authenticate": "Bearer"},
+        )
+    try:
+        user, _ = auth.authenticate(session, credentials.credentials)
+    except auth.AuthError as error:
+        raise HTTPException(
+            status.HTTP_401_UNAUTHORIZED, str(error), headers={"WWW-Authenticate": "Bearer"}
+        ) from error
+    return user
+
+
+CurrentUser = Annotated[User, Depends(current_user, scope="function")]
+
+
+def require_role(role: Role) -> Callable[[User], User]:
+    """A dependency that lets through users whose role grants ``role`` (admin grants all)."""
+
+    def check(user: CurrentUser) -> User:
+        if not auth.has_role(user, role):
+            raise HTTPException(
+                status.HTTP_403_FORBIDDEN, f"this needs the {role} role; you are {user.role}"
+            )
+        return user
+
+    return check
+
+
+Viewer = Annotated[User, Depends(require_role(Role.viewer), scope="function")]
+Operator = Annotated[User, Depends(require_role(Role.operator), scope="function")]
+Scientist = Annotated[User, Depends(require_role(Role.scientist), scope="function")]
+Admin = Annotated[User, Depends(require_role(Role.admin), scope="function")]
+WorkerUser = Annotated[User, Depends(require_role(Role.worker), scope="function")]
+
+MAX_ID = 2**63 - 1
+CampaignId = Annotated[int, Path(ge=1, le=MAX_ID)]
+TrialId = Annotated[int, Path(ge=1, le=MAX_ID)]
+TokenId = Annotated[int, Path(ge=1, le=MAX_ID)]
+QueryIndex = Annotated[int | None, Query(ge=0, le=MAX_ID)]

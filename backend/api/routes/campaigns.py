@@ -1,0 +1,133 @@
+"""Campaigns: create from a spec, control, and read their runs, iterations and trials."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from fastapi import APIRouter, HTTPException, Query, status
+from fastapi.responses import JSONResponse, PlainTextResponse
+from sqlalchemy import select
+
+from backend.api.deps import CampaignId, QueryIndex, Scientist, SessionDep, Viewer
+from backend.db.models import Campaign, Iteration, Run, Trial
+from backend.schemas.campaigns import CampaignOut, IterationOut, RunOut, TrialOut
+from backend.schemas.spec import CampaignSpec
+from backend.services import campaigns, export
+
+router = APIRouter(prefix="/api/campaigns", tags=["campaigns"])
+
+Action = Literal["start", "pause", "resume", "cancel"]
+ACTIONS = {
+    "start": campaigns.start,
+    "pause": campaigns.pause,
+    "resume": campaigns.resume,
+    "cancel": campaigns.cancel,
+}
+
+
+def get_campaign(session: SessionDep, campaign_id: int) -> Campaign:
+    campaign = session.get(Campaign, campaign_id)
+    if campaign is None:
+        raise HTTPException(status.HTTP_404_NOT_FOUND, f"campaign {campaign_id} not found")
+    return campaign
+
+
+@router.get("/defaults")
+def default_spec(_: Viewer) -> CampaignSpec:
+    """A complete spec with every default filled in (the paper's section 6.1 PG set-up)."""
+    return CampaignSpec(name="PG, paper section 6.1", algorithm="pg")
+
+
+@router.post("", status_code=status.HTTP_201_CREATED)
+def create_campaign(
+    spec: CampaignSpec,
+    session: SessionDep,
+    user: Scientist,
+    start: bool = Query(default=False, description="start it at once"),
+) -> CampaignOut:
+    campaign = campaigns.create_from_spec(session, spec, user.id)
+    if start:
+        campaigns.start(session, campaign)
+    return CampaignOut.model_validate(campaign)
+
+
+@router.get("")
+def list_campaigns(session: SessionDep, _: Viewer) -> list[CampaignOut]:
+    rows = session.scalars(select(Campaign).order_by(Campaign.id.desc()))
+    return [CampaignOut.model_validate(c) for c in rows]
+
+
+@router.get("/{campaign_id}")
+def read_campaign(campaign_id: CampaignId, session: SessionDep, _: Viewer) -> CampaignOut:
+    return CampaignOut.model_validate(get_campaign(session, campaign_id))
+
+
+@router.post("/{campaign_id}/{action}")
+def control_campaign(
+    campaign_id: CampaignId, action: Action, session: SessionDep, _: Scientist
+) -> CampaignOut:
+    """start, pause, resume or cancel; 409 when the campaign's state does not allow it."""
+    get_campaign(session, campaign_id)
+    campaign = campaigns.lock_campaign(session, campaign_id)
+    ACTIONS[action](session, campaign)
+    return CampaignOut.model_validate(campaign)
+
+
+@router.get("/{campaign_id}/runs")
+def list_runs(campaign_id: CampaignId, session: SessionDep, _: Viewer) -> list[RunOut]:
+    get_campaign(session, campaign_id)
+    rows = session.scalars(select(Run).where(Run.campaign_id == campaign_id).order_by(Run.run_key))
+    return [RunOut.model_validate(r) for r in rows]
+
+
+@router.get("/{campaign_id}/iterations")
+def list_iterations(
+    campaign_id: CampaignId, session: SessionDep, _: Viewer, run_key: QueryIndex = None
+) -> list[IterationOut]:
+    get_campaign(session, campaign_id)
+    query = select(Iteration).where(Iteration.campaign_id == campaign_id)
+    if run_key is not None:
+        query = query.where(Iteration.run_key == run_key)
+    rows = session.scalars(query.order_by(Iteration.run_key, Iteration.iteration))
+    return [IterationOut.model_validate(i) for i in rows]
+
+
+@router.get("/{campaign_id}/trials")
+def list_trials(
+    campaign_id: CampaignId,
+    session: SessionDep,
+    _: Viewer,
+    run_key: QueryIndex = None,
+    iteration: QueryIndex = None,
+    trial_status: str | None = Query(default=None, alias="status"),
+    limit: int = Query(default=1000, ge=1, le=10_000),
+    offset: int = Query(default=0, ge=0),
+) -> list[TrialOut]:
+    get_campaign(session, campaign_id)
+    query = select(Trial).where(Trial.campaign_id == campaign_id)
+    if run_key is not None:
+        query = query.where(Trial.run_key == run_key)
+    if iteration is not None:
+        query = query.where(Trial.iteration == iteration)
+    if trial_status is not None:
+        query = query.where(Trial.status == trial_status)
+    rows = session.scalars(query.order_by(Trial.id).limit(limit).offset(offset))
+    return [TrialOut.model_validate(t) for t in rows]
+
+
+@router.get("/{campaign_id}/export.json")
+def export_json(campaign_id: CampaignId, session: SessionDep, _: Viewer) -> JSONResponse:
+    """The campaign, its runs, iterations (with reports) and trials."""
+    data = export.as_json(session, get_campaign(session, campaign_id))
+    disposition = f'attachment; filename="campaign-{campaign_id}.json"'
+    return JSONResponse(data, headers={"Content-Disposition": disposition})
+
+
+@router.get("/{campaign_id}/export.csv", response_class=PlainTextResponse)
+def export_csv(campaign_id: CampaignId, session: SessionDep, _: Viewer) -> PlainTextResponse:
+    """One row per trial: ids, status, fitness, parameter values and metrics."""
+    text = export.as_csv(session, get_campaign(session, campaign_id))
+    disposition = f'attachment; filename="campaign-{campaign_id}.csv"'
+    return PlainTextResponse(
+        text, media_type="text/csv", headers={"Content-Disposition": disposition}
+    )

@@ -1,0 +1,96 @@
+"""Live progress as server-sent events, read from the events table (any number of servers)."""
+
+from __future__ import annotations
+
+import asyncio
+import json
+from collections.abc import AsyncIterator
+from typing import Annotated, Any
+
+from fastapi import APIRouter, Header, Request
+from fastapi.concurrency import run_in_threadpool
+from fastapi.responses import StreamingResponse
+
+from backend.api.deps import CampaignId, QueryIndex, SessionDep, SettingsDep, Viewer
+from backend.api.routes.campaigns import get_campaign
+from backend.db.session import session_scope
+from backend.services.events import events_after, last_event_id
+
+router = APIRouter(prefix="/api", tags=["events"])
+
+KEEPALIVE_S = 15.0
+SSE_DOC: dict[int | str, dict[str, Any]] = {
+    200: {"content": {"text/event-stream": {}}, "description": "a stream of events"}
+}
+
+
+def _read(url: str, after_id: int, campaign_id: int | None) -> list[dict[str, Any]]:
+    with session_scope(url) as session:
+        return [
+            {
+                "id": e.id,
+                "kind": e.kind,
+                "campaign_id": e.campaign_id,
+                "created_at": e.created_at.isoformat(),
+                **e.payload,
+            }
+            for e in events_after(session, after_id, campaign_id)
+        ]
+
+
+async def _stream(
+    request: Request, url: str, poll_s: float, after_id: int, campaign_id: int | None
+) -> AsyncIterator[str]:
+    yield "retry: 2000\n\n"
+    idle_s = 0.0
+    while not await request.is_disconnected():
+        events = await run_in_threadpool(_read, url, after_id, campaign_id)
+        for event in events:
+            after_id = event["id"]
+            yield f"id: {after_id}\nevent: {event['kind']}\ndata: {json.dumps(event)}\n\n"
+        idle_s = 0.0 if events else idle_s + poll_s
+        if idle_s >= KEEPALIVE_S:
+            idle_s = 0.0
+            yield ": keepalive\n\n"
+        await asyncio.sleep(poll_s)
+
+
+def _start_id(session: SessionDep, after: int | None, last_event_id_header: str | None) -> int:
+    if last_event_id_header is not None and last_event_id_header.isdigit():
+        return int(last_event_id_header)
+    return after if after is not None else last_event_id(session)
+
+
+LastEventId = Annotated[str | None, Header(alias="Last-Event-ID")]
+
+
+@router.get("/events", response_class=StreamingResponse, responses=SSE_DOC)
+def all_events(
+    request: Request,
+    session: SessionDep,
+    settings: SettingsDep,
+    _: Viewer,
+    after: QueryIndex = None,
+    last_event_id_header: LastEventId = None,
+) -> StreamingResponse:
+    """Every campaign's events (campaign, iteration, trial) from now, or after ``after``."""
+    start = _start_id(session, after, last_event_id_header)
+    stream = _stream(request, settings.database_url, settings.events_poll_s, start, None)
+    return StreamingResponse(stream, media_type="text/event-stream")
+
+
+@router.get("/campaigns/{campaign_id}/events", response_class=StreamingResponse, responses=SSE_DOC)
+def campaign_events(
+    campaign_id: CampaignId,
+    request: Request,
+    session: SessionDep,
+    settings: SettingsDep,
+    _: Viewer,
+    after: QueryIndex = None,
+    last_event_id_header: LastEventId = None,
+) -> StreamingResponse:
+    """One campaign's events, from now or after ``after`` (or the Last-Event-ID header)."""
+    get_campaign(session, campaign_id)
+    start = _start_id(session, after, last_event_id_header)
+    stream = _stream(request, settings.database_url, settings.events_poll_s, start, campaign_id)
+    return StreamingResponse(stream, media_type="text/event-stream")

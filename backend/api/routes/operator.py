@@ -1,0 +1,199 @@
+"""Operator scoring of real-robot trials: each robot's queue, scores, invalid runs, corrections."""
+
+from __future__ import annotations
+
+from datetime import timedelta
+from typing import Annotated
+
+from fastapi import APIRouter, Path
+from fastapi.responses import JSONResponse
+from sqlalchemy import select
+from sqlalchemy.orm import Session
+
+from backend.api.deps import MAX_ID, Operator, SessionDep, SettingsDep, TrialId
+from backend.db.enums import RobotKind, TrialStatus
+from backend.db.models import Campaign, Robot, Trial
+from backend.schemas.campaigns import RobotOut
+from backend.schemas.operator import (
+    InvalidIn,
+    OperatorTrialOut,
+    ParameterFile,
+    RobotQueueOut,
+    ScoreIn,
+    ScoreOut,
+    SubmissionOut,
+)
+from backend.services import scoring
+
+router = APIRouter(prefix="/api/operator", tags=["operator"])
+
+RobotId = Annotated[int, Path(ge=1, le=MAX_ID)]
+
+
+def trial_out(session: Session, trial: Trial, stale_after: timedelta) -> OperatorTrialOut:
+    campaign = session.get_one(Campaign, trial.campaign_id)
+    if campaign.robot_kind != RobotKind.real or campaign.robot_id is None:
+        raise LookupError(f"trial {trial.id} is not a real-robot trial")
+    robot = session.get_one(Robot, campaign.robot_id)
+    task = scoring.task_of(campaign)
+    return OperatorTrialOut(
+        id=trial.id,
+        campaign_id=campaign.id,
+        campaign_name=campaign.name,
+        robot_id=robot.id,
+        robot_name=robot.name,
+        run_key=trial.run_key,
+        iteration=trial.iteration,
+        n_iter=campaign.n_iter,
+        policy_index=trial.policy_index,
+        position=trial.policy_index + 1,
+        n_policies=scoring.n_policies(session, trial),
+        proposal=trial.proposal,
+        status=trial.status,
+        parameters=dict(trial.values),
+        task=task.model_dump(mode="json"),
+        task_text=scoring.describe_task(task),
+        scoring=scoring.scoring_of(campaign),
+        fitness=trial.fitness,
+        waiting_since=scoring.waiting_since(session, trial),
+        stale=scoring.is_stale(session, trial, stale_after),
+        correction_rewrites_history=trial.status != TrialStatus.succeeded,
+        scores=[
+            ScoreOut.model_validate({**_columns(score), "operator": username})
+            for score, username in scoring.scores_of(session, trial.id)
+        ],
+    )
+
+
+def _columns(row: object) -> dict[str, object]:
+    return {name: getattr(row, name) for name in ScoreOut.model_fields if name != "operator"}
+
+
+def _stale_after(settings: SettingsDep) -> timedelta:
+    return timedelta(seconds=settings.operator_stale_s)
+
+
+def _queue_out(session: Session, robot: Robot, stale_after: timedelta) -> RobotQueueOut:
+    queue = scoring.queue_of(session, robot.id)
+    head = trial_out(session, queue[0], stale_after) if queue else None
+    return RobotQueueOut(robot=RobotOut.model_validate(robot), waiting=len(queue), next_trial=head)
+
+
+def _submission_out(
+    session: Session, robot_id: int, done: scoring.Submission, stale_after: timedelta
+) -> SubmissionOut:
+    session.flush()
+    head = scoring.next_trial(session, robot_id)
+    return SubmissionOut(
+        effect=done.effect,
+        message=done.message,
+        iteration_closed=done.iteration_closed,
+        trial=trial_out(session, done.trial, stale_after),
+        next_trial_id=head.id if head is not None else None,
+    )
+
+
+@router.get("/robots")
+def list_queues(session: SessionDep, settings: SettingsDep, _: Operator) -> list[RobotQueueOut]:
+    """Every robot with its queue of trials awaiting an operator."""
+    robots = session.scalars(select(Robot).order_by(Robot.name))
+    return [_queue_out(session, robot, _stale_after(settings)) for robot in robots]
+
+
+@router.get("/robots/{robot_id}/next")
+def read_queue(
+    robot_id: RobotId, session: SessionDep, settings: SettingsDep, _: Operator
+) -> RobotQueueOut:
+    """The robot's next trial (one at a time, in order) and how many wait."""
+    robot = session.get(Robot, robot_id)
+    if robot is None:
+        raise LookupError(f"robot {robot_id} not found")
+    return _queue_out(session, robot, _stale_after(settings))
+
+
+@router.get("/stale")
+def list_stale(session: SessionDep, settings: SettingsDep, _: Operator) -> list[OperatorTrialOut]:
+    """Robots' next trials left waiting past ``operator_stale_s`` (flagged, never failed)."""
+    stale_after = _stale_after(settings)
+    heads = (
+        scoring.next_trial(session, robot_id) for robot_id in session.scalars(select(Robot.id))
+    )
+    return [
+        trial_out(session, head, stale_after)
+        for head in heads
+        if head is not None and scoring.is_stale(session, head, stale_after)
+    ]
+
+
+@router.get("/trials/{trial_id}")
+def read_trial(
+    trial_id: TrialId, session: SessionDep, settings: SettingsDep, _: Operator
+) -> OperatorTrialOut:
+    """A real-robot trial with its audit trail of entries."""
+    trial = session.get(Trial, trial_id)
+    if trial is None:
+        raise LookupError(f"trial {trial_id} not found")
+    return trial_out(session, trial, _stale_after(settings))
+
+
+@router.get("/trials/{trial_id}/parameters.json")
+def read_parameter_file(trial_id: TrialId, session: SessionDep, _: Operator) -> JSONResponse:
+    """The parameter set in the form a robot-side script loads (a download)."""
+    trial = session.get(Trial, trial_id)
+    campaign = session.get(Campaign, trial.campaign_id) if trial is not None else None
+    if trial is None or campaign is None or campaign.robot_id is None:
+        raise LookupError(f"real-robot trial {trial_id} not found")
+    robot = session.get_one(Robot, campaign.robot_id)
+    body = ParameterFile(
+        trial_id=trial.id,
+        campaign_id=campaign.id,
+        robot=robot.name,
+        task=dict(campaign.spec["task"]),
+        parameters=dict(trial.values),
+    )
+    return JSONResponse(
+        body.model_dump(mode="json"),
+        headers={"Content-Disposition": f'attachment; filename="trial-{trial.id}-parameters.json"'},
+    )
+
+
+@router.post("/robots/{robot_id}/trials/{trial_id}/score")
+def score_trial(
+    robot_id: RobotId,
+    trial_id: TrialId,
+    entry: ScoreIn,
+    session: SessionDep,
+    settings: SettingsDep,
+    user: Operator,
+) -> SubmissionOut:
+    """Score the robot's next trial; the iteration's last score advances the campaign."""
+    done = scoring.submit_score(session, robot_id, trial_id, user, entry)
+    return _submission_out(session, robot_id, done, _stale_after(settings))
+
+
+@router.post("/robots/{robot_id}/trials/{trial_id}/invalidate")
+def invalidate_trial(
+    robot_id: RobotId,
+    trial_id: TrialId,
+    body: InvalidIn,
+    session: SessionDep,
+    settings: SettingsDep,
+    user: Operator,
+) -> SubmissionOut:
+    """The run measured nothing (battery died, robot bumped): the same policy runs again."""
+    done = scoring.invalidate(session, robot_id, trial_id, user, body)
+    return _submission_out(session, robot_id, done, _stale_after(settings))
+
+
+@router.post("/robots/{robot_id}/trials/{trial_id}/correct")
+def correct_trial(
+    robot_id: RobotId,
+    trial_id: TrialId,
+    entry: ScoreIn,
+    session: SessionDep,
+    settings: SettingsDep,
+    user: Operator,
+) -> SubmissionOut:
+    """Correct a score: replaces it while the iteration is open, else is recorded only."""
+    done = scoring.correct(session, robot_id, trial_id, user, entry)
+    return _submission_out(session, robot_id, done, _stale_after(settings))

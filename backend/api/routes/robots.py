@@ -1,0 +1,54 @@
+"""The registry of real robots, and the sim-to-real hand-off that makes a robot's campaign."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+from fastapi import APIRouter, HTTPException, Path, status
+from sqlalchemy import select
+
+from backend.api.deps import MAX_ID, Scientist, SessionDep, Viewer
+from backend.db.models import Robot
+from backend.schemas.campaigns import CampaignOut, RobotIn, RobotOut
+from backend.schemas.robots import HandoffIn
+from backend.services import handoff
+
+router = APIRouter(prefix="/api/robots", tags=["robots"])
+
+RobotId = Annotated[int, Path(ge=1, le=MAX_ID)]
+
+
+def get_robot(session: SessionDep, robot_id: int) -> Robot:
+    robot = session.get(Robot, robot_id)
+    if robot is None:
+        raise HTTPException(status.HTTP_404_NOT_FOUND, f"robot {robot_id} not found")
+    return robot
+
+
+@router.get("")
+def list_robots(session: SessionDep, _: Viewer) -> list[RobotOut]:
+    return [RobotOut.model_validate(r) for r in session.scalars(select(Robot).order_by(Robot.id))]
+
+
+@router.post("", status_code=status.HTTP_201_CREATED)
+def create_robot(body: RobotIn, session: SessionDep, _: Scientist) -> RobotOut:
+    if session.scalar(select(Robot.id).where(Robot.name == body.name)) is not None:
+        raise HTTPException(status.HTTP_409_CONFLICT, f"a robot named {body.name!r} exists")
+    robot = Robot(name=body.name, notes=body.notes)
+    session.add(robot)
+    session.flush()
+    return RobotOut.model_validate(robot)
+
+
+@router.get("/{robot_id}")
+def read_robot(robot_id: RobotId, session: SessionDep, _: Viewer) -> RobotOut:
+    return RobotOut.model_validate(get_robot(session, robot_id))
+
+
+@router.post("/{robot_id}/handoff", status_code=status.HTTP_201_CREATED)
+def hand_off(
+    robot_id: RobotId, body: HandoffIn, session: SessionDep, user: Scientist
+) -> CampaignOut:
+    """A real campaign for this robot from a finished simulated campaign (paper section 6.2)."""
+    robot = get_robot(session, robot_id)
+    return CampaignOut.model_validate(handoff.create_real_campaign(session, robot, body, user.id))

@@ -1,0 +1,280 @@
+"""The `stridelab` command: the lab, the server, workers, campaigns, users and tokens."""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import tempfile
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import typer
+import yaml
+from pydantic import ValidationError
+
+import sim_worker.cli
+from backend.core.config import get_settings
+
+app = typer.Typer(
+    help="StrideLab: learn a NAO walking gait with PG and PGPR.", no_args_is_help=True
+)
+campaign_app = typer.Typer(help="Create, watch, export and run campaigns.", no_args_is_help=True)
+user_app = typer.Typer(help="Users (straight in the database).", no_args_is_help=True)
+token_app = typer.Typer(help="API tokens (straight in the database).", no_args_is_help=True)
+app.add_typer(campaign_app, name="campaign")
+app.add_typer(user_app, name="user")
+app.add_typer(token_app, name="token")
+
+Server = Annotated[str, typer.Option(envvar="STRIDELAB_SERVER", help="the lab's URL")]
+Token = Annotated[
+    str, typer.Option(envvar="STRIDELAB_TOKEN", help="an API or login token", show_default=False)
+]
+RoleName = Literal["admin", "scientist", "operator", "viewer", "worker"]
+
+
+@app.callback()
+def main() -> None:
+    """StrideLab command line."""
+
+
+app.command("trial")(sim_worker.cli.trial)
+
+
+def fail(message: str) -> typer.Exit:
+    typer.secho(message, err=True, fg=typer.colors.RED)
+    return typer.Exit(2)
+
+
+def load_spec(path: Path, iterations: int | None = None) -> Any:
+    """A CampaignSpec from a YAML or JSON file; a bad field exits with its path and rule."""
+    from backend.schemas.spec import CampaignSpec
+
+    try:
+        data = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError) as error:
+        raise fail(f"cannot read {path}: {error}") from None
+    if not isinstance(data, dict):
+        raise fail(f"{path} must hold a mapping of spec fields")
+    if iterations is not None:
+        data.pop("N_iter", None)
+        data["n_iter"] = iterations
+    try:
+        return CampaignSpec.model_validate(data)
+    except ValidationError as error:
+        lines = [f"  {'.'.join(map(str, e['loc']))}: {e['msg']}" for e in error.errors()]
+        raise fail(f"{path} is not a valid campaign spec:\n" + "\n".join(lines)) from None
+
+
+# -- database administration -------------------------------------------------------------------
+
+
+@app.command()
+def migrate() -> None:
+    """Bring the database (STRIDELAB_DATABASE_URL) to the newest schema."""
+    from backend.db.migrate import upgrade
+
+    upgrade(get_settings().database_url)
+    typer.echo("database is up to date")
+
+
+@user_app.command("create")
+def user_create(
+    username: str,
+    role: Annotated[RoleName, typer.Option(help="the user's role")] = "scientist",
+    password: Annotated[
+        str | None, typer.Option(help="omit to be asked; use --no-password for token-only")
+    ] = None,
+    no_password: Annotated[bool, typer.Option(help="a token-only user")] = False,
+) -> None:
+    """Create a user."""
+    from backend.db.enums import Role
+    from backend.db.session import session_scope
+    from backend.services import auth
+
+    if password is None and not no_password:
+        password = typer.prompt("password", hide_input=True, confirmation_prompt=True)
+    try:
+        with session_scope(get_settings().database_url) as session:
+            auth.create_user(session, username, Role(role), password)
+    except auth.AuthError as error:
+        raise fail(str(error)) from None
+    typer.echo(f"created {role} {username}")
+
+
+@token_app.command("create")
+def token_create(
+    username: Annotated[str, typer.Option("--user", help="the token's owner")],
+    name: Annotated[str, typer.Option(help="a label for the token")] = "cli",
+    new_worker: Annotated[bool, typer.Option(help="create --user as a worker first")] = False,
+) -> None:
+    """Print a new API token (shown once)."""
+    from sqlalchemy import select
+
+    from backend.db.enums import Role, TokenKind
+    from backend.db.models import User
+    from backend.db.session import session_scope
+    from backend.services import auth
+
+    with session_scope(get_settings().database_url) as session:
+        if new_worker:
+            user = auth.create_user(session, username, Role.worker, None)
+        else:
+            found = session.scalar(select(User).where(User.username == username))
+            if found is None:
+                raise fail(f"no user {username!r}")
+            user = found
+        typer.echo(auth.issue_token(session, user, name, TokenKind.api).token)
+
+
+@app.command()
+def bootstrap() -> None:
+    """Migrate, create the first admin, register STRIDELAB_WORKER_TOKEN (docker-compose init)."""
+    from backend.db.migrate import upgrade
+    from backend.lab import first_admin, register_worker_token
+
+    settings = get_settings()
+    upgrade(settings.database_url)
+    username, password = first_admin(settings)
+    if password is not None:
+        typer.echo(f"first admin: {username} / {password}")
+    token = os.environ.get("STRIDELAB_WORKER_TOKEN", "")
+    try:
+        register_worker_token(settings, token)
+    except ValueError as error:
+        raise fail(str(error)) from None
+    typer.echo("worker token registered")
+
+
+@app.command()
+def openapi() -> None:
+    """Print the OpenAPI schema (JSON) of the REST API."""
+    from backend.main import create_app
+
+    typer.echo(json.dumps(create_app().openapi(), indent=2))
+
+
+# -- running -------------------------------------------------------------------------------------
+
+
+@app.command()
+def serve(
+    host: Annotated[str | None, typer.Option(help="bind address")] = None,
+    port: Annotated[int | None, typer.Option(help="port")] = None,
+) -> None:
+    """Run the API server (migrates on start)."""
+    import uvicorn
+
+    from backend.main import create_app
+
+    settings = get_settings()
+    uvicorn.run(create_app(settings), host=host or settings.host, port=port or settings.port)
+
+
+@app.command()
+def lab(
+    host: Annotated[str | None, typer.Option(help="bind address")] = None,
+    port: Annotated[int | None, typer.Option(help="port")] = None,
+    workers: Annotated[
+        int | None, typer.Option(help="simulation workers (default: one per core)")
+    ] = None,
+) -> None:
+    """The whole lab: migrate, first admin, the server and one simulation worker per core."""
+    from backend.lab import run_lab
+
+    run_lab(get_settings(), host, port, workers)
+
+
+@app.command()
+def worker(
+    server: Server,
+    token: Annotated[
+        str,
+        typer.Option(envvar="STRIDELAB_WORKER_TOKEN", help="a worker token", show_default=False),
+    ],
+    name: Annotated[str | None, typer.Option(help="default: host-pid")] = None,
+    max_trials: Annotated[int | None, typer.Option(help="stop after this many results")] = None,
+    exit_when_idle: Annotated[bool, typer.Option(help="stop when the queue is empty")] = False,
+) -> None:
+    """Claim trials from SERVER over HTTP, run them, upload the results (until SIGTERM)."""
+    from sim_worker.worker import WorkerOptions, default_name
+    from sim_worker.worker import main as run_worker
+
+    options = WorkerOptions(server, token, name or default_name(), 1.0, max_trials, exit_when_idle)
+    run_worker(options)
+
+
+# -- campaigns -------------------------------------------------------------------------------------
+
+
+@campaign_app.command("create")
+def campaign_create(
+    spec: Annotated[Path, typer.Argument(help="a YAML or JSON campaign spec")],
+    server: Server = "http://127.0.0.1:8000",
+    token: Token = "",
+    start: Annotated[bool, typer.Option(help="start it at once")] = True,
+) -> None:
+    """Create a campaign on the server; prints its id."""
+    from backend.client import ApiError, Client
+
+    loaded = load_spec(spec)
+    try:
+        with Client(server, token) as client:
+            campaign = client.create_campaign(loaded.model_dump(mode="json"), start=start)
+    except ApiError as error:
+        raise fail(str(error)) from None
+    typer.echo(campaign["id"])
+
+
+@campaign_app.command("watch")
+def campaign_watch(
+    campaign_id: int, server: Server = "http://127.0.0.1:8000", token: Token = ""
+) -> None:
+    """Follow a campaign live: a line per iteration, a progress bar on a terminal."""
+    from backend.watch import watch
+
+    watch(server, token, campaign_id)
+
+
+@campaign_app.command("export")
+def campaign_export(
+    campaign_id: int,
+    server: Server = "http://127.0.0.1:8000",
+    token: Token = "",
+    format: Annotated[Literal["csv", "json"], typer.Option(help="csv or json")] = "json",
+    output: Annotated[Path | None, typer.Option("-o", help="file (default: stdout)")] = None,
+) -> None:
+    """Export a campaign as CSV (a row per trial) or JSON (everything)."""
+    from backend.client import ApiError, Client
+
+    try:
+        with Client(server, token) as client:
+            data = client.export(campaign_id, format)
+    except ApiError as error:
+        raise fail(str(error)) from None
+    if output is None:
+        sys.stdout.buffer.write(data)
+    else:
+        output.write_bytes(data)
+
+
+@campaign_app.command("run")
+def campaign_run(
+    spec: Annotated[Path, typer.Argument(help="a YAML or JSON campaign spec")],
+    local: Annotated[bool, typer.Option(help="run here, on a temporary SQLite database")] = False,
+    iterations: Annotated[int | None, typer.Option(help="override N_iter")] = None,
+    workers: Annotated[int | None, typer.Option(help="local worker processes")] = None,
+    json_output: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+) -> None:
+    """Run a whole campaign in one command and print a line per iteration."""
+    if not local:
+        raise fail("only --local is supported; use `campaign create` for a server")
+    from backend.watch import local_progress
+
+    loaded = load_spec(spec, iterations)
+    with tempfile.TemporaryDirectory(prefix="stridelab-local-") as folder:
+        summary = local_progress(loaded, Path(folder), workers, quiet=json_output)
+    if json_output:
+        typer.echo(json.dumps(summary))
+    if summary["status"] != "finished":
+        raise fail(f"campaign ended {summary['status']}: {summary['status_reason']}")

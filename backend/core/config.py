@@ -1,0 +1,46 @@
+"""Settings of the lab server: one pydantic-settings class, read from STRIDELAB_* variables."""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+
+from pydantic import Field
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+VAR_DIR = Path(__file__).resolve().parents[2] / "var"
+
+
+class Settings(BaseSettings):
+    """Every tunable of the server, worker and CLI (environment prefix ``STRIDELAB_``)."""
+
+    model_config = SettingsConfigDict(env_prefix="STRIDELAB_", extra="ignore")
+
+    database_url: str = Field(
+        default=f"sqlite:///{VAR_DIR / 'stridelab.db'}",
+        description="SQLAlchemy URL; SQLite (WAL) by default, postgresql+psycopg://... to deploy.",
+    )
+    var_dir: Path = VAR_DIR
+    lease_s: float = Field(default=30.0, gt=0, description="How long a claimed trial stays leased.")
+    max_attempts: int = Field(default=3, ge=1, description="Attempts before a trial is failed.")
+    max_proposals: int = Field(
+        default=2, ge=1, description="Fresh trials of one policy before its campaign is paused."
+    )
+    expiry_sweep_s: float = Field(default=2.0, gt=0, description="Period of the lease sweeper.")
+    session_hours: float = Field(default=12.0, gt=0, description="Lifetime of a login token.")
+    events_poll_s: float = Field(
+        default=0.5, gt=0, description="SSE poll period of the events table."
+    )
+    operator_stale_s: float = Field(
+        default=900.0, gt=0, description="A real-robot trial waiting longer is flagged stale."
+    )
+    static_dir: Path = Path(__file__).resolve().parents[1] / "static"
+    migrate_on_start: bool = True
+    host: str = "127.0.0.1"
+    port: int = 8000
+
+
+@lru_cache
+def get_settings() -> Settings:
+    """The process-wide settings (cached; tests build their own ``Settings``)."""
+    return Settings()

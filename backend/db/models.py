@@ -1,0 +1,264 @@
+"""The ORM models: users and tokens, robots, campaigns and their runs, iterations and trials."""
+
+from __future__ import annotations
+
+from datetime import datetime
+from typing import Any
+
+from sqlalchemy import (
+    JSON,
+    BigInteger,
+    Boolean,
+    Float,
+    ForeignKey,
+    Index,
+    Integer,
+    LargeBinary,
+    MetaData,
+    String,
+    Text,
+    UniqueConstraint,
+)
+from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column
+
+from backend.db.enums import AttemptOutcome, CampaignStatus, IterationStatus, TrialStatus
+from backend.db.types import BigKey, UTCDateTime, utcnow
+
+NAMING = {
+    "ix": "ix_%(column_0_label)s",
+    "uq": "uq_%(table_name)s_%(column_0_name)s",
+    "ck": "ck_%(table_name)s_%(constraint_name)s",
+    "fk": "fk_%(table_name)s_%(column_0_name)s_%(referred_table_name)s",
+    "pk": "pk_%(table_name)s",
+}
+
+JsonDict = dict[str, Any]
+
+
+class Base(DeclarativeBase):
+    metadata = MetaData(naming_convention=NAMING)
+    type_annotation_map = {datetime: UTCDateTime(), JsonDict: JSON()}  # noqa: RUF012
+
+
+class User(Base):
+    __tablename__ = "users"
+    id: Mapped[int] = mapped_column(primary_key=True)
+    username: Mapped[str] = mapped_column(String(64), unique=True)
+    password_hash: Mapped[str | None] = mapped_column(String(255))  # None: token-only (workers)
+    role: Mapped[str] = mapped_column(String(16))
+    active: Mapped[bool] = mapped_column(Boolean, default=True)
+    created_at: Mapped[datetime] = mapped_column(default=utcnow)
+
+
+class ApiToken(Base):
+    """A bearer token; only its SHA-256 is stored. The role is its user's."""
+
+    __tablename__ = "api_tokens"
+    id: Mapped[int] = mapped_column(primary_key=True)
+    user_id: Mapped[int] = mapped_column(ForeignKey("users.id", ondelete="CASCADE"), index=True)
+    name: Mapped[str] = mapped_column(String(64))
+    kind: Mapped[str] = mapped_column(String(16))
+    token_sha256: Mapped[str] = mapped_column(String(64), unique=True)
+    prefix: Mapped[str] = mapped_column(String(12))  # shown in listings to tell tokens apart
+    created_at: Mapped[datetime] = mapped_column(default=utcnow)
+    expires_at: Mapped[datetime | None]
+    revoked_at: Mapped[datetime | None]
+
+
+class Robot(Base):
+    """A real robot (issue 5); real-robot campaigns name one."""
+
+    __tablename__ = "robots"
+    id: Mapped[int] = mapped_column(primary_key=True)
+    name: Mapped[str] = mapped_column(String(64), unique=True)
+    notes: Mapped[str] = mapped_column(Text, default="")
+    created_at: Mapped[datetime] = mapped_column(default=utcnow)
+
+
+class Campaign(Base):
+    __tablename__ = "campaigns"
+    id: Mapped[int] = mapped_column(primary_key=True)
+    name: Mapped[str] = mapped_column(String(200))
+    status: Mapped[str] = mapped_column(String(16), default=CampaignStatus.draft, index=True)
+    status_reason: Mapped[str | None] = mapped_column(Text)  # why the server paused it
+    algorithm: Mapped[str] = mapped_column(String(8))
+    robot_kind: Mapped[str] = mapped_column(String(16))
+    robot_id: Mapped[int | None] = mapped_column(ForeignKey("robots.id"), index=True)
+    seed: Mapped[int] = mapped_column(BigInteger)
+    spec: Mapped[JsonDict]
+    engine_state: Mapped[JsonDict | None]
+    owner_id: Mapped[int] = mapped_column(ForeignKey("users.id"), index=True)
+    experiments: Mapped[int] = mapped_column(Integer, default=0)  # trials counted so far
+    iteration: Mapped[int] = mapped_column(Integer, default=0)  # iterations closed, deepest run
+    best_fitness: Mapped[float | None] = mapped_column(Float)
+    created_at: Mapped[datetime] = mapped_column(default=utcnow)
+    started_at: Mapped[datetime | None]
+    finished_at: Mapped[datetime | None]
+
+    @property
+    def n_iter(self) -> int:
+        return int(self.spec["n_iter"])
+
+
+class Run(Base):
+    """One branch of a campaign's tree of runs (the engine's ``RunInfo``)."""
+
+    __tablename__ = "runs"
+    __table_args__ = (UniqueConstraint("campaign_id", "run_key"),)
+    id: Mapped[int] = mapped_column(primary_key=True)
+    campaign_id: Mapped[int] = mapped_column(ForeignKey("campaigns.id", ondelete="CASCADE"))
+    run_key: Mapped[int] = mapped_column(Integer)  # the engine's run id
+    parent_key: Mapped[int | None] = mapped_column(Integer)
+    name: Mapped[str] = mapped_column(String(200))
+    forked_at_iteration: Mapped[int | None] = mapped_column(Integer)
+    frozen: Mapped[JsonDict] = mapped_column(default=dict)  # parameter -> value it froze at
+    iteration: Mapped[int] = mapped_column(Integer, default=0)
+    finished: Mapped[bool] = mapped_column(Boolean, default=False)
+    best_fitness: Mapped[float | None] = mapped_column(Float)
+    best_values: Mapped[JsonDict | None]
+
+
+class Iteration(Base):
+    """One iteration of one run; ``report`` holds the engine's ``IterationReport`` once closed."""
+
+    __tablename__ = "iterations"
+    __table_args__ = (UniqueConstraint("campaign_id", "run_key", "iteration"),)
+    id: Mapped[int] = mapped_column(primary_key=True)
+    campaign_id: Mapped[int] = mapped_column(ForeignKey("campaigns.id", ondelete="CASCADE"))
+    run_key: Mapped[int] = mapped_column(Integer)
+    iteration: Mapped[int] = mapped_column(Integer)
+    status: Mapped[str] = mapped_column(String(16), default=IterationStatus.open)
+    n_policies: Mapped[int] = mapped_column(Integer)
+    mean_fitness: Mapped[float | None] = mapped_column(Float)
+    best_fitness: Mapped[float | None] = mapped_column(Float)
+    experiments: Mapped[int | None] = mapped_column(Integer)  # cumulative, at close
+    report: Mapped[JsonDict | None]
+    opened_at: Mapped[datetime] = mapped_column(default=utcnow)
+    closed_at: Mapped[datetime | None]
+
+
+class Worker(Base):
+    __tablename__ = "workers"
+    id: Mapped[int] = mapped_column(primary_key=True)
+    name: Mapped[str] = mapped_column(String(128))
+    hostname: Mapped[str] = mapped_column(String(255), default="")
+    user_id: Mapped[int] = mapped_column(ForeignKey("users.id"), index=True)
+    trials_done: Mapped[int] = mapped_column(Integer, default=0)
+    created_at: Mapped[datetime] = mapped_column(default=utcnow)
+    last_seen_at: Mapped[datetime] = mapped_column(default=utcnow)
+
+
+class Trial(Base):
+    """One evaluation of one policy: a row of the queue."""
+
+    __tablename__ = "trials"
+    __table_args__ = (
+        UniqueConstraint("campaign_id", "run_key", "iteration", "policy_index", "proposal"),
+        Index("ix_trials_status_id", "status", "id"),
+    )
+    id: Mapped[int] = mapped_column(BigKey, primary_key=True)
+    campaign_id: Mapped[int] = mapped_column(ForeignKey("campaigns.id", ondelete="CASCADE"))
+    run_key: Mapped[int] = mapped_column(Integer)
+    iteration: Mapped[int] = mapped_column(Integer)
+    policy_index: Mapped[int] = mapped_column(Integer)
+    proposal: Mapped[int] = mapped_column(Integer, default=0)  # fresh trials of the same policy
+    status: Mapped[str] = mapped_column(String(24))
+    values: Mapped[JsonDict]  # the full parameter set to run
+    perturbation: Mapped[JsonDict]  # per learned parameter: -1, 0 or +1 (times eps)
+    seed: Mapped[int] = mapped_column(BigInteger)
+    attempts: Mapped[int] = mapped_column(Integer, default=0)  # started
+    failures: Mapped[int] = mapped_column(Integer, default=0)  # expired or failed attempts
+    lease_id: Mapped[str | None] = mapped_column(String(36))
+    worker_id: Mapped[int | None] = mapped_column(ForeignKey("workers.id"), index=True)
+    lease_expires_at: Mapped[datetime | None]
+    metrics: Mapped[JsonDict | None]
+    fitness: Mapped[float | None] = mapped_column(Float)
+    error: Mapped[str | None] = mapped_column(Text)
+    counted: Mapped[bool] = mapped_column(Boolean, default=False)  # told to the engine
+    created_at: Mapped[datetime] = mapped_column(default=utcnow)
+    finished_at: Mapped[datetime | None]
+
+
+Index("ix_trials_campaign_iteration", Trial.campaign_id, Trial.run_key, Trial.iteration)
+
+
+class TrialAttempt(Base):
+    """One lease of a trial; a result is taken once per (trial, attempt)."""
+
+    __tablename__ = "trial_attempts"
+    __table_args__ = (UniqueConstraint("trial_id", "attempt"),)
+    id: Mapped[int] = mapped_column(BigKey, primary_key=True)
+    trial_id: Mapped[int] = mapped_column(ForeignKey("trials.id", ondelete="CASCADE"))
+    attempt: Mapped[int] = mapped_column(Integer)
+    lease_id: Mapped[str] = mapped_column(String(36), unique=True)
+    worker_id: Mapped[int | None] = mapped_column(ForeignKey("workers.id"), index=True)
+    outcome: Mapped[str] = mapped_column(String(16), default=AttemptOutcome.running)
+    error: Mapped[str | None] = mapped_column(Text)
+    started_at: Mapped[datetime] = mapped_column(default=utcnow)
+    ended_at: Mapped[datetime | None]
+
+
+class Recording(Base):
+    """A trial's compact recording (``sim_worker.recording.Recording.to_bytes``)."""
+
+    __tablename__ = "recordings"
+    id: Mapped[int] = mapped_column(primary_key=True)
+    trial_id: Mapped[int] = mapped_column(ForeignKey("trials.id", ondelete="CASCADE"), unique=True)
+    kind: Mapped[str] = mapped_column(String(16))
+    data: Mapped[bytes] = mapped_column(LargeBinary)
+    size_bytes: Mapped[int] = mapped_column(Integer)
+    duration_s: Mapped[float] = mapped_column(Float)
+    n_frames: Mapped[int] = mapped_column(Integer)
+    created_at: Mapped[datetime] = mapped_column(default=utcnow)
+
+
+class TrialScore(Base):
+    """An operator's entry for a real-robot trial (issue 5); corrections supersede, never delete."""
+
+    __tablename__ = "trial_scores"
+    __table_args__ = (UniqueConstraint("trial_id", "idempotency_key"),)
+    id: Mapped[int] = mapped_column(primary_key=True)
+    trial_id: Mapped[int] = mapped_column(ForeignKey("trials.id", ondelete="CASCADE"), index=True)
+    operator_id: Mapped[int] = mapped_column(ForeignKey("users.id"))
+    idempotency_key: Mapped[str] = mapped_column(String(64))  # a retried request scores once
+    distance_m: Mapped[float | None] = mapped_column(Float)
+    stability: Mapped[float | None] = mapped_column(Float)
+    fell: Mapped[bool] = mapped_column(Boolean, default=False)
+    invalid: Mapped[bool] = mapped_column(Boolean, default=False)
+    note: Mapped[str] = mapped_column(Text, default="")
+    fitness: Mapped[float | None] = mapped_column(Float)
+    applied: Mapped[bool] = mapped_column(Boolean, default=False)  # counted by the engine
+    superseded_by_id: Mapped[int | None] = mapped_column(ForeignKey("trial_scores.id"))
+    created_at: Mapped[datetime] = mapped_column(default=utcnow)
+
+
+class Event(Base):
+    """A change, for live progress (SSE polls this table, so any number of servers can serve it)."""
+
+    __tablename__ = "events"
+    id: Mapped[int] = mapped_column(BigKey, primary_key=True)
+    campaign_id: Mapped[int | None] = mapped_column(
+        ForeignKey("campaigns.id", ondelete="CASCADE"), index=True
+    )
+    kind: Mapped[str] = mapped_column(String(32))
+    payload: Mapped[JsonDict]
+    created_at: Mapped[datetime] = mapped_column(default=utcnow)
+
+
+__all__ = [
+    "ApiToken",
+    "AttemptOutcome",
+    "Base",
+    "Campaign",
+    "Event",
+    "Iteration",
+    "Recording",
+    "Robot",
+    "Run",
+    "Trial",
+    "TrialAttempt",
+    "TrialScore",
+    "TrialStatus",
+    "User",
+    "Worker",
+]

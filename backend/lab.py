@@ -1,0 +1,107 @@
+"""`stridelab lab` (what `make run` starts): migrate, the first admin, the server, the workers."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import uvicorn
+from sqlalchemy import func, select, update
+
+from backend.core.config import Settings
+from backend.db.enums import Role, TokenKind
+from backend.db.migrate import upgrade
+from backend.db.models import ApiToken, User
+from backend.db.session import session_scope
+from backend.db.types import utcnow
+from backend.main import create_app
+from backend.services import auth
+
+ADMIN_USERNAME = "admin"
+LAB_WORKER_USER = "lab-workers"
+
+
+def first_admin(settings: Settings) -> tuple[str, str | None]:
+    """Create the admin on first start (random password, saved 0600); (username, password)."""
+    credentials = settings.var_dir / "initial-admin.txt"
+    with session_scope(settings.database_url) as session:
+        if session.scalar(select(func.count()).select_from(User)):
+            return ADMIN_USERNAME, None
+        password = auth.new_password()
+        auth.create_user(session, ADMIN_USERNAME, Role.admin, password)
+    settings.var_dir.mkdir(parents=True, exist_ok=True)
+    fd = os.open(credentials, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
+    with os.fdopen(fd, "w") as file:
+        file.write(f"username: {ADMIN_USERNAME}\npassword: {password}\n")
+    return ADMIN_USERNAME, password
+
+
+def lab_worker_token(settings: Settings) -> str:
+    """A fresh token for this start's workers; the previous starts' tokens are revoked."""
+    with session_scope(settings.database_url) as session:
+        user = session.scalar(select(User).where(User.username == LAB_WORKER_USER))
+        if user is None:
+            user = auth.create_user(session, LAB_WORKER_USER, Role.worker, None)
+        session.execute(
+            update(ApiToken)
+            .where(ApiToken.user_id == user.id, ApiToken.revoked_at.is_(None))
+            .values(revoked_at=utcnow())
+        )
+        return auth.issue_token(session, user, "lab", TokenKind.api).token
+
+
+def register_worker_token(settings: Settings, token: str) -> None:
+    """Accept a given worker token (compose passes one to the workers); idempotent."""
+    if not token.startswith(auth.TOKEN_PREFIX) or len(token) < auth.MIN_TOKEN_CHARS:
+        raise ValueError(
+            f"STRIDELAB_WORKER_TOKEN must start with {auth.TOKEN_PREFIX} and have at least "
+            f"{auth.MIN_TOKEN_CHARS} characters"
+        )
+    with session_scope(settings.database_url) as session:
+        digest = auth.token_digest(token)
+        if session.scalar(select(ApiToken.id).where(ApiToken.token_sha256 == digest)):
+            return
+        user = session.scalar(select(User).where(User.username == LAB_WORKER_USER))
+        if user is None:
+            user = auth.create_user(session, LAB_WORKER_USER, Role.worker, None)
+        auth.store_token(session, user, "compose", TokenKind.api, token, None)
+
+
+def spawn_workers(url: str, token: str, count: int) -> list[subprocess.Popen[bytes]]:
+    """Worker processes; the token travels in the environment, not on the command line."""
+    stridelab = Path(sys.executable).parent / "stridelab"
+    env = {**os.environ, "STRIDELAB_WORKER_TOKEN": token}
+    return [
+        subprocess.Popen(
+            [str(stridelab), "worker", "--server", url, "--name", f"lab-{index}"], env=env
+        )
+        for index in range(count)
+    ]
+
+
+def run_lab(settings: Settings, host: str | None, port: int | None, workers: int | None) -> None:
+    host, port = host or settings.host, port or settings.port
+    upgrade(settings.database_url)
+    username, password = first_admin(settings)
+    url = f"http://{'127.0.0.1' if host in ('0.0.0.0', '::') else host}:{port}"
+    count = workers if workers is not None else os.cpu_count() or 1
+    processes = spawn_workers(url, lab_worker_token(settings), count)
+    print(f"\nStrideLab is at {url}  ({count} simulation workers)")
+    if password is not None:
+        print(
+            f"First admin: {username} / {password}  (saved in {settings.var_dir}/initial-admin.txt)"
+        )
+    else:
+        print(
+            f"Log in as {username}; the first password is in {settings.var_dir}/initial-admin.txt"
+        )
+    sys.stdout.flush()
+    try:
+        uvicorn.run(create_app(settings), host=host, port=port)
+    finally:
+        for process in processes:
+            process.terminate()
+        for process in processes:
+            process.wait(timeout=30)

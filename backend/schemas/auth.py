@@ -1,0 +1,67 @@
+"""Log-in, users and API tokens."""
+
+from __future__ import annotations
+
+from datetime import datetime
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from backend.schemas.common import OrmModel
+
+RoleName = Literal["admin", "scientist", "operator", "viewer", "worker"]
+
+
+class LoginRequest(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    username: str = Field(min_length=1, max_length=64)
+    password: str = Field(min_length=1, max_length=256)
+
+
+class UserOut(OrmModel):
+    id: int
+    username: str
+    role: RoleName
+    active: bool
+    created_at: datetime
+
+
+class LoginResponse(BaseModel):
+    access_token: str
+    token_type: Literal["bearer"] = "bearer"
+    expires_at: datetime | None
+    user: UserOut
+
+
+class UserCreate(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    username: str = Field(min_length=1, max_length=64, pattern=r"^[A-Za-z0-9_.@-]+$")
+    password: str | None = Field(default=None, min_length=8, max_length=256)
+    role: RoleName
+
+
+class TokenCreate(BaseModel):
+    """A token for yourself, or (admin) for a new token-only user with ``role`` (e.g. worker)."""
+
+    model_config = ConfigDict(extra="forbid")
+    name: str = Field(min_length=1, max_length=64)
+    for_new_user: str | None = Field(
+        default=None, min_length=1, max_length=64, pattern=r"^[A-Za-z0-9_.@-]+$"
+    )
+    role: RoleName | None = Field(default=None, description="role of for_new_user")
+
+
+class TokenOut(OrmModel):
+    id: int
+    user_id: int
+    name: str
+    kind: str
+    prefix: str
+    created_at: datetime
+    expires_at: datetime | None
+    revoked_at: datetime | None
+
+
+class TokenCreated(BaseModel):
+    token: str = Field(description="shown once; keep it secret")
+    info: TokenOut

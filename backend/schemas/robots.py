@@ -1,0 +1,43 @@
+"""The sim-to-real hand-off: a real campaign made from a finished simulated one."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from backend.schemas.operator import RealScoring
+from sim_worker.tasks import Task
+
+
+def _straight_walk() -> Task:
+    return Task(kind="line", duration_s=20.0)
+
+
+class HandoffIn(BaseModel):
+    """Section 6.2: start from a simulated run's best parameters, learn its relevant ones on the
+    robot, with chosen parameters split into ``<name>_left`` / ``<name>_right``."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    source_campaign_id: int = Field(ge=1, description="a finished simulated campaign")
+    run_key: int | None = Field(
+        default=None, ge=0, description="the run to start from; default: its best run"
+    )
+    name: str | None = Field(default=None, min_length=1, max_length=200)
+    learn: list[str] | None = Field(
+        default=None,
+        min_length=1,
+        description="parameters to learn; default: those the run kept relevant at its end",
+    )
+    split: list[str] = Field(
+        default_factory=list, description="parameters to split into _left / _right copies"
+    )
+    algorithm: Literal["pg", "pgpr"] = "pg"
+    eta: float = Field(default=0.05, gt=0, allow_inf_nan=False)
+    Lambda: int = Field(default=2, ge=1, le=16)
+    n_iter: int = Field(default=6, ge=1, le=500)
+    task: Task = Field(default_factory=_straight_walk)
+    real: RealScoring = Field(default_factory=RealScoring)
+    seed: int = Field(default=1, ge=0, lt=2**62)
+    start: bool = Field(default=False, description="start the real campaign at once")

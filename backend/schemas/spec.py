@@ -1,0 +1,157 @@
+"""The campaign spec: what a user asks for (API body, YAML file); defaults from the gait table."""
+
+from __future__ import annotations
+
+from typing import Literal, Self
+
+from pydantic import AliasChoices, BaseModel, ConfigDict, Field, field_validator, model_validator
+
+from backend.engine import EngineSpec, EngineSpecError, ParameterSpec
+from backend.schemas.operator import RealScoring
+from backend.services.errors import BodyError
+from sim_worker.gait import GAIT_PARAMETERS, PARAMETERS_BY_NAME, GaitParameter
+from sim_worker.metrics import FitnessWeights as SimFitnessWeights
+from sim_worker.tasks import Task
+
+DEFAULT_EPS_FRACTION = 0.05  # eps_j as a share of the box Delta_j when the spec gives none
+PAPER_FIXED = ("ss_ratio", "K_S", "Y_ft")  # section 6.1: fixed to hand-tuned values, k = 8
+MAX_SEED = 2**62
+SIM_WEIGHTS = SimFitnessWeights()
+
+
+class SpecError(BodyError):
+    """A spec field breaks a rule the engine checks; ``loc`` is its path in the request body."""
+
+
+def gait_parameter(name: str) -> GaitParameter | None:
+    """The gait-table entry of a name, or of the base of a ``<name>_left|_right`` split."""
+    base, _, side = name.rpartition("_")
+    if side in ("left", "right") and base in PARAMETERS_BY_NAME:
+        return PARAMETERS_BY_NAME[base]
+    return PARAMETERS_BY_NAME.get(name)
+
+
+class ParameterIn(BaseModel):
+    """One parameter; bounds and initial value default to the gait table, eps to 5% of the box."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    name: str = Field(description="a gait parameter, or <name>_left / <name>_right")
+    lower: float | None = Field(default=None, allow_inf_nan=False)
+    upper: float | None = Field(default=None, allow_inf_nan=False)
+    initial: float | None = Field(default=None, allow_inf_nan=False)
+    eps: float | None = Field(default=None, allow_inf_nan=False, description="absolute")
+    learned: bool = True
+
+    @field_validator("name")
+    @classmethod
+    def _known(cls, name: str) -> str:
+        if gait_parameter(name) is None:
+            known = ", ".join(p.name for p in GAIT_PARAMETERS)
+            raise ValueError(f"unknown gait parameter {name!r} (known: {known})")
+        return name
+
+    @model_validator(mode="after")
+    def _fill_defaults(self) -> Self:
+        table = gait_parameter(self.name)
+        assert table is not None
+        self.lower = table.lower if self.lower is None else self.lower
+        self.upper = table.upper if self.upper is None else self.upper
+        self.initial = table.default if self.initial is None else self.initial
+        if self.eps is None:
+            self.eps = DEFAULT_EPS_FRACTION * (self.upper - self.lower)
+        return self
+
+
+def paper_parameters() -> list[ParameterIn]:
+    """Section 6.1: every parameter at its default, ss%, K_S and Y_ft fixed."""
+    return [ParameterIn(name=p.name, learned=p.name not in PAPER_FIXED) for p in GAIT_PARAMETERS]
+
+
+class FitnessWeights(BaseModel):
+    """Eq. (6): F = lambda_L L + lambda_P P (lambda_L per second: L is in seconds)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    lambda_L: float = Field(default=SIM_WEIGHTS.lambda_L, ge=0, allow_inf_nan=False)
+    lambda_P: float = Field(default=SIM_WEIGHTS.lambda_P, ge=0, allow_inf_nan=False)
+
+
+class CampaignSpec(BaseModel):
+    """Everything a campaign needs. Parameters left out of ``parameters`` stay fixed at their
+    default; leaving out ``parameters`` altogether gives the paper's section 6.1 set-up."""
+
+    model_config = ConfigDict(extra="forbid", populate_by_name=True)
+
+    name: str = Field(min_length=1, max_length=200, pattern=r"^[^\x00-\x1f]+$")
+    algorithm: Literal["pg", "pgpr"]
+    parameters: list[ParameterIn] = Field(default_factory=paper_parameters)
+    eta: float = Field(default=0.05, gt=0, allow_inf_nan=False)
+    eta_mode: Literal["absolute", "fraction"] = "fraction"
+    Lambda: int = Field(default=2, ge=1, le=16)
+    n_iter: int = Field(default=20, ge=1, le=500, validation_alias=AliasChoices("n_iter", "N_iter"))
+    T_r: float = Field(default=0.05, ge=0, allow_inf_nan=False)
+    PR_start: int = Field(default=5, ge=1)
+    forgetting: float = Field(
+        default=0.8, gt=0, lt=1, validation_alias=AliasChoices("forgetting", "lambda")
+    )
+    split: bool = False
+    task: Task = Field(default_factory=lambda: Task(kind="circle", duration_s=20.0))
+    weights: FitnessWeights = Field(default_factory=FitnessWeights)
+    seed: int = Field(default=1, ge=0, lt=MAX_SEED)
+    robot_kind: Literal["simulated", "real"] = "simulated"
+    robot_name: str | None = Field(default=None, description="required for a real robot")
+    real: RealScoring = Field(
+        default_factory=RealScoring, description="a real robot's fitness and stability scale"
+    )
+
+    @model_validator(mode="after")
+    def _robot(self) -> Self:
+        if self.robot_kind == "real" and not self.robot_name:
+            raise ValueError("robot_name: a real-robot campaign must name its robot")
+        return self
+
+    def complete_parameters(self) -> list[ParameterIn]:
+        """The given parameters, then every other gait parameter fixed at its default."""
+        given = {_base(p.name) for p in self.parameters}
+        fixed = [ParameterIn(name=p.name, learned=False) for p in GAIT_PARAMETERS]
+        return [*self.parameters, *(p for p in fixed if p.name not in given)]
+
+    def engine_spec(self) -> EngineSpec:
+        """The engine's spec; a rule it breaks raises SpecError at the field's body path."""
+        try:
+            return EngineSpec(
+                algorithm=self.algorithm,
+                parameters=tuple(_engine_parameter(p) for p in self.complete_parameters()),
+                eta=self.eta,
+                eta_mode=self.eta_mode,
+                Lambda=self.Lambda,
+                n_iter=self.n_iter,
+                T_r=self.T_r,
+                PR_start=self.PR_start,
+                forgetting=self.forgetting,
+                split=self.split,
+            )
+        except EngineSpecError as error:
+            raise SpecError(self._loc(error.field), error.message) from error
+
+    def _loc(self, engine_field: str) -> tuple[str | int, ...]:
+        """Map the engine's "parameters.X_tot.eps" to the body path parameters.<index>.eps."""
+        head, *rest = engine_field.split(".")
+        if head != "parameters" or not rest:
+            return (head, *rest)
+        names = [p.name for p in self.parameters]
+        if rest[0] in names:
+            return ("parameters", names.index(rest[0]), *rest[1:])
+        return ("parameters", *rest)
+
+
+def _base(name: str) -> str:
+    table = gait_parameter(name)
+    return table.name if table is not None else name
+
+
+def _engine_parameter(p: ParameterIn) -> ParameterSpec:
+    assert p.lower is not None and p.upper is not None
+    assert p.initial is not None and p.eps is not None
+    return ParameterSpec(p.name, p.lower, p.upper, p.initial, p.eps, p.learned)

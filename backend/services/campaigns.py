@@ -1,0 +1,408 @@
+"""Campaigns: the engine <-> database bridge.
+
+Every change to a campaign's learning state happens with its row locked (FOR UPDATE on
+PostgreSQL; SQLite transactions are serialised by BEGIN IMMEDIATE), the campaign row always first,
+so telling a fitness, closing the iteration, recording its report and queueing the next
+iteration's trials are one transaction.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from collections import defaultdict
+
+from sqlalchemy import select, update
+from sqlalchemy.orm import Session
+
+from backend.db.enums import (
+    OPEN_TRIAL_STATUSES,
+    AttemptOutcome,
+    CampaignStatus,
+    IterationStatus,
+    RobotKind,
+    TrialStatus,
+)
+from backend.db.models import Campaign, Iteration, Robot, Run, Trial, TrialAttempt
+from backend.db.types import utcnow
+from backend.engine import Engine, EngineSpec, IterationReport, Policy
+from backend.schemas.spec import CampaignSpec, SpecError
+from backend.services.errors import Conflict
+from backend.services.events import emit
+
+PolicyKey = tuple[int, int, int]  # (run, iteration, policy index)
+
+
+class CampaignConflict(Conflict):
+    """The campaign's state does not allow this (maps to 409)."""
+
+
+def trial_seed(campaign_seed: int, run_key: int, iteration: int, policy_index: int) -> int:
+    """The simulation seed of a policy: the same for every attempt and every proposal."""
+    text = f"{campaign_seed}/{run_key}/{iteration}/{policy_index}".encode()
+    return int.from_bytes(hashlib.blake2b(text, digest_size=8).digest(), "big") >> 33
+
+
+def lock_campaign(session: Session, campaign_id: int) -> Campaign:
+    campaign = session.get(Campaign, campaign_id, with_for_update=True, populate_existing=True)
+    if campaign is None:
+        raise LookupError(f"campaign {campaign_id} not found")
+    return campaign
+
+
+def load_engine(campaign: Campaign) -> Engine:
+    assert campaign.engine_state is not None
+    return Engine.from_json(campaign.engine_state)
+
+
+def create_campaign(
+    session: Session,
+    *,
+    name: str,
+    spec_json: dict[str, object],
+    engine_spec: EngineSpec,
+    seed: int,
+    robot_kind: RobotKind,
+    robot_id: int | None,
+    owner_id: int,
+) -> Campaign:
+    """A draft campaign with its engine's initial state (``engine_spec`` already validated)."""
+    engine = Engine.create(engine_spec, seed)
+    campaign = Campaign(
+        name=name,
+        status=CampaignStatus.draft,
+        algorithm=engine_spec.algorithm,
+        robot_kind=robot_kind,
+        robot_id=robot_id,
+        seed=seed,
+        spec=spec_json,
+        engine_state=engine.to_json(),
+        owner_id=owner_id,
+        experiments=0,
+        iteration=0,
+    )
+    session.add(campaign)
+    session.flush()
+    _sync_runs(session, campaign, engine)
+    emit(session, "campaign", campaign.id, status=campaign.status)
+    return campaign
+
+
+def create_from_spec(session: Session, spec: CampaignSpec, owner_id: int) -> Campaign:
+    """Validate a spec against the engine's rules and the robot registry; make a draft."""
+    engine_spec = spec.engine_spec()
+    robot_id = None
+    if spec.robot_kind == RobotKind.real:
+        robot_id = session.scalar(select(Robot.id).where(Robot.name == spec.robot_name))
+        if robot_id is None:
+            raise SpecError(("robot_name",), f"no robot named {spec.robot_name!r} is registered")
+    return create_campaign(
+        session,
+        name=spec.name,
+        spec_json=spec.model_dump(mode="json"),
+        engine_spec=engine_spec,
+        seed=spec.seed,
+        robot_kind=RobotKind(spec.robot_kind),
+        robot_id=robot_id,
+        owner_id=owner_id,
+    )
+
+
+def _set_status(
+    session: Session, campaign: Campaign, status: CampaignStatus, reason: str | None = None
+) -> None:
+    campaign.status = status
+    campaign.status_reason = reason
+    emit(session, "campaign", campaign.id, status=status, reason=reason)
+
+
+def start(session: Session, campaign: Campaign) -> None:
+    if campaign.status != CampaignStatus.draft:
+        raise CampaignConflict(f"only a draft campaign can be started; it is {campaign.status}")
+    campaign.started_at = utcnow()
+    _set_status(session, campaign, CampaignStatus.running)
+    advance(session, campaign, load_engine(campaign))
+
+
+def pause(session: Session, campaign: Campaign, reason: str | None = None) -> None:
+    if campaign.status != CampaignStatus.running:
+        raise CampaignConflict(f"only a running campaign can be paused; it is {campaign.status}")
+    _set_status(session, campaign, CampaignStatus.paused, reason)
+
+
+def resume(session: Session, campaign: Campaign) -> None:
+    """Run again; a policy whose trials all failed gets a fresh trial."""
+    if campaign.status != CampaignStatus.paused:
+        raise CampaignConflict(f"only a paused campaign can be resumed; it is {campaign.status}")
+    _set_status(session, campaign, CampaignStatus.running)
+    engine = load_engine(campaign)
+    live = _live_policy_keys(session, campaign.id)
+    for policy in engine.ask():
+        if _key(policy) not in live:
+            _propose(session, campaign, engine, _key(policy))
+
+
+def cancel(session: Session, campaign: Campaign) -> None:
+    if campaign.status in (CampaignStatus.finished, CampaignStatus.cancelled):
+        raise CampaignConflict(f"the campaign is already {campaign.status}")
+    open_trials = select(Trial.id).where(
+        Trial.campaign_id == campaign.id, Trial.status.in_(OPEN_TRIAL_STATUSES)
+    )
+    session.execute(
+        update(TrialAttempt)
+        .where(
+            TrialAttempt.trial_id.in_(open_trials),
+            TrialAttempt.outcome == AttemptOutcome.running,
+        )
+        .values(outcome=AttemptOutcome.released, ended_at=utcnow())
+    )
+    session.execute(
+        update(Trial)
+        .where(Trial.campaign_id == campaign.id, Trial.status.in_(OPEN_TRIAL_STATUSES))
+        .values(status=TrialStatus.cancelled, lease_id=None, lease_expires_at=None)
+    )
+    campaign.finished_at = utcnow()
+    _set_status(session, campaign, CampaignStatus.cancelled)
+
+
+def record_fitness(session: Session, campaign: Campaign, trial: Trial) -> None:
+    """Tell the engine a finished trial's fitness (once), then advance the campaign."""
+    assert trial.fitness is not None and not trial.counted
+    engine = load_engine(campaign)
+    engine.tell(trial.run_key, trial.iteration, trial.policy_index, trial.fitness)
+    trial.counted = True
+    campaign.experiments += 1
+    if campaign.best_fitness is None or trial.fitness > campaign.best_fitness:
+        campaign.best_fitness = trial.fitness
+    emit(
+        session,
+        "trial",
+        campaign.id,
+        trial_id=trial.id,
+        status=trial.status,
+        fitness=trial.fitness,
+        run=trial.run_key,
+        iteration=trial.iteration,
+    )
+    advance(session, campaign, engine)
+
+
+def advance(session: Session, campaign: Campaign, engine: Engine) -> list[IterationReport]:
+    """Close complete iterations, store their reports, queue what the engine asks; save state."""
+    reports = engine.step()
+    _sync_runs(session, campaign, engine)
+    for report in reports:
+        _close_iteration(session, campaign, report)
+    if engine.finished:
+        campaign.finished_at = utcnow()
+        _set_status(session, campaign, CampaignStatus.finished)
+    elif campaign.status in (CampaignStatus.running, CampaignStatus.paused):
+        _queue_new_policies(session, campaign, engine.ask())
+    campaign.engine_state = engine.to_json()
+    return reports
+
+
+def on_trial_failed(session: Session, campaign: Campaign, trial: Trial, max_proposals: int) -> None:
+    """A trial used up its attempts: propose its policy again, or pause when it keeps failing."""
+    emit(session, "trial", campaign.id, trial_id=trial.id, status=trial.status, error=trial.error)
+    if campaign.status not in (CampaignStatus.running, CampaignStatus.paused):
+        return
+    if trial.proposal + 1 >= max_proposals:
+        if campaign.status == CampaignStatus.running:
+            reason = (
+                f"policy {trial.policy_index} of run {trial.run_key}, iteration "
+                f"{trial.iteration} failed {max_proposals} times (last error: {trial.error}); "
+                "resume to try it again"
+            )
+            _set_status(session, campaign, CampaignStatus.paused, reason)
+        return
+    key = (trial.run_key, trial.iteration, trial.policy_index)
+    _propose(session, campaign, load_engine(campaign), key)
+
+
+def propose_again(session: Session, campaign: Campaign, trial: Trial) -> None:
+    """A fresh trial of ``trial``'s policy (an invalidated real-robot run: not a failure)."""
+    key = (trial.run_key, trial.iteration, trial.policy_index)
+    _propose(session, campaign, load_engine(campaign), key)
+
+
+def recover(session: Session) -> int:
+    """Finish any job a crash interrupted: tell uncounted results, close, queue. Idempotent."""
+    active = (CampaignStatus.running, CampaignStatus.paused)
+    ids = list(session.scalars(select(Campaign.id).where(Campaign.status.in_(active))))
+    for campaign_id in ids:
+        campaign = lock_campaign(session, campaign_id)
+        engine = load_engine(campaign)
+        pending = session.scalars(
+            select(Trial).where(
+                Trial.campaign_id == campaign_id,
+                Trial.status == TrialStatus.succeeded,
+                Trial.counted.is_(False),
+            )
+        )
+        for trial in pending:
+            assert trial.fitness is not None
+            engine.tell(trial.run_key, trial.iteration, trial.policy_index, trial.fitness)
+            trial.counted = True
+            campaign.experiments += 1
+        advance(session, campaign, engine)
+    return len(ids)
+
+
+# -- helpers -----------------------------------------------------------------------------------
+
+
+def _key(policy: Policy) -> PolicyKey:
+    return (policy.run_id, policy.iteration, policy.index)
+
+
+def _live_policy_keys(session: Session, campaign_id: int) -> set[PolicyKey]:
+    """Policies with an open or succeeded trial."""
+    live = (*OPEN_TRIAL_STATUSES, TrialStatus.succeeded)
+    rows = session.execute(
+        select(Trial.run_key, Trial.iteration, Trial.policy_index).where(
+            Trial.campaign_id == campaign_id, Trial.status.in_(live)
+        )
+    )
+    return {(r, i, m) for r, i, m in rows}
+
+
+def _queue_new_policies(session: Session, campaign: Campaign, policies: list[Policy]) -> None:
+    """Queue each asked policy that has no trial at all yet (retries are proposed elsewhere)."""
+    iterations = {(p.run_id, p.iteration) for p in policies}
+    known: set[PolicyKey] = set()
+    for run_key, iteration in iterations:
+        rows = session.scalars(
+            select(Trial.policy_index).where(
+                Trial.campaign_id == campaign.id,
+                Trial.run_key == run_key,
+                Trial.iteration == iteration,
+            )
+        )
+        known.update((run_key, iteration, m) for m in rows)
+    fresh = [p for p in policies if _key(p) not in known]
+    per_iteration: dict[tuple[int, int], int] = defaultdict(int)
+    for policy in fresh:
+        per_iteration[(policy.run_id, policy.iteration)] += 1
+        session.add(_new_trial(campaign, policy, proposal=0))
+    for (run_key, iteration), count in per_iteration.items():
+        _open_iteration(session, campaign, run_key, iteration, count)
+
+
+def _propose(session: Session, campaign: Campaign, engine: Engine, key: PolicyKey) -> None:
+    """A fresh trial of a policy that already has (failed or invalidated) trials."""
+    run_key, iteration, policy_index = key
+    policy = next(p for p in engine.ask() if _key(p) == key)
+    proposals = session.scalars(
+        select(Trial.proposal).where(
+            Trial.campaign_id == campaign.id,
+            Trial.run_key == run_key,
+            Trial.iteration == iteration,
+            Trial.policy_index == policy_index,
+        )
+    ).all()
+    session.add(_new_trial(campaign, policy, proposal=max(proposals, default=-1) + 1))
+
+
+def _new_trial(campaign: Campaign, policy: Policy, proposal: int) -> Trial:
+    waiting = (
+        TrialStatus.awaiting_operator
+        if campaign.robot_kind == RobotKind.real
+        else TrialStatus.queued
+    )
+    return Trial(
+        campaign_id=campaign.id,
+        run_key=policy.run_id,
+        iteration=policy.iteration,
+        policy_index=policy.index,
+        proposal=proposal,
+        status=waiting,
+        values=dict(policy.values),
+        perturbation=dict(policy.perturbation),
+        seed=trial_seed(campaign.seed, policy.run_id, policy.iteration, policy.index),
+        attempts=0,
+        failures=0,
+        counted=False,
+    )
+
+
+def _open_iteration(
+    session: Session, campaign: Campaign, run_key: int, iteration: int, n_policies: int
+) -> None:
+    exists = session.scalar(
+        select(Iteration.id).where(
+            Iteration.campaign_id == campaign.id,
+            Iteration.run_key == run_key,
+            Iteration.iteration == iteration,
+        )
+    )
+    if exists is None:
+        session.add(
+            Iteration(
+                campaign_id=campaign.id,
+                run_key=run_key,
+                iteration=iteration,
+                status=IterationStatus.open,
+                n_policies=n_policies,
+            )
+        )
+
+
+def _close_iteration(session: Session, campaign: Campaign, report: IterationReport) -> None:
+    row = session.scalar(
+        select(Iteration).where(
+            Iteration.campaign_id == campaign.id,
+            Iteration.run_key == report.run_id,
+            Iteration.iteration == report.iteration,
+        )
+    )
+    if row is None:
+        row = Iteration(
+            campaign_id=campaign.id,
+            run_key=report.run_id,
+            iteration=report.iteration,
+            n_policies=report.n_policies,
+        )
+        session.add(row)
+    row.status = IterationStatus.closed
+    row.n_policies = report.n_policies
+    row.mean_fitness = report.mean_fitness
+    row.best_fitness = report.best_fitness
+    row.experiments = report.experiments
+    row.report = report.to_json()
+    row.closed_at = utcnow()
+    campaign.iteration = max(campaign.iteration, report.iteration)
+    run = session.scalar(
+        select(Run).where(Run.campaign_id == campaign.id, Run.run_key == report.run_id)
+    )
+    assert run is not None
+    run.best_fitness = report.best_fitness
+    run.best_values = dict(report.best_values)
+    emit(
+        session,
+        "iteration",
+        campaign.id,
+        run=report.run_id,
+        iteration=report.iteration,
+        mean_fitness=report.mean_fitness,
+        best_fitness=report.best_fitness,
+        experiments=report.experiments,
+        relevant=report.relevant,
+    )
+
+
+def _sync_runs(session: Session, campaign: Campaign, engine: Engine) -> None:
+    rows = {
+        run.run_key: run
+        for run in session.scalars(select(Run).where(Run.campaign_id == campaign.id))
+    }
+    for info in engine.runs:
+        row = rows.get(info.run_id)
+        if row is None:
+            row = Run(campaign_id=campaign.id, run_key=info.run_id)
+            session.add(row)
+        row.parent_key = info.parent_id
+        row.name = info.name
+        row.forked_at_iteration = info.forked_at_iteration
+        row.frozen = dict(info.frozen)
+        row.iteration = info.iteration
+        row.finished = info.finished

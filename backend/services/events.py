@@ -1,0 +1,29 @@
+"""Change events: written in the same transaction as the change, read by the SSE streams."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from sqlalchemy import select
+from sqlalchemy.orm import Session
+
+from backend.db.models import Event
+
+
+def emit(session: Session, kind: str, campaign_id: int | None, **payload: Any) -> None:
+    session.add(Event(kind=kind, campaign_id=campaign_id, payload=payload))
+
+
+def events_after(
+    session: Session, after_id: int, campaign_id: int | None, limit: int = 500
+) -> list[Event]:
+    """Events with id > ``after_id`` (of one campaign, or all), oldest first."""
+    query = select(Event).where(Event.id > after_id).order_by(Event.id).limit(limit)
+    if campaign_id is not None:
+        query = query.where(Event.campaign_id == campaign_id)
+    return list(session.scalars(query))
+
+
+def last_event_id(session: Session) -> int:
+    latest = session.scalar(select(Event.id).order_by(Event.id.desc()).limit(1))
+    return int(latest) if latest is not None else 0

@@ -1,0 +1,146 @@
+"""`stridelab campaign run --local`: a whole campaign in one command, on a temporary SQLite
+database, through the same queue code as the server, with a pool of local worker processes."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from pathlib import Path
+from typing import Any
+
+from sqlalchemy import select
+
+from backend.db.enums import CampaignStatus, IterationStatus, Role
+from backend.db.migrate import upgrade
+from backend.db.models import Campaign, Iteration, Run, Worker
+from backend.db.session import session_scope
+from backend.schemas.spec import CampaignSpec
+from backend.services import auth, campaigns, queue
+
+LOCAL_POLICY = queue.QueuePolicy(lease_s=24 * 3600.0, max_attempts=3, max_proposals=2)
+TrialResult = tuple[dict[str, Any], bytes, tuple[str, float, int]]
+
+
+def _simulate(claimed: dict[str, Any]) -> TrialResult:
+    """In a worker process: run one trial; metrics, recording bytes and its metadata."""
+    from sim_worker.worker import run_claimed
+
+    outcome = run_claimed(claimed)
+    recording = outcome.recording
+    meta = (recording.kind, recording.duration_s, recording.n_frames)
+    return outcome.metrics.model_dump(mode="json"), recording.to_bytes(), meta
+
+
+def iteration_line(row: Iteration, experiments: int) -> dict[str, Any]:
+    assert row.report is not None
+    return {
+        "run": row.run_key,
+        "iteration": row.iteration,
+        "best_fitness": row.best_fitness,
+        "mean_fitness": row.mean_fitness,
+        "experiments": experiments,
+        "relevant": list(row.report["relevant"]),
+        "values": dict(row.report["x_after"]),
+    }
+
+
+class LocalRun:
+    def __init__(self, spec: CampaignSpec, db_dir: Path, workers: int | None = None) -> None:
+        self.url = f"sqlite:///{db_dir / 'local.db'}"
+        self.workers = workers or os.cpu_count() or 1
+        upgrade(self.url)
+        with session_scope(self.url) as session:
+            user = auth.create_user(session, "local", Role.scientist, None)
+            campaign = campaigns.create_from_spec(session, spec, user.id)
+            campaigns.start(session, campaign)
+            self.campaign_id = campaign.id
+            self.worker_id = queue.register_worker(session, user.id, "local", "local").id
+        self.lines: list[dict[str, Any]] = []
+        self._seen: set[int] = set()
+
+    def _claim(self, limit: int) -> list[dict[str, Any]]:
+        with session_scope(self.url) as session:
+            worker = session.get_one(Worker, self.worker_id)
+            return [
+                {
+                    "trial_id": c.trial.id,
+                    "lease_id": c.lease_id,
+                    "values": c.trial.values,
+                    "seed": c.trial.seed,
+                    "task": c.campaign.spec["task"],
+                    "weights": c.campaign.spec["weights"],
+                }
+                for c in queue.claim(session, LOCAL_POLICY, worker, limit)
+            ]
+
+    def _finish(self, claimed: dict[str, Any], future: Future[TrialResult]) -> None:
+        with session_scope(self.url) as session:
+            error = future.exception()
+            if error is not None:
+                queue.report_failure(
+                    session, LOCAL_POLICY, claimed["trial_id"], claimed["lease_id"], repr(error)
+                )
+                return
+            metrics, recording, meta = future.result()
+            queue.submit_result(
+                session, claimed["trial_id"], claimed["lease_id"], metrics, recording, meta
+            )
+
+    def _new_lines(self) -> list[dict[str, Any]]:
+        with session_scope(self.url) as session:
+            rows = session.scalars(
+                select(Iteration)
+                .where(
+                    Iteration.campaign_id == self.campaign_id,
+                    Iteration.status == IterationStatus.closed,
+                )
+                .order_by(Iteration.closed_at, Iteration.id)
+            )
+            fresh = []
+            for row in rows:
+                if row.id in self._seen:
+                    continue
+                self._seen.add(row.id)
+                done = (self.lines[-1]["experiments"] if self.lines else 0) + row.n_policies
+                self.lines.append(iteration_line(row, done))
+                fresh.append(self.lines[-1])
+            return fresh
+
+    def run(self, on_iteration: Callable[[dict[str, Any]], None]) -> dict[str, Any]:
+        """Run to the end (or until the campaign pauses); ``on_iteration`` gets each line."""
+        with ProcessPoolExecutor(self.workers) as pool:
+            running: dict[Future[TrialResult], dict[str, Any]] = {}
+            while True:
+                for claimed in self._claim(self.workers - len(running)):
+                    running[pool.submit(_simulate, claimed)] = claimed
+                if not running:
+                    break
+                done, _ = wait(running, return_when=FIRST_COMPLETED)
+                for future in done:
+                    self._finish(running.pop(future), future)
+                for line in self._new_lines():
+                    on_iteration(line)
+        return self.summary()
+
+    def summary(self) -> dict[str, Any]:
+        with session_scope(self.url) as session:
+            campaign = session.get_one(Campaign, self.campaign_id)
+            engine = campaigns.load_engine(campaign)
+            best_run = session.scalars(
+                select(Run)
+                .where(Run.campaign_id == self.campaign_id, Run.best_fitness.is_not(None))
+                .order_by(Run.best_fitness.desc())
+            ).first()
+            return {
+                "campaign": {"id": campaign.id, "name": campaign.name},
+                "algorithm": campaign.algorithm,
+                "status": campaign.status,
+                "status_reason": campaign.status_reason,
+                "finished": campaign.status == CampaignStatus.finished and engine.finished,
+                "experiments": campaign.experiments,
+                "best_fitness": campaign.best_fitness,
+                "final_values": self.lines[-1]["values"] if self.lines else None,
+                "best_values": best_run.best_values if best_run else None,
+                "iterations": self.lines,
+            }

@@ -1,0 +1,98 @@
+"""Printing campaign progress: a line per iteration, and a progress bar on a terminal."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Any, TextIO
+
+from rich.console import Console
+from rich.progress import Progress
+
+from backend.client import Client
+from backend.schemas.spec import CampaignSpec
+
+DONE = ("finished", "cancelled")
+
+
+def format_line(line: dict[str, Any]) -> str:
+    relevant = ",".join(line["relevant"])
+    return (
+        f"run {line['run']} iteration {line['iteration']:>3}: best {line['best_fitness']:.4f} "
+        f"mean {line['mean_fitness']:.4f} experiments {line['experiments']} relevant {relevant}"
+    )
+
+
+class Printer:
+    """Lines to ``stream``; a progress bar too when it is a terminal."""
+
+    def __init__(self, total: int, stream: TextIO) -> None:
+        self.console = Console(file=stream, highlight=False, soft_wrap=True)
+        self.progress = Progress(console=self.console, transient=True, disable=not stream.isatty())
+        self.task = self.progress.add_task("iterations", total=total)
+
+    def __enter__(self) -> Printer:
+        self.progress.start()
+        return self
+
+    def __exit__(self, *_: object) -> None:
+        self.progress.stop()
+
+    def line(self, line: dict[str, Any]) -> None:
+        self.console.print(format_line(line))
+        self.progress.update(self.task, completed=max(line["iteration"], 0))
+
+
+def local_progress(
+    spec: CampaignSpec, folder: Path, workers: int | None, quiet: bool
+) -> dict[str, Any]:
+    """Run ``spec`` locally; lines go to stdout, or stderr when ``quiet`` (JSON on stdout)."""
+    from backend.services.local_run import LocalRun
+
+    run = LocalRun(spec, folder, workers)
+    with Printer(spec.n_iter, sys.stderr if quiet else sys.stdout) as printer:
+        return run.run(printer.line)
+
+
+def watch(server: str, token: str, campaign_id: int) -> None:
+    """Print the closed iterations of a campaign, then follow it live until it ends."""
+    with Client(server, token) as client:
+        campaign = client.campaign(campaign_id)
+        with Printer(campaign["n_iter"], sys.stdout) as printer:
+            last_id = 0
+            experiments = 0
+            for row in client.iterations(campaign_id):
+                if row["status"] == "closed":
+                    experiments += row["n_policies"]
+                    printer.line(_row_line(row, experiments))
+            if campaign["status"] in DONE:
+                return
+            for event in client.events(campaign_id, after=last_id or None):
+                if event["kind"] == "iteration":
+                    experiments += _policies(client, campaign_id, event)
+                    printer.line({**event, "experiments": experiments})
+                elif event["kind"] == "campaign" and event["status"] in DONE:
+                    printer.console.print(f"campaign {campaign_id} {event['status']}")
+                    return
+
+
+def _row_line(row: dict[str, Any], experiments: int) -> dict[str, Any]:
+    return {
+        "run": row["run_key"],
+        "iteration": row["iteration"],
+        "best_fitness": row["best_fitness"],
+        "mean_fitness": row["mean_fitness"],
+        "experiments": experiments,
+        "relevant": row["report"]["relevant"],
+    }
+
+
+def _policies(client: Client, campaign_id: int, event: dict[str, Any]) -> int:
+    rows = client.iterations(campaign_id)
+    return int(
+        next(
+            r["n_policies"]
+            for r in rows
+            if r["run_key"] == event["run"] and r["iteration"] == event["iteration"]
+        )
+    )

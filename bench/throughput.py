@@ -1,0 +1,125 @@
+"""Trial throughput through a real server and N workers, as a ratio of the trial runner alone.
+
+Runs a shortened paper PG campaign through `stridelab serve` (SQLite) and `stridelab worker`
+processes, then re-runs the very same trials (values, seeds) with `run_trial` in one process.
+
+    .venv/bin/python bench/throughput.py --iterations 2 --workers 1 --json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import tempfile
+import time
+from datetime import datetime
+from pathlib import Path
+from typing import Any
+
+import httpx
+import yaml
+
+from backend.db.enums import Role, TokenKind
+from backend.db.migrate import upgrade
+from backend.db.session import session_scope
+from backend.services import auth
+from sim_worker.worker import run_claimed
+
+ROOT = Path(__file__).resolve().parents[1]
+STRIDELAB = ROOT / ".venv" / "bin" / "stridelab"
+PORT = 8765
+
+
+def tokens(url: str) -> tuple[str, str]:
+    with session_scope(url) as session:
+        admin = auth.create_user(session, "bench", Role.admin, None)
+        worker = auth.create_user(session, "bench-workers", Role.worker, None)
+        return (
+            auth.issue_token(session, admin, "bench", TokenKind.api).token,
+            auth.issue_token(session, worker, "bench", TokenKind.api).token,
+        )
+
+
+def through_server(folder: Path, spec: dict[str, Any], n_workers: int) -> dict[str, Any]:
+    url = f"sqlite:///{folder / 'bench.db'}"
+    upgrade(url)
+    admin_token, worker_token = tokens(url)
+    env = {**os.environ, "STRIDELAB_DATABASE_URL": url, "STRIDELAB_WORKER_TOKEN": worker_token}
+    env["STRIDELAB_STATIC_DIR"] = str(folder / "none")
+    server = subprocess.Popen(
+        [str(STRIDELAB), "serve", "--port", str(PORT)], env=env, stderr=subprocess.DEVNULL
+    )
+    base = f"http://127.0.0.1:{PORT}"
+    try:
+        api = httpx.Client(base_url=base, headers={"Authorization": f"Bearer {admin_token}"})
+        for _ in range(300):
+            try:
+                api.get("/api/health")
+                break
+            except httpx.TransportError:
+                time.sleep(0.1)
+        campaign_id = api.post("/api/campaigns", params={"start": "true"}, json=spec).json()["id"]
+        workers = [
+            subprocess.Popen(
+                [str(STRIDELAB), "worker", "--server", base, "--exit-when-idle"],
+                env=env,
+                stderr=subprocess.DEVNULL,
+            )
+            for _ in range(n_workers)
+        ]
+        for worker in workers:
+            worker.wait()
+        exported = api.get(f"/api/campaigns/{campaign_id}/export.json").json()
+        attempts = [api.get(f"/api/trials/{t['id']}/attempts").json() for t in exported["trials"]]
+    finally:
+        server.terminate()
+        server.wait()
+    first = min(a["started_at"] for trial in attempts for a in trial)
+    last = max(t["finished_at"] for t in exported["trials"])
+    span_s = (_time(last) - _time(first)).total_seconds()
+    assert exported["campaign"]["status"] == "finished"
+    return {"trials": exported["trials"], "span_s": span_s}
+
+
+def _time(stamp: str) -> datetime:
+    return datetime.fromisoformat(stamp.replace("Z", "+00:00"))
+
+
+def runner_alone(trials: list[dict[str, Any]], spec: dict[str, Any]) -> float:
+    began = time.perf_counter()
+    for trial in trials:
+        claimed = {**trial, "task": spec["task"], "weights": spec["weights"]}
+        outcome = run_claimed(claimed)
+        assert outcome.metrics.fitness == trial["fitness"], "the same trial must give the same walk"
+    return time.perf_counter() - began
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--iterations", type=int, default=2)
+    parser.add_argument("--workers", type=int, default=1)
+    parser.add_argument("--spec", type=Path, default=ROOT / "examples" / "paper-pg.yaml")
+    parser.add_argument("--json", action="store_true")
+    args = parser.parse_args()
+    spec = yaml.safe_load(args.spec.read_text())
+    spec.pop("N_iter", None)
+    spec["n_iter"] = args.iterations
+    with tempfile.TemporaryDirectory() as folder:
+        served = through_server(Path(folder), spec, args.workers)
+    alone_s = runner_alone(served["trials"], spec)
+    n = len(served["trials"])
+    result = {
+        "trials": n,
+        "walk_s": spec["task"]["duration_s"],
+        "workers": args.workers,
+        "server_trials_per_s": round(n / served["span_s"], 3),
+        "runner_trials_per_s": round(n / alone_s, 3),
+        "ratio_per_worker": round(alone_s / served["span_s"] / args.workers, 3),
+    }
+    print(json.dumps(result) if args.json else "\n".join(f"{k}: {v}" for k, v in result.items()))
+
+
+if __name__ == "__main__":
+    main()

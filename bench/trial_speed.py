@@ -1,0 +1,89 @@
+"""Trial runner speed against the raw physics of the same model, on one core.
+
+    python bench/trial_speed.py --json
+
+Raw: one C rollout (mujoco.rollout) of the runner's own control sequence from the same initial
+state, and the same as a Python mj_step loop; no gait, no metrics, no recording. Runner:
+run_trial() end to end. Each figure is the best of --repeats runs of a --duration s line walk.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import time
+from collections.abc import Callable
+
+import mujoco
+from mujoco import rollout
+
+from sim_worker.gait import resolve_parameters
+from sim_worker.model import model_with_friction
+from sim_worker.tasks import Task
+from sim_worker.trial import STATE_SPEC, control_sequence, initial_state, run_trial
+
+
+def best_wall_s(run: Callable[[], object], repeats: int) -> float:
+    times = []
+    for _ in range(repeats):
+        started = time.perf_counter()
+        run()
+        times.append(time.perf_counter() - started)
+    return min(times)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--duration", type=float, default=15.0)
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    args = parser.parse_args()
+    task = Task(kind="line", duration_s=args.duration)
+    model = model_with_friction(None)
+    params = resolve_parameters({})
+    n_steps = round(task.duration_s / model.opt.timestep)
+    ctrl = control_sequence(model, params, task.gait_command(params["X_tot"]), n_steps)
+    start = initial_state(model, ctrl[0], 0.0)
+    data = mujoco.MjData(model)
+
+    def raw_rollout() -> None:
+        rollout.rollout(model, data, start, ctrl[None])
+
+    def raw_loop() -> None:
+        mujoco.mj_setState(model, data, start, STATE_SPEC)
+        for row in ctrl:
+            data.ctrl[:] = row
+            mujoco.mj_step(model, data)
+
+    def runner() -> None:
+        run_trial({}, task, seed=0)
+
+    runner()  # warm the model cache
+    raw_s = best_wall_s(raw_rollout, args.repeats)
+    loop_s = best_wall_s(raw_loop, args.repeats)
+    runner_s = best_wall_s(runner, args.repeats)
+    outcome = run_trial({}, task, seed=0)
+    result = {
+        "trial_sim_s": task.duration_s,
+        "timestep_s": float(model.opt.timestep),
+        "raw_sim_s_per_wall_s": task.duration_s / raw_s,
+        "raw_python_loop_sim_s_per_wall_s": task.duration_s / loop_s,
+        "runner_sim_s_per_wall_s": task.duration_s / runner_s,
+        "ratio": raw_s / runner_s,
+        "runner_wall_s": runner_s,
+        "fell": outcome.metrics.fell,
+        "mujoco": mujoco.__version__,
+        "cpu": platform.processor() or platform.machine(),
+        "cpus_available": len(os.sched_getaffinity(0)),
+    }
+    if args.json:
+        print(json.dumps(result))
+    else:
+        for key, value in result.items():
+            print(f"{key:>34}: {value}")
+
+
+if __name__ == "__main__":
+    main()

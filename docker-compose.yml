@@ -1,0 +1,68 @@
+# The lab on PostgreSQL with any number of simulation workers:
+#   STRIDELAB_WORKER_TOKEN=sl_$(openssl rand -hex 24) docker compose up --scale worker=8
+# `init` migrates, creates the first admin (password printed once, saved in the var volume) and
+# registers the worker token; workers reach the server over HTTP only (no database credentials).
+name: stridelab
+
+x-stridelab-image: &image
+  build: .
+  image: stridelab:latest
+
+services:
+  db:
+    image: postgres:15
+    environment:
+      POSTGRES_USER: stridelab
+      POSTGRES_PASSWORD: stridelab
+      POSTGRES_DB: stridelab
+    volumes:
+      - pgdata:/var/lib/postgresql/data
+    healthcheck:
+      test: ["CMD", "pg_isready", "-U", "stridelab"]
+      interval: 2s
+      retries: 30
+
+  init:
+    <<: *image
+    command: ["stridelab", "bootstrap"]
+    environment:
+      STRIDELAB_DATABASE_URL: postgresql+psycopg://stridelab:stridelab@db:5432/stridelab
+      STRIDELAB_VAR_DIR: /var/stridelab
+      STRIDELAB_WORKER_TOKEN: ${STRIDELAB_WORKER_TOKEN:?set STRIDELAB_WORKER_TOKEN=sl_<48 random hex>}
+    volumes:
+      - var:/var/stridelab
+    depends_on:
+      db:
+        condition: service_healthy
+
+  server:
+    <<: *image
+    command: ["stridelab", "serve", "--host", "0.0.0.0", "--port", "8000"]
+    environment:
+      STRIDELAB_DATABASE_URL: postgresql+psycopg://stridelab:stridelab@db:5432/stridelab
+      STRIDELAB_VAR_DIR: /var/stridelab
+    volumes:
+      - var:/var/stridelab
+    ports:
+      - "8000:8000"
+    depends_on:
+      init:
+        condition: service_completed_successfully
+    healthcheck:
+      test: ["CMD", "python", "-c", "import httpx; httpx.get('http://127.0.0.1:8000/api/health').raise_for_status()"]
+      interval: 2s
+      retries: 30
+
+  worker:
+    <<: *image
+    command: ["stridelab", "worker", "--server", "http://server:8000"]
+    environment:
+      STRIDELAB_WORKER_TOKEN: ${STRIDELAB_WORKER_TOKEN:?set STRIDELAB_WORKER_TOKEN}
+    stop_grace_period: 30s
+    depends_on:
+      server:
+        condition: service_healthy
+
+volumes:
+  pgdata:
+  var:

@@ -1,0 +1,45 @@
+/** Routes: everything but the log-in page needs a session; /operator needs the operator role. */
+import { Navigate, Route, Routes, useLocation } from "react-router-dom";
+import { can, useSession } from "./auth";
+import { Layout } from "./components/Layout";
+import { Empty, Loading } from "./components/States";
+import { CampaignPage } from "./pages/CampaignPage";
+import { CampaignsPage } from "./pages/CampaignsPage";
+import { ComparePage } from "./pages/ComparePage";
+import { IterationPage } from "./pages/IterationPage";
+import { LoginPage } from "./pages/LoginPage";
+import { NewCampaignPage } from "./pages/NewCampaignPage";
+import { OperatorPage } from "./operator/OperatorPage";
+import { TrialPage } from "./pages/TrialPage";
+
+export function App() {
+  const { token, me, loading } = useSession();
+  const location = useLocation();
+  if (!token) {
+    return (
+      <Routes>
+        <Route path="/login" element={<LoginPage />} />
+        <Route path="*" element={<Navigate to="/login" replace state={{ from: location.pathname + location.search }} />} />
+      </Routes>
+    );
+  }
+  if (loading || !me) return <Loading what="your session" />;
+  return (
+    <Layout>
+      <Routes>
+        <Route path="/" element={<CampaignsPage />} />
+        <Route path="/login" element={<Navigate to="/" replace />} />
+        <Route path="/campaigns/new" element={<NewCampaignPage />} />
+        <Route path="/campaigns/:campaignId" element={<CampaignPage />} />
+        <Route path="/campaigns/:campaignId/runs/:runKey/iterations/:iteration" element={<IterationPage />} />
+        <Route path="/trials/:trialId" element={<TrialPage />} />
+        <Route path="/compare" element={<ComparePage />} />
+        <Route
+          path="/operator/*"
+          element={can.operate(me.role) ? <OperatorPage /> : <Empty title="The operator page needs the operator role." />}
+        />
+        <Route path="*" element={<Empty title="No such page.">Go back to the campaign list from the menu.</Empty>} />
+      </Routes>
+    </Layout>
+  );
+}

@@ -1,0 +1,147 @@
+/** The dashboard's reads and writes as react-query hooks, and the live-event subscription. */
+import { useMutation, useQueries, useQuery, useQueryClient } from "@tanstack/react-query";
+import { useEffect, useState } from "react";
+import { api, unwrap } from "./client";
+import { followEvents, type LiveState } from "./live";
+import type { CampaignSpec } from "./types";
+
+const REFRESH_MS = 400;
+
+export type CampaignAction = "start" | "pause" | "resume" | "cancel";
+
+export const keys = {
+  campaigns: ["campaigns"] as const,
+  campaign: (id: number) => ["campaign", id] as const,
+};
+
+export function useCampaigns() {
+  return useQuery({
+    queryKey: keys.campaigns,
+    queryFn: async () => unwrap(await api.GET("/api/campaigns")),
+  });
+}
+
+export function useCampaign(id: number) {
+  return useQuery({
+    queryKey: [...keys.campaign(id), "summary"],
+    queryFn: async () =>
+      unwrap(await api.GET("/api/campaigns/{campaign_id}", { params: { path: { campaign_id: id } } })),
+  });
+}
+
+/** A campaign's runs and iterations together: the charts need both. */
+function learningQuery(id: number) {
+  return {
+    queryKey: [...keys.campaign(id), "learning"],
+    queryFn: async () => {
+      const path = { campaign_id: id };
+      const [runs, iterations] = await Promise.all([
+        api.GET("/api/campaigns/{campaign_id}/runs", { params: { path } }).then(unwrap),
+        api.GET("/api/campaigns/{campaign_id}/iterations", { params: { path } }).then(unwrap),
+      ]);
+      return { runs, iterations };
+    },
+  };
+}
+
+export function useLearning(id: number) {
+  return useQuery(learningQuery(id));
+}
+
+/** The learning data of several campaigns at once (the compare page). */
+export function useLearningOf(ids: readonly number[]) {
+  return useQueries({ queries: ids.map(learningQuery) });
+}
+
+export function useTrials(id: number, filter: { run_key?: number; iteration?: number } = {}) {
+  return useQuery({
+    queryKey: [...keys.campaign(id), "trials", filter],
+    queryFn: async () =>
+      unwrap(
+        await api.GET("/api/campaigns/{campaign_id}/trials", {
+          params: { path: { campaign_id: id }, query: filter },
+        }),
+      ),
+  });
+}
+
+export function useTrial(id: number) {
+  return useQuery({
+    queryKey: ["trial", id],
+    queryFn: async () => unwrap(await api.GET("/api/trials/{trial_id}", { params: { path: { trial_id: id } } })),
+  });
+}
+
+export function useDefaultSpec() {
+  return useQuery({
+    queryKey: ["defaults"],
+    queryFn: async () => unwrap(await api.GET("/api/campaigns/defaults")),
+    staleTime: Infinity,
+  });
+}
+
+export function useCampaignAction(id: number) {
+  const client = useQueryClient();
+  return useMutation({
+    mutationFn: async (action: CampaignAction) =>
+      unwrap(
+        await api.POST("/api/campaigns/{campaign_id}/{action}", {
+          params: { path: { campaign_id: id, action } },
+        }),
+      ),
+    onSuccess: () => {
+      void client.invalidateQueries({ queryKey: keys.campaign(id) });
+      void client.invalidateQueries({ queryKey: keys.campaigns });
+    },
+  });
+}
+
+export async function createCampaign(spec: CampaignSpec, start: boolean) {
+  return api.POST("/api/campaigns", { body: spec, params: { query: { start } } });
+}
+
+/**
+ * Follows the server's live events (of one campaign, or of all with null) and refetches what they
+ * touch, so pages update without reloading; returns the connection state for a "live" dot.
+ */
+export function useLive(campaignId: number | null): LiveState {
+  const client = useQueryClient();
+  const [state, setState] = useState<LiveState>("connecting");
+  useEffect(() => {
+    const abort = new AbortController();
+    const url = campaignId === null ? "/api/events" : `/api/campaigns/${campaignId}/events`;
+    // Many events arrive per iteration (one per trial): refetch at most every REFRESH_MS.
+    const touched = new Set<number>();
+    let timer: ReturnType<typeof setTimeout> | null = null;
+    const flush = () => {
+      timer = null;
+      void client.invalidateQueries({ queryKey: keys.campaigns });
+      for (const id of touched) void client.invalidateQueries({ queryKey: keys.campaign(id) });
+      touched.clear();
+    };
+    void followEvents(
+      url,
+      (event) => {
+        if (campaignId !== null) touched.add(campaignId);
+        try {
+          const payload = JSON.parse(event.data) as { campaign_id?: number | null };
+          if (typeof payload.campaign_id === "number") touched.add(payload.campaign_id);
+        } catch {
+          // not JSON (a keep-alive): refresh what this page shows
+        }
+        timer ??= setTimeout(flush, REFRESH_MS);
+      },
+      setState,
+      abort.signal,
+    );
+    return () => {
+      abort.abort();
+      if (timer) clearTimeout(timer);
+    };
+  }, [campaignId, client]);
+  return state;
+}
+
+export function exportUrl(id: number, format: "csv" | "json"): string {
+  return `/api/campaigns/${id}/export.${format}`;
+}

@@ -1,0 +1,63 @@
+/** Who is logged in: the session token (localStorage) and the user it belongs to, with their role. */
+import { useQuery, useQueryClient } from "@tanstack/react-query";
+import { createContext, useContext, useEffect, useState, type ReactNode } from "react";
+import { api, getToken, setToken, unwrap } from "./api/client";
+import type { Me } from "./api/types";
+
+export type Role = "admin" | "scientist" | "operator" | "viewer" | "worker";
+
+/** Who may do what in the dashboard; the server checks the same rules on every write. */
+export const can = {
+  steer: (role: string | undefined) => role === "admin" || role === "scientist",
+  operate: (role: string | undefined) => role === "admin" || role === "scientist" || role === "operator",
+};
+
+interface Session {
+  token: string | null;
+  me: Me | undefined;
+  loading: boolean;
+  logIn: (username: string, password: string) => Promise<void>;
+  logOut: () => void;
+}
+
+const SessionContext = createContext<Session | null>(null);
+
+export function SessionProvider({ children }: { children: ReactNode }) {
+  const [token, setTokenState] = useState(getToken);
+  const queryClient = useQueryClient();
+  useEffect(() => {
+    const sync = () => setTokenState(getToken());
+    window.addEventListener("stridelab:auth", sync);
+    window.addEventListener("storage", sync);
+    return () => {
+      window.removeEventListener("stridelab:auth", sync);
+      window.removeEventListener("storage", sync);
+    };
+  }, []);
+  const me = useQuery({
+    queryKey: ["me", token],
+    queryFn: async () => unwrap(await api.GET("/api/auth/me")),
+    enabled: token !== null,
+    retry: false,
+  });
+  const session: Session = {
+    token,
+    me: me.data,
+    loading: token !== null && me.isPending,
+    async logIn(username, password) {
+      const answer = unwrap(await api.POST("/api/auth/login", { body: { username, password } }));
+      setToken(answer.access_token);
+    },
+    logOut() {
+      setToken(null);
+      queryClient.clear();
+    },
+  };
+  return <SessionContext.Provider value={session}>{children}</SessionContext.Provider>;
+}
+
+export function useSession(): Session {
+  const session = useContext(SessionContext);
+  if (!session) throw new Error("useSession outside SessionProvider");
+  return session;
+}

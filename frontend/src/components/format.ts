@@ -1,0 +1,25 @@
+/** Number and date formatting shared by tables and charts. */
+
+export function fmt(value: number | null | undefined, digits = 3): string {
+  if (value === null || value === undefined || Number.isNaN(value)) return "–";
+  return value.toFixed(digits);
+}
+
+export function fmtPercent(fraction: number, digits = 0): string {
+  return `${(fraction * 100).toFixed(digits)}%`;
+}
+
+export function fmtDate(iso: string | null | undefined): string {
+  if (!iso) return "–";
+  return new Date(iso).toLocaleString(undefined, { dateStyle: "medium", timeStyle: "short" });
+}
+
+/** A distinct, colour-blind-friendly colour per series index (Okabe–Ito, then Tableau). */
+const PALETTE = [
+  "#0072B2", "#E69F00", "#009E73", "#CC79A7", "#D55E00", "#56B4E9", "#F0E442", "#000000",
+  "#8c564b", "#7f7f7f", "#bcbd22",
+];
+
+export function colour(index: number): string {
+  return PALETTE[index % PALETTE.length]!;
+}

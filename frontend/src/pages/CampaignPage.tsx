@@ -1,0 +1,234 @@
+/** One campaign: its learning, parameters, relevance, run tree, experiments, iterations and trials. */
+import { useState } from "react";
+import { Link, useParams } from "react-router-dom";
+import { parameterBoxes, runSummaries, specNumber } from "../api/adapters";
+import { useCampaign, useLearning, useLive, useTrials } from "../api/queries";
+import type { Campaign, Iteration, Run } from "../api/types";
+import { LiveDot, Progress, StatusBadge } from "../components/bits";
+import {
+  ExperimentsChart,
+  LearningCurveChart,
+  OverlayChart,
+  ParameterPathsChart,
+  RelevanceChart,
+} from "../components/charts";
+import { Controls } from "../components/Controls";
+import { fmt, fmtDate, fmtPercent } from "../components/format";
+import { Empty, QueryView } from "../components/States";
+import { TrialTable } from "../components/TrialTable";
+import { experimentsRows, savedFraction } from "../transforms/experiments";
+import { learningCurve, overlay } from "../transforms/learningCurve";
+import { parameterPaths } from "../transforms/parameterPaths";
+import { branchFreezes, frozenParameters, relevanceRows } from "../transforms/relevance";
+import { runTree } from "../transforms/runTree";
+import type { RunSummary } from "../transforms/types";
+
+export function CampaignPage() {
+  const id = Number(useParams().campaignId);
+  const campaign = useCampaign(id);
+  const live = useLive(id);
+  return (
+    <QueryView query={campaign} what="the campaign">
+      {(c) => (
+        <section className="page">
+          <div className="page-head">
+            <div>
+              <h1>{c.name}</h1>
+              <div className="sub">
+                <StatusBadge status={c.status} /> {c.algorithm.toUpperCase()}
+                {c.spec.split ? " with run splitting" : ""} · {c.robot_kind} robot · seed {c.seed} · created{" "}
+                {fmtDate(c.created_at)} · <LiveDot state={live} />
+              </div>
+              {c.status_reason && <div className="notice">{c.status_reason}</div>}
+            </div>
+            <Controls campaign={c} />
+          </div>
+          <Learning campaign={c} />
+        </section>
+      )}
+    </QueryView>
+  );
+}
+
+function Stats({ campaign, run }: { campaign: Campaign; run: RunSummary | undefined }) {
+  const k = parameterBoxes(campaign).filter((b) => b.learned).length;
+  const Lambda = specNumber(campaign, "Lambda", 2);
+  const first = run?.iterations[0];
+  return (
+    <div className="stats">
+      <div className="stat"><div className="label">Progress</div><div className="value" data-testid="campaign-progress"><Progress done={campaign.iteration} total={campaign.n_iter} /></div></div>
+      <div className="stat"><div className="label">Experiments used</div><div className="value" data-testid="experiments-used">{campaign.experiments}</div>
+        <div className="muted">PG would use {Lambda * k * campaign.n_iter} (Λ·k·N_iter)</div></div>
+      <div className="stat"><div className="label">Best fitness</div><div className="value" data-testid="campaign-best">{fmt(campaign.best_fitness)}</div></div>
+      <div className="stat"><div className="label">Initial fitness F₀</div><div className="value">{fmt(first?.meanFitness)}</div></div>
+      <div className="stat"><div className="label">Learned parameters</div><div className="value">k = {k}</div>
+        <div className="muted">p = Λ·k = {Lambda * k} policies / iteration</div></div>
+    </div>
+  );
+}
+
+function Learning({ campaign }: { campaign: Campaign }) {
+  const learning = useLearning(campaign.id);
+  const [runKey, setRunKey] = useState<number | null>(null);
+  return (
+    <QueryView query={learning} what="the learning data">
+      {({ runs, iterations }) => {
+        const summaries = runSummaries(runs, iterations.filter((it) => it.status === "closed"));
+        const run = summaries.find((r) => r.id === runKey) ?? summaries[0];
+        return (
+          <>
+            <Stats campaign={campaign} run={run} />
+            {summaries.length > 1 && (
+              <div className="toolbar" style={{ marginBottom: "1rem" }}>
+                <label>Run shown:{" "}
+                  <select value={run?.id} onChange={(e) => setRunKey(Number(e.target.value))} aria-label="run shown">
+                    {summaries.map((r) => <option key={r.id} value={r.id}>{r.label}</option>)}
+                  </select>
+                </label>
+              </div>
+            )}
+            {!run || run.iterations.length === 0 ? (
+              <Empty title={campaign.status === "draft" ? "This campaign has not started." : "No iteration has finished yet."}>
+                {campaign.status === "draft"
+                  ? "Press Start: its first iteration's trials go to the simulation workers."
+                  : campaign.status === "running"
+                    ? "The charts fill in as soon as the first iteration's trials are all in; this page updates by itself."
+                    : "Resume the campaign to go on learning."}
+              </Empty>
+            ) : (
+              <RunCharts campaign={campaign} run={run} runs={summaries} />
+            )}
+            {summaries.length > 1 && <RunTreeSection runs={runs} summaries={summaries} />}
+            <IterationsSection campaign={campaign} iterations={iterations.filter((it) => it.run_key === (run?.id ?? 0))} />
+            <TrialsSection campaign={campaign} />
+          </>
+        );
+      }}
+    </QueryView>
+  );
+}
+
+function RunCharts({ campaign, run, runs }: { campaign: Campaign; run: RunSummary; runs: RunSummary[] }) {
+  const boxes = parameterBoxes(campaign);
+  const learned = boxes.filter((b) => b.learned).map((b) => b.name);
+  const frozen = [...frozenParameters(run.iterations), ...branchFreezes(run, runs)].sort((a, b) => a.iteration - b.iteration);
+  const experiments = experimentsRows(run.iterations, specNumber(campaign, "Lambda", 2), learned.length);
+  const saved = savedFraction(experiments);
+  return (
+    <>
+      <div className="grid grid-2">
+        <LearningCurveChart points={learningCurve(run.iterations)} />
+        <ParameterPathsChart rows={parameterPaths(boxes, run.iterations)} names={learned} />
+        <RelevanceChart rows={relevanceRows(run.iterations)} names={learned} threshold={specNumber(campaign, "T_r", 0)} frozen={frozen} />
+        <ExperimentsChart rows={experiments} usedName={`${run.label} (eq. ${campaign.algorithm === "pg" && frozen.length === 0 ? 3 : 4})`} />
+      </div>
+      <section className="card">
+        <h2>Frozen parameters (Table 2)</h2>
+        {frozen.length === 0 ? (
+          <p className="muted">
+            {campaign.algorithm === "pg" && !campaign.spec.split
+              ? "Plain PG learns every parameter throughout; the relevance chart shows which ones PGPR would freeze."
+              : "No parameter has fallen below T_r yet (relevance is only acted on from iteration PR_start)."}
+          </p>
+        ) : (
+          <p data-testid="frozen-list">
+            {frozen.map((f) => (
+              <span key={`${f.name}-${f.branch ?? ""}`} className="frozen">
+                {f.name} = {fmt(f.value)} ({f.iteration}){f.branch && ` → ${f.branch}`}
+              </span>
+            ))}
+            {" "}· N = {experiments.at(-1)?.used} experiments ({saved > 0 ? "-" : ""}{fmtPercent(saved)} against PG)
+          </p>
+        )}
+      </section>
+    </>
+  );
+}
+
+function RunTreeSection({ runs, summaries }: { runs: Run[]; summaries: RunSummary[] }) {
+  const nodes = runTree(summaries);
+  const rows = overlay(nodes.map((n) => ({ name: n.run.label, points: n.curve })), "bestSoFar");
+  return (
+    <section className="grid grid-2">
+      <OverlayChart title="Split runs: best fitness so far" note="each branch from the iteration it split off" rows={rows} names={nodes.map((n) => n.run.label)} />
+      <div className="card">
+        <h2>Run tree (Table 3)</h2>
+        <table>
+          <thead><tr><th>Run</th><th className="num">Split at</th><th>Fixed</th><th className="num">F₀</th><th className="num">Max fitness</th><th className="num">Iterations</th></tr></thead>
+          <tbody>
+            {nodes.map((n) => {
+              const row = runs.find((r) => r.run_key === n.run.id);
+              return (
+                <tr key={n.run.id}>
+                  <td style={{ paddingLeft: `${0.6 + n.depth * 1.2}rem` }}>{n.depth > 0 ? "└ " : ""}{n.run.label}</td>
+                  <td className="num">{n.run.splitIteration ?? "–"}</td>
+                  <td className="mono">{Object.entries(row?.frozen ?? {}).map(([k, v]) => `${k}=${fmt(v)}`).join(", ") || "–"}</td>
+                  <td className="num">{fmt(n.firstFitness)}</td>
+                  <td className="num">{fmt(n.maxFitness)}</td>
+                  <td className="num">{row?.iteration ?? n.curve.length}{row?.finished ? " ✓" : ""}</td>
+                </tr>
+              );
+            })}
+          </tbody>
+        </table>
+      </div>
+    </section>
+  );
+}
+
+function IterationsSection({ campaign, iterations }: { campaign: Campaign; iterations: Iteration[] }) {
+  if (iterations.length === 0) return null;
+  return (
+    <section>
+      <h2>Iterations</h2>
+      <div className="table-wrap">
+        <table data-testid="iteration-table">
+          <thead><tr><th>Iteration</th><th>Status</th><th className="num">Policies p<sup>i</sup></th><th className="num">Mean fitness</th><th className="num">Best so far</th><th className="num">Experiments</th><th>Frozen here</th><th /></tr></thead>
+          <tbody>
+            {[...iterations].reverse().map((it) => (
+              <tr key={it.id}>
+                <td>{it.iteration}</td>
+                <td><StatusBadge status={it.status} /></td>
+                <td className="num">{it.n_policies}</td>
+                <td className="num">{fmt(it.mean_fitness)}</td>
+                <td className="num">{fmt(it.best_fitness)}</td>
+                <td className="num">{it.experiments ?? "–"}</td>
+                <td>{((it.report?.frozen_now as string[] | undefined) ?? []).join(", ") || "–"}</td>
+                <td><Link to={`/campaigns/${campaign.id}/runs/${it.run_key}/iterations/${it.iteration}`}>gradient &amp; trials →</Link></td>
+              </tr>
+            ))}
+          </tbody>
+        </table>
+      </div>
+    </section>
+  );
+}
+
+const TRIALS_SHOWN = 40;
+
+function TrialsSection({ campaign }: { campaign: Campaign }) {
+  const trials = useTrials(campaign.id);
+  const [all, setAll] = useState(false);
+  return (
+    <section>
+      <h2>Trials</h2>
+      <QueryView query={trials} what="trials">
+        {(list) =>
+          list.length === 0 ? (
+            <Empty title="No trials yet.">{campaign.status === "draft" ? "Start the campaign to queue its first iteration." : "Trials appear as the engine proposes them."}</Empty>
+          ) : (
+            <>
+              <TrialTable trials={[...list].reverse().slice(0, all ? undefined : TRIALS_SHOWN)} best={campaign.best_fitness} />
+              {list.length > TRIALS_SHOWN && (
+                <p className="muted">
+                  {all ? `All ${list.length} trials.` : `The latest ${TRIALS_SHOWN} of ${list.length} trials; each iteration's page lists its own.`}{" "}
+                  <button type="button" onClick={() => setAll(!all)}>{all ? "Show fewer" : `Show all ${list.length}`}</button>
+                </p>
+              )}
+            </>
+          )
+        }
+      </QueryView>
+    </section>
+  );
+}

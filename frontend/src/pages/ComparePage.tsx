@@ -1,0 +1,125 @@
+/** Campaigns side by side: their settings and results, and their curves overlaid. */
+import { Link, useSearchParams } from "react-router-dom";
+import { parameterBoxes, runSummaries, specNumber } from "../api/adapters";
+import { useCampaigns, useLearningOf, useLive } from "../api/queries";
+import type { Campaign } from "../api/types";
+import { LiveDot, StatusBadge } from "../components/bits";
+import { BandChart, OverlayChart } from "../components/charts";
+import { fmt } from "../components/format";
+import { Empty, ErrorState, Loading, QueryView } from "../components/States";
+import { experimentsRows } from "../transforms/experiments";
+import { learningCurve, meanStdBand, overlay, type CurvePoint } from "../transforms/learningCurve";
+
+const SETTINGS: [string, string][] = [["eta", "η"], ["Lambda", "Λ"], ["T_r", "T_r"], ["PR_start", "PR_start"], ["forgetting", "λ"]];
+
+export function ComparePage() {
+  const [search, setSearch] = useSearchParams();
+  const ids = (search.get("ids") ?? "").split(",").map(Number).filter((n) => Number.isInteger(n) && n > 0);
+  const campaigns = useCampaigns();
+  const live = useLive(null);
+  const toggle = (id: number) => {
+    const next = ids.includes(id) ? ids.filter((x) => x !== id) : [...ids, id];
+    setSearch(next.length ? { ids: next.join(",") } : {});
+  };
+  return (
+    <section className="page">
+      <div className="page-head">
+        <div>
+          <h1>Compare campaigns</h1>
+          <div className="sub">Pick two or more; repeated runs of one algorithm are also shown as mean ± std. <LiveDot state={live} /></div>
+        </div>
+      </div>
+      <QueryView query={campaigns} what="campaigns">
+        {(list) =>
+          list.length === 0 ? (
+            <Empty title="No campaigns to compare yet."><Link to="/campaigns/new">Create a campaign</Link> first.</Empty>
+          ) : (
+            <>
+              <div className="toolbar picker">
+                {list.map((c) => (
+                  <label key={c.id} className="chip">
+                    <input type="checkbox" checked={ids.includes(c.id)} onChange={() => toggle(c.id)} /> {c.name}
+                  </label>
+                ))}
+              </div>
+              {ids.length < 2 ? (
+                <Empty title="Select at least two campaigns above." />
+              ) : (
+                <Comparison campaigns={ids.map((id) => list.find((c) => c.id === id)).filter((c): c is Campaign => !!c)} />
+              )}
+            </>
+          )
+        }
+      </QueryView>
+    </section>
+  );
+}
+
+/** Names must be unique as chart columns: add the id where two campaigns share a name. */
+function seriesName(campaign: Campaign, all: Campaign[]): string {
+  return all.filter((c) => c.name === campaign.name).length > 1 ? `${campaign.name} #${campaign.id}` : campaign.name;
+}
+
+function Comparison({ campaigns }: { campaigns: Campaign[] }) {
+  const learning = useLearningOf(campaigns.map((c) => c.id));
+  const failed = learning.find((q) => q.error);
+  if (failed) return <ErrorState error={failed.error} retry={() => void failed.refetch()} />;
+  if (learning.some((q) => q.isPending)) return <Loading what="the learning curves" />;
+  const series = campaigns.map((campaign, k) => {
+    const data = learning[k]!.data!;
+    const runs = runSummaries(data.runs, data.iterations.filter((it) => it.status === "closed"));
+    const learned = parameterBoxes(campaign).filter((b) => b.learned).length;
+    return {
+      campaign,
+      name: seriesName(campaign, campaigns),
+      curve: learningCurve(runs[0]?.iterations ?? []),
+      experiments: experimentsRows(runs.flatMap((r) => r.iterations), specNumber(campaign, "Lambda", 2), learned),
+    };
+  });
+  const names = series.map((s) => s.name);
+  const byAlgorithm = new Map<string, { name: string; points: CurvePoint[] }[]>();
+  for (const s of series) {
+    const group = s.campaign.algorithm.toUpperCase();
+    byAlgorithm.set(group, [...(byAlgorithm.get(group) ?? []), { name: s.name, points: s.curve }]);
+  }
+  const experiments = overlay(series.map((s) => ({ name: s.name, points: s.experiments })), "used");
+  return (
+    <>
+      <div className="table-wrap" style={{ marginBottom: "1rem" }}>
+        <table data-testid="compare-table" className="symbols">
+          <thead>
+            <tr><th>Campaign</th><th>Algorithm</th><th>Status</th><th className="num">Iterations</th><th className="num">Experiments</th>
+              <th className="num">F₀</th><th className="num">Best fitness</th>
+              {SETTINGS.map(([key, label]) => <th key={key} className="num">{label}</th>)}<th className="num">seed</th></tr>
+          </thead>
+          <tbody>
+            {series.map(({ campaign: c, curve, name }) => (
+              <tr key={c.id}>
+                <td><Link to={`/campaigns/${c.id}`}>{name}</Link></td>
+                <td>{c.algorithm.toUpperCase()}{c.spec.split ? " + split" : ""}</td>
+                <td><StatusBadge status={c.status} /></td>
+                <td className="num">{c.iteration} / {c.n_iter}</td>
+                <td className="num">{c.experiments}</td>
+                <td className="num">{fmt(curve[0]?.mean)}</td>
+                <td className="num">{fmt(c.best_fitness)}</td>
+                {SETTINGS.map(([key]) => <td key={key} className="num">{specNumber(c, key, Number.NaN)}</td>)}
+                <td className="num">{c.seed}</td>
+              </tr>
+            ))}
+          </tbody>
+        </table>
+      </div>
+      <div className="grid grid-2">
+        <OverlayChart title="Best fitness so far" note="the root run of each campaign" rows={overlay(series.map((s) => ({ name: s.name, points: s.curve })), "bestSoFar")} names={names} />
+        <OverlayChart title="Mean fitness per iteration" rows={overlay(series.map((s) => ({ name: s.name, points: s.curve })), "mean")} names={names} />
+        <OverlayChart title="Experiments used (cumulative)" note="all runs; PGPR's p^i = Λ·|J^i| shrinks as parameters freeze (eq. 4)" rows={experiments} names={names} />
+        {[...byAlgorithm.entries()]
+          .filter(([, curves]) => curves.length >= 2)
+          .map(([algorithm, curves]) => (
+            <BandChart key={algorithm} title={`${algorithm}: best so far, repeated runs`} band={meanStdBand(curves.map((c) => c.points), "bestSoFar")}
+              runs={{ name: algorithm, rows: overlay(curves, "bestSoFar") }} />
+          ))}
+      </div>
+    </>
+  );
+}

@@ -1,0 +1,212 @@
+/** Create a campaign: every field of the spec, defaults from the server, errors at their fields. */
+import { useQuery } from "@tanstack/react-query";
+import { useEffect, useState, type FormEvent, type ReactNode } from "react";
+import { Link, useNavigate, useSearchParams } from "react-router-dom";
+import { api, unwrap } from "../api/client";
+import { createCampaign, useDefaultSpec } from "../api/queries";
+import type { CampaignSpec } from "../api/types";
+import { can, useSession } from "../auth";
+import { Empty, ErrorState, Loading } from "../components/States";
+import { branchForm, formFromSpec, specFromForm, TASK_FIELDS, withTaskKind, type SpecForm } from "../transforms/specForm";
+import { FORM, fieldErrors } from "../transforms/validation";
+
+type Errors = Record<string, string>;
+
+/** The form's starting point: the server's defaults (the paper's PG set-up), or a branch's parent. */
+function useStartingForm(fromId: number | null) {
+  const defaults = useDefaultSpec();
+  const parent = useQuery({
+    queryKey: ["branch-source", fromId],
+    enabled: fromId !== null,
+    queryFn: async () => {
+      const path = { campaign_id: fromId! };
+      const [campaign, runs] = await Promise.all([
+        api.GET("/api/campaigns/{campaign_id}", { params: { path } }).then(unwrap),
+        api.GET("/api/campaigns/{campaign_id}/runs", { params: { path } }).then(unwrap),
+      ]);
+      const best = [...runs].sort((a, b) => (b.best_fitness ?? -Infinity) - (a.best_fitness ?? -Infinity))[0];
+      return branchForm(formFromSpec(campaign.spec), campaign.name, best?.best_values ?? {}, Object.keys(best?.frozen ?? {}));
+    },
+  });
+  if (fromId !== null) return { form: parent.data, error: parent.error, retry: parent.refetch };
+  return { form: defaults.data && formFromSpec(defaults.data), error: defaults.error, retry: defaults.refetch };
+}
+
+export function NewCampaignPage() {
+  const [search] = useSearchParams();
+  const fromId = search.get("from") ? Number(search.get("from")) : null;
+  const { me } = useSession();
+  const start = useStartingForm(fromId);
+  if (!can.steer(me?.role)) return <Empty title="Creating campaigns needs the scientist role.">Ask an admin to grant it.</Empty>;
+  if (start.error) return <ErrorState error={start.error} retry={() => void start.retry()} />;
+  if (!start.form) return <Loading what="the default set-up" />;
+  return <SpecEditor initial={start.form} branchOf={fromId} />;
+}
+
+function SpecEditor({ initial, branchOf }: { initial: SpecForm; branchOf: number | null }) {
+  const navigate = useNavigate();
+  const [form, setForm] = useState(initial);
+  const [errors, setErrors] = useState<Errors>({});
+  const [startNow, setStartNow] = useState(true);
+  const [busy, setBusy] = useState(false);
+  const robots = useQuery({
+    queryKey: ["robots"],
+    queryFn: async () => unwrap(await api.GET("/api/robots")),
+    enabled: form.scalars.robot_kind === "real",
+  });
+  useEffect(() => setForm(initial), [initial]);
+
+  const set = (path: string, value: string | boolean) =>
+    setForm((f) => (path === "task.kind" ? withTaskKind(f, String(value)) : { ...f, scalars: { ...f.scalars, [path]: value } }));
+  const setParam = (index: number, key: string, value: string | boolean) =>
+    setForm((f) => ({ ...f, parameters: f.parameters.map((p, k) => (k === index ? { ...p, [key]: value } : p)) }));
+  const paper = (algorithm: "pg" | "pgpr") =>
+    setForm((f) => ({ ...f, scalars: { ...f.scalars, algorithm, name: `${algorithm.toUpperCase()}, paper section 6.1` } }));
+
+  async function submit(event: FormEvent) {
+    event.preventDefault();
+    setBusy(true);
+    setErrors({});
+    try {
+      const result = await createCampaign(specFromForm(form) as CampaignSpec, startNow);
+      if (result.data) {
+        navigate(`/campaigns/${result.data.id}`);
+        return;
+      }
+      const detail = (result.error as { detail?: unknown } | undefined)?.detail;
+      setErrors(result.response.status === 422 ? fieldErrors(detail, form.parameters.map((p) => p.name)) : { [FORM]: String(detail ?? result.response.statusText) });
+    } catch {
+      setErrors({ [FORM]: "The server cannot be reached: is `make run` still running?" });
+    } finally {
+      setBusy(false);
+    }
+  }
+
+  const field = (path: string, label: ReactNode, hint?: string, props: { type?: string; step?: string } = { type: "number", step: "any" }) => (
+    <Field path={path} label={label} hint={hint} error={errors[path]}>
+      <input name={path} {...props} value={String(form.scalars[path] ?? "")} onChange={(e) => set(path, e.target.value)} aria-invalid={!!errors[path]} />
+    </Field>
+  );
+  const select = (path: string, label: ReactNode, options: [string, string][]) => (
+    <Field path={path} label={label} error={errors[path]}>
+      <select name={path} value={String(form.scalars[path] ?? "")} onChange={(e) => set(path, e.target.value)} aria-invalid={!!errors[path]}>
+        {options.map(([value, text]) => <option key={value} value={value}>{text}</option>)}
+      </select>
+    </Field>
+  );
+  const taskKind = String(form.scalars["task.kind"] ?? "circle");
+  const shownErrors = new Set([...Object.keys(form.scalars), ...form.parameters.flatMap((p) => ["name", "lower", "upper", "initial", "eps", "learned"].map((k) => `parameters.${p.name}.${k}`))]);
+  const elsewhere = Object.entries(errors).filter(([key]) => key !== FORM && !shownErrors.has(key));
+  const learnedCount = form.parameters.filter((p) => p.learned).length;
+
+  return (
+    <form className="page" onSubmit={submit} noValidate>
+      <div className="page-head">
+        <div>
+          <h1>{branchOf ? "Branch a campaign" : "New campaign"}</h1>
+          <div className="sub">
+            {branchOf ? <>From <Link to={`/campaigns/${branchOf}`}>campaign {branchOf}</Link>: its set-up, starting at its best parameters.</> : "Defaults: the paper's section 6.1 set-up (k = 8 learned parameters, Λ = 2, N_iter = 20, a circle)."}
+          </div>
+        </div>
+        {!branchOf && (
+          <div className="toolbar">
+            <span className="muted">Start from the paper:</span>
+            <button type="button" onClick={() => paper("pg")}>PG example</button>
+            <button type="button" onClick={() => paper("pgpr")}>PGPR example</button>
+          </div>
+        )}
+      </div>
+      {(errors[FORM] || elsewhere.length > 0 || Object.keys(errors).length > 0) && (
+        <div className="state state-error" role="alert" style={{ marginBottom: "1rem" }}>
+          <strong>The server refused the campaign{Object.keys(errors).length > 1 ? `: ${Object.keys(errors).length} problems` : ""}.</strong>
+          <div className="state-next">{errors[FORM] ?? "Fix the fields marked in red below and create it again."}</div>
+          {elsewhere.map(([key, msg]) => <div key={key} className="field-error">{key}: {msg}</div>)}
+        </div>
+      )}
+      <fieldset>
+        <legend>Campaign</legend>
+        <div className="form-grid">
+          {field("name", "Name", undefined, { type: "text" })}
+          {select("algorithm", "Algorithm", [["pg", "PG (section 4.1)"], ["pgpr", "PGPR (section 4.2, Fig. 5)"]])}
+          <Field path="split" label="Split runs" hint="section 6.1.2: fork a branch at each freeze" error={errors.split}>
+            <input type="checkbox" name="split" checked={form.scalars.split === true} onChange={(e) => set("split", e.target.checked)} />
+          </Field>
+          {field("seed", "Seed", "same seed, same campaign", { type: "number", step: "1" })}
+          {select("robot_kind", "Robot", [["simulated", "simulated (MuJoCo)"], ["real", "real NAO (operator scores)"]])}
+          {form.scalars.robot_kind === "real" && (
+            <Field path="robot_name" label="Robot name" error={errors.robot_name}>
+              <select name="robot_name" value={String(form.scalars.robot_name ?? "")} onChange={(e) => set("robot_name", e.target.value)} aria-invalid={!!errors.robot_name}>
+                <option value="">choose a robot…</option>
+                {(robots.data ?? []).map((r) => <option key={r.id} value={r.name}>{r.name}</option>)}
+              </select>
+            </Field>
+          )}
+        </div>
+      </fieldset>
+      <fieldset>
+        <legend>Learning</legend>
+        <div className="form-grid">
+          {field("eta", "Step size η", "Fig. 5 line 19")}
+          {select("eta_mode", "η is", [["fraction", "a fraction of each range Δj"], ["absolute", "absolute (parameter units)"]])}
+          {field("Lambda", "Λ", `p = Λ·k = ${Number(form.scalars.Lambda) * learnedCount || "?"} policies`, { type: "number", step: "1" })}
+          {field("n_iter", "N_iter", "iterations", { type: "number", step: "1" })}
+          {field("T_r", "Relevance threshold T_r", "PGPR freezes below it")}
+          {field("PR_start", "PR_start", "no freeze before this iteration", { type: "number", step: "1" })}
+          {field("forgetting", "Forgetting factor λ", "in ]0, 1[")}
+        </div>
+      </fieldset>
+      <fieldset>
+        <legend>Task and fitness</legend>
+        <div className="form-grid">
+          {select("task.kind", "Task", [["circle", "walk a circle"], ["line", "walk a straight line"], ["turn", "turn on the spot"]])}
+          {field("task.duration_s", "Duration (s)")}
+          {(TASK_FIELDS[taskKind] ?? []).includes("task.speed_m_per_s") && field("task.speed_m_per_s", "Speed (m/s)", "empty: the default")}
+          {(TASK_FIELDS[taskKind] ?? []).includes("task.radius_m") && field("task.radius_m", "Radius (m)", "signed: + turns left")}
+          {(TASK_FIELDS[taskKind] ?? []).includes("task.omega_rad_per_s") && field("task.omega_rad_per_s", "Yaw rate (rad/s)", "signed")}
+          {field("weights.lambda_L", "Weight λ_L", "eq. 6: F = λ_L·L + λ_P·P")}
+          {field("weights.lambda_P", "Weight λ_P")}
+        </div>
+      </fieldset>
+      <fieldset>
+        <legend>Parameters (k = {learnedCount} learned)</legend>
+        <table className="params-table symbols" data-testid="parameter-table">
+          <thead><tr><th>Learned</th><th>Parameter</th><th>Lower</th><th>Upper</th><th>Initial X⁰</th><th>ε</th></tr></thead>
+          <tbody>
+            {form.parameters.map((p, index) => {
+              const error = (key: string) => errors[`parameters.${p.name}.${key}`];
+              return (
+                <tr key={p.name} data-parameter={p.name}>
+                  <td><input type="checkbox" aria-label={`learn ${p.name}`} checked={p.learned} onChange={(e) => setParam(index, "learned", e.target.checked)} /></td>
+                  <td className="mono">{p.name}{error("name") && <p className="field-error">{error("name")}</p>}</td>
+                  {(["lower", "upper", "initial", "eps"] as const).map((key) => (
+                    <td key={key}>
+                      <input type="number" step="any" name={`parameters.${p.name}.${key}`} aria-label={`${p.name} ${key}`} value={p[key]}
+                        onChange={(e) => setParam(index, key, e.target.value)} aria-invalid={!!error(key)} />
+                      {error(key) && <p className="field-error">{error(key)}</p>}
+                    </td>
+                  ))}
+                </tr>
+              );
+            })}
+          </tbody>
+        </table>
+      </fieldset>
+      <div className="form-actions">
+        <button type="submit" className="primary" disabled={busy}>{busy ? "Creating…" : "Create campaign"}</button>
+        <label className="chip"><input type="checkbox" checked={startNow} onChange={(e) => setStartNow(e.target.checked)} /> start it at once</label>
+        <Link to="/">Cancel</Link>
+      </div>
+    </form>
+  );
+}
+
+function Field({ path, label, hint, error, children }: { path: string; label: ReactNode; hint?: string; error?: string; children: ReactNode }) {
+  return (
+    <label data-field={path}>
+      {label}
+      {children}
+      {hint && <span className="hint">{hint}</span>}
+      {error && <span className="field-error" role="alert">{error}</span>}
+    </label>
+  );
+}

@@ -1,0 +1,143 @@
+/** One trial: status, metrics, the parameter set it ran, and its walk in viser's 3D playback. */
+import { useState } from "react";
+import { Link, useParams } from "react-router-dom";
+import { comparePlaybackUrl, trialPlaybackUrl } from "../api/playback";
+import { useCampaign, useTrial, useTrials } from "../api/queries";
+import type { Trial } from "../api/types";
+import { StatusBadge } from "../components/bits";
+import { fmt, fmtDate } from "../components/format";
+import { Empty, QueryView } from "../components/States";
+
+const METRICS: [string, string, number][] = [
+  ["fitness", "fitness F", 3],
+  ["d_re_m", "distance along the path d_re (m)", 3],
+  ["e_m", "mean path error e (m)", 3],
+  ["L", "L (eq. 6)", 3],
+  ["P", "P (eq. 6)", 3],
+  ["turned_rad", "turned (rad)", 3],
+  ["fall_time_s", "fell at (s)", 2],
+  ["sim_time_s", "simulated (s)", 1],
+  ["wall_time_s", "wall time (s)", 2],
+];
+
+export function TrialPage() {
+  const id = Number(useParams().trialId);
+  const trial = useTrial(id);
+  return (
+    <QueryView query={trial} what="the trial">
+      {(t) => <TrialView trial={t} />}
+    </QueryView>
+  );
+}
+
+function TrialView({ trial }: { trial: Trial }) {
+  const campaign = useCampaign(trial.campaign_id);
+  const metrics = trial.metrics ?? {};
+  return (
+    <section className="page">
+      <div className="page-head">
+        <div>
+          <div className="sub">
+            <Link to={`/campaigns/${trial.campaign_id}`}>← {campaign.data?.name ?? `campaign ${trial.campaign_id}`}</Link>
+            {" · "}
+            <Link to={`/campaigns/${trial.campaign_id}/runs/${trial.run_key}/iterations/${trial.iteration}`}>iteration {trial.iteration}</Link>
+          </div>
+          <h1>Trial #{trial.id} <StatusBadge status={trial.status} /></h1>
+          <div className="sub">
+            run {trial.run_key} · policy {trial.policy_index} · seed {trial.seed} · {trial.attempts} attempt(s), {trial.failures} failed ·
+            finished {fmtDate(trial.finished_at)}
+          </div>
+        </div>
+      </div>
+      {trial.error && <div className="notice">Last error: {trial.error}</div>}
+      <div className="grid grid-2">
+        <div className="card">
+          <h2>Metrics</h2>
+          {trial.metrics ? (
+            <dl className="kv" data-testid="trial-metrics">
+              <dt>fell</dt><dd>{metrics.fell ? "yes" : "no"}</dd>
+              {METRICS.filter(([key]) => typeof metrics[key] === "number").map(([key, label, digits]) => (
+                <FragmentRow key={key} label={label} value={fmt(metrics[key] as number, digits)} />
+              ))}
+            </dl>
+          ) : (
+            <p className="muted">No result yet: the trial is {trial.status.replace("_", " ")}.</p>
+          )}
+        </div>
+        <div className="card">
+          <h2>Parameter set</h2>
+          <table>
+            <thead><tr><th>Parameter</th><th className="num">Value</th><th className="num">Perturbation</th></tr></thead>
+            <tbody>
+              {Object.entries(trial.values).map(([name, value]) => {
+                const sign = trial.perturbation[name];
+                return (
+                  <tr key={name}>
+                    <td className="mono">{name}</td>
+                    <td className="num">{value.toFixed(4)}</td>
+                    <td className="num">{sign === undefined ? "fixed" : sign > 0 ? "+ε" : sign < 0 ? "−ε" : "0"}</td>
+                  </tr>
+                );
+              })}
+            </tbody>
+          </table>
+        </div>
+      </div>
+      <Playback trial={trial} />
+    </section>
+  );
+}
+
+function FragmentRow({ label, value }: { label: string; value: string }) {
+  return (
+    <>
+      <dt>{label}</dt>
+      <dd>{value}</dd>
+    </>
+  );
+}
+
+function Playback({ trial }: { trial: Trial }) {
+  const [compareWith, setCompareWith] = useState<number | null>(null);
+  const [camera, setCamera] = useState<"follow" | "free">("follow");
+  const siblings = useTrials(trial.campaign_id, { run_key: trial.run_key });
+  if (trial.status !== "succeeded") {
+    return (
+      <section className="card" id="playback">
+        <h2>3D playback</h2>
+        <Empty title="The walk can be played back once the trial has succeeded.">This page shows it as soon as a worker uploads the recording.</Empty>
+      </section>
+    );
+  }
+  const best = (siblings.data ?? [])
+    .filter((t) => t.fitness !== null && t.id !== trial.id)
+    .sort((a, b) => (b.fitness ?? 0) - (a.fitness ?? 0))[0];
+  const first = (siblings.data ?? []).find((t) => t.iteration === 1 && t.id !== trial.id && t.status === "succeeded");
+  const src = compareWith === null ? trialPlaybackUrl(trial.id, camera) : comparePlaybackUrl([trial.id, compareWith], 0.6);
+  return (
+    <section className="card" id="playback">
+      <div className="page-head">
+        <h2>3D playback</h2>
+        <div className="toolbar">
+          {compareWith === null && (
+            <label>Camera{" "}
+              <select value={camera} onChange={(e) => setCamera(e.target.value as "follow" | "free")}>
+                <option value="follow">follow the robot</option>
+                <option value="free">free</option>
+              </select>
+            </label>
+          )}
+          <label>Side by side with{" "}
+            <select value={compareWith ?? ""} onChange={(e) => setCompareWith(e.target.value ? Number(e.target.value) : null)} aria-label="compare with">
+              <option value="">nothing (this walk alone)</option>
+              {best && <option value={best.id}>the run's best walk (#{best.id}, F = {fmt(best.fitness)})</option>}
+              {first && <option value={first.id}>a first-iteration walk (#{first.id}, F = {fmt(first.fitness)})</option>}
+            </select>
+          </label>
+          <a className="button" href={src} target="_blank" rel="noreferrer">Open full screen</a>
+        </div>
+      </div>
+      <iframe className="playback" title={`3D playback of trial ${trial.id}`} src={src} data-testid="playback-frame" />
+    </section>
+  );
+}

@@ -1,0 +1,59 @@
+import { describe, expect, it } from "vitest";
+import { branchForm, formFromSpec, specFromForm, withTaskKind } from "./specForm";
+
+const spec = {
+  name: "PG, paper section 6.1",
+  algorithm: "pg",
+  eta: 0.05,
+  Lambda: 2,
+  n_iter: 20,
+  split: false,
+  task: { kind: "circle", duration_s: 20, speed_m_per_s: null, radius_m: 1 },
+  weights: { lambda_L: 1, lambda_P: 1 },
+  seed: 1,
+  robot_kind: "simulated",
+  robot_name: null,
+  parameters: [
+    { name: "X_tot", lower: 0, upper: 0.1, initial: 0.05, eps: 0.005, learned: true },
+    { name: "K_S", lower: 0, upper: 0.6, initial: 0.2, eps: 0.03, learned: false },
+  ],
+};
+
+describe("specForm", () => {
+  it("round-trips a spec, leaving out empty optional fields", () => {
+    const body = specFromForm(formFromSpec(spec));
+    expect(body).toMatchObject({ name: spec.name, eta: 0.05, Lambda: 2, split: false, seed: 1 });
+    expect(body.task).toEqual({ kind: "circle", duration_s: 20, radius_m: 1 });
+    expect(body.parameters).toEqual(spec.parameters);
+    expect("robot_name" in body).toBe(false);
+  });
+
+  it("shows numbers without float noise", () => {
+    const form = formFromSpec({ ...spec, parameters: [{ name: "X_tot", eps: 0.005000000000000001 }] });
+    expect(form.parameters[0]!.eps).toBe("0.005");
+  });
+
+  it("sends a non-numeric entry as typed, so the server names the field", () => {
+    const form = formFromSpec(spec);
+    form.scalars.eta = "fast";
+    form.parameters[0]!.eps = "-0.01";
+    const body = specFromForm(form);
+    expect(body.eta).toBe("fast");
+    expect((body.parameters as { eps: unknown }[])[0]!.eps).toBe(-0.01);
+  });
+
+  it("clears task fields the chosen kind does not use", () => {
+    const turn = withTaskKind(formFromSpec(spec), "turn");
+    expect(turn.scalars["task.radius_m"]).toBe("");
+    expect(specFromForm(turn).task).toEqual({ kind: "turn", duration_s: 20 });
+  });
+
+  it("branches from the best values, unlearning the frozen parameters", () => {
+    const form = formFromSpec(spec);
+    const branch = branchForm(form, "PG", { X_tot: 0.07, K_S: 0.2 }, ["X_tot"]);
+    expect(branch.scalars.name).toBe("PG (branch)");
+    expect(branch.parameters[0]).toMatchObject({ initial: "0.07", learned: false });
+    expect(branch.parameters[1]).toMatchObject({ initial: "0.2", learned: false });
+    expect(form.parameters[0]!.learned).toBe(true);
+  });
+});

@@ -1,0 +1,61 @@
+/** The server's 422 answer -> one message per form field, keyed by the field's dotted path. */
+
+interface ValidationItem {
+  loc: readonly (string | number)[];
+  msg: string;
+}
+
+/** The key of the form-wide message (errors that name no field). */
+export const FORM = "";
+
+function isItem(value: unknown): value is ValidationItem {
+  if (typeof value !== "object" || value === null) return false;
+  const item = value as Record<string, unknown>;
+  return Array.isArray(item.loc) && typeof item.msg === "string";
+}
+
+/** Pydantic prefixes custom errors with "Value error, "; the rule itself is what the user needs. */
+function cleanMessage(msg: string): string {
+  return msg.replace(/^(Value|Assertion) error, /, "");
+}
+
+/**
+ * Maps FastAPI's `detail` (a list of {loc, msg}, or a plain string) to {"parameters.X_tot.eps": msg}.
+ * A parameter given by its list index is named by `parameterNames[index]`, so the message lands at
+ * the row of the form it concerns; "body" and "spec" prefixes are dropped, and a model-level
+ * message that starts with a field name ("radius_m: ...") is filed under that field.
+ */
+export function fieldErrors(
+  detail: unknown,
+  parameterNames: readonly string[] = [],
+): Record<string, string> {
+  const errors: Record<string, string> = {};
+  const add = (key: string, msg: string) => {
+    errors[key] = errors[key] ? `${errors[key]}; ${msg}` : msg;
+  };
+  if (typeof detail === "string") {
+    add(FORM, detail);
+    return errors;
+  }
+  if (!Array.isArray(detail)) {
+    add(FORM, "The server refused the request.");
+    return errors;
+  }
+  for (const item of detail) {
+    if (!isItem(item)) continue;
+    const loc = [...item.loc];
+    while (loc[0] === "body" || loc[0] === "spec") loc.shift();
+    if (loc[0] === "parameters" && typeof loc[1] === "number") {
+      loc[1] = parameterNames[loc[1]] ?? loc[1];
+    }
+    let msg = cleanMessage(item.msg);
+    // A model-level rule names its field first ("radius_m: |radius| must be ..."): file it there.
+    const named = /^([A-Za-z_]\w*): (.+)$/s.exec(msg);
+    if (named) {
+      loc.push(named[1]!);
+      msg = named[2]!;
+    }
+    add(loc.join("."), msg);
+  }
+  return errors;
+}

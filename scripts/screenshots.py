@@ -1,0 +1,171 @@
+"""PNG screenshots of the dashboard's main pages, from a real run (`make screenshots`).
+
+Starts a lab on a temporary SQLite database with two simulation workers, runs short PG, PGPR
+and split campaigns of the paper's set-up through it, and photographs the pages in headless
+Chromium (software WebGL for the 3D playback). Usage: screenshots.py OUTPUT_DIR
+"""
+
+from __future__ import annotations
+
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import httpx
+from playwright.sync_api import Page, sync_playwright
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from tests.browser.lab import CHROMIUM_ARGS, Lab, chromium_path, running_lab
+
+N_ITER = 10
+WALK_S = 5.0
+T_R = 0.008  # R^i(j) of this simulator's walks is of the order of 0.01 to 0.1 (fitness units)
+PR_START = 4
+VIEWPORT = {"width": 1400, "height": 900}
+PLAYBACK_HEIGHT = 1250
+RUN_TIMEOUT_S = 900.0
+# viser's 3D view needs WebGL: Chromium's software renderer (no GPU here).
+WEBGL_ARGS = [a for a in CHROMIUM_ARGS if a != "--disable-gpu"] + [
+    "--use-angle=swiftshader",
+    "--enable-unsafe-swiftshader",
+]
+
+
+def spec(name: str, algorithm: str, seed: int, **extra: Any) -> dict[str, Any]:
+    """The paper's section 6.1 set-up (the server's defaults), shortened."""
+    task = {"kind": "circle", "duration_s": WALK_S}
+    base = {"name": name, "algorithm": algorithm, "seed": seed, "n_iter": N_ITER, "task": task}
+    return {**base, **extra}
+
+
+CAMPAIGNS = [
+    spec("PGPR, paper section 6.1", "pgpr", 1, T_r=T_R, PR_start=PR_START),
+    spec("PG, paper section 6.1", "pg", 1),
+    spec("PG, seed 2", "pg", 2),
+    spec("PG, seed 3", "pg", 3),
+    spec("PG with run splitting", "pg", 4, split=True, T_r=T_R, PR_start=PR_START),
+]
+
+
+def start_campaigns(client: httpx.Client) -> list[int]:
+    ids = []
+    for body in CAMPAIGNS:
+        answer = client.post("/api/campaigns", json=body, params={"start": True})
+        answer.raise_for_status()
+        ids.append(int(answer.json()["id"]))
+    return ids
+
+
+class Camera:
+    """Photographs the page into ``out``, each picture cut at a height that keeps it small."""
+
+    def __init__(self, page: Page, out: Path) -> None:
+        self.page = page
+        self.out = out
+
+    def shoot(self, name: str, max_height: int = 1600) -> None:
+        path = self.out / f"{name}.png"
+        height = min(max_height, int(self.page.evaluate("document.documentElement.scrollHeight")))
+        clip = {"x": 0, "y": 0, "width": VIEWPORT["width"], "height": height}
+        self.page.screenshot(path=str(path), clip=clip, full_page=True)
+        print(f"{path} ({path.stat().st_size // 1024} KiB)")
+
+    def visit(self, url: str, settle_ms: int = 1500) -> None:
+        self.page.goto(url)  # not "networkidle": the live event stream never goes idle
+        self.page.locator("main, .login").first.wait_for()
+        self.page.wait_for_timeout(settle_ms)
+
+
+def log_in(camera: Camera, lab: Lab) -> None:
+    camera.visit(f"{lab.url}/login", 500)
+    camera.shoot("login", 900)
+    camera.page.get_by_label("User name").fill(lab.username)
+    camera.page.get_by_label("Password").fill(lab.password)
+    camera.page.get_by_role("button", name="Log in").click()
+    camera.page.get_by_role("heading", name="Campaigns").wait_for()
+
+
+def wait_finished(client: httpx.Client, ids: list[int], camera: Camera) -> None:
+    """Wait for every campaign to finish; photograph the live list once the lab is part way."""
+    deadline = time.monotonic() + RUN_TIMEOUT_S
+    listed = False
+    while time.monotonic() < deadline:
+        campaigns = [c for c in client.get("/api/campaigns").json() if c["id"] in ids]
+        if all(c["status"] in ("finished", "cancelled") for c in campaigns):
+            return
+        progress = sum(c["iteration"] for c in campaigns) / (N_ITER * len(ids))
+        if not listed and progress >= 0.4:
+            camera.shoot("campaigns", 700)
+            listed = True
+        time.sleep(1.0)
+    raise TimeoutError("the campaigns did not finish in time")
+
+
+def photograph_pages(camera: Camera, lab: Lab, client: httpx.Client, ids: list[int]) -> None:
+    pgpr, pg, pg_2, pg_3, split = ids
+    page = camera.page
+    camera.visit(f"{lab.url}/campaigns/{pgpr}")
+    camera.shoot("campaign", 1650)
+
+    camera.visit(f"{lab.url}/campaigns/{split}")
+    section = page.get_by_role("heading", name="Run tree (Table 3)").locator("xpath=../..")
+    section.screenshot(path=str(camera.out / "run-tree.png"))
+
+    iteration = client.get(f"/api/campaigns/{pgpr}/iterations").json()[PR_START]
+    run_key, index = iteration["run_key"], iteration["iteration"]
+    camera.visit(f"{lab.url}/campaigns/{pgpr}/runs/{run_key}/iterations/{index}")
+    camera.shoot("iteration", 1100)
+
+    camera.visit(f"{lab.url}/compare?ids={pg},{pg_2},{pg_3},{pgpr}")
+    camera.shoot("compare", 1400)
+
+    camera.visit(f"{lab.url}/campaigns/new")
+    page.locator('input[name="eta"]').fill("-1")
+    page.get_by_role("button", name="Create campaign").click()
+    page.locator('[data-field="eta"] .field-error').wait_for()
+    camera.shoot("new-campaign", 1300)
+
+
+def photograph_playback(camera: Camera, lab: Lab, client: httpx.Client, campaign_id: int) -> None:
+    """The best trial's page, once viser's client has loaded its walk and played a few seconds."""
+    query = {"status": "succeeded"}
+    trials = client.get(f"/api/campaigns/{campaign_id}/trials", params=query).json()
+    best = max(trials, key=lambda t: t["fitness"])
+    console: list[str] = []
+    camera.page.on("console", lambda message: console.append(message.text))
+    # Chromium does not render WebGL in an iframe scrolled out of view: make the whole page fit.
+    camera.page.set_viewport_size({"width": VIEWPORT["width"], "height": PLAYBACK_HEIGHT})
+    camera.visit(f"{lab.url}/trials/{best['id']}", 500)
+    deadline = time.monotonic() + 60
+    while not any("File loaded" in text for text in console) and time.monotonic() < deadline:
+        camera.page.wait_for_timeout(250)
+    camera.page.wait_for_timeout(4000)
+    camera.shoot("trial-playback", PLAYBACK_HEIGHT)
+
+
+def main(out: Path) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    with (
+        tempfile.TemporaryDirectory(prefix="stridelab-shots-") as tmp,
+        running_lab(Path(tmp), workers=2) as lab,
+        sync_playwright() as playwright,
+    ):
+        headers = {"Authorization": f"Bearer {lab.api_token()}"}
+        client = httpx.Client(base_url=lab.url, headers=headers, timeout=30)
+        browser = playwright.chromium.launch(executable_path=chromium_path(), args=WEBGL_ARGS)
+        camera = Camera(browser.new_page(viewport=VIEWPORT), out)
+        log_in(camera, lab)
+        ids = start_campaigns(client)
+        camera.visit(f"{lab.url}/", 500)
+        wait_finished(client, ids, camera)
+        photograph_pages(camera, lab, client, ids)
+        photograph_playback(camera, lab, client, ids[0])
+        browser.close()
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 2:
+        sys.exit("usage: screenshots.py OUTPUT_DIR")
+    main(Path(sys.argv[1]))

@@ -1,0 +1,260 @@
+"""The parameterised curvilinear gait of Cherubini et al. (2009), section 3: joint targets of time.
+
+The gait is open loop: ``joint_targets`` maps a velocity command and a parameter set to the joint
+targets over a whole time grid at once (vectorised). Frame F_R: x forward, y left, z up, fixed to
+the trunk; foot positions are the ankle joints relative to the hip joints (see docs/gait.md).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from sim_worker.kinematics import HIP_OFFSET_Y_M, leg_ik, within_reach
+
+FloatArray = npt.NDArray[np.float64]
+
+T_TOT_S = 0.4  # step duration T_tot (fixed, as in the paper's experiments)
+STAND_S = 0.3  # still stand before the first step
+RAMP_S = 1.2  # amplitudes ramp in from 0 to 1 over this time after the stand
+NEUTRAL_X_SW0_M = -0.005  # the paper's X_sw0-bar: feet under the centre of mass (zero pitch moment)
+ARM_BLEND_LENGTH_M = 0.10  # rotation-law weight |w| b / (|v| + |w| b) of the arm swing on curves
+SHOULDER_PITCH_DOWN_RAD = math.pi / 2  # arms hanging vertically
+SQRT2 = math.sqrt(2.0)
+
+
+@dataclass(frozen=True)
+class GaitParameter:
+    """One learned parameter of eq. (5): unit, box limits (Delta_j = upper - lower), default 0X."""
+
+    name: str
+    unit: str
+    lower: float
+    upper: float
+    default: float
+    description: str
+
+    @property
+    def box_size(self) -> float:
+        return self.upper - self.lower
+
+
+GAIT_PARAMETERS: tuple[GaitParameter, ...] = (
+    GaitParameter("ss_ratio", "1", 0.35, 0.90, 0.6025, "single-support share of a step (ss%)"),
+    GaitParameter("X_tot", "m", 0.0, 0.10, 0.0564, "step length"),
+    GaitParameter("X_sw0", "m", -0.10, 0.04, -0.031, "swing-foot abscissa at single-support start"),
+    GaitParameter("X_ds", "m", 0.0, 0.04, 0.0072, "share of X_tot covered in double support"),
+    GaitParameter("Z_st", "m", 0.160, 0.200, 0.1872, "stance ankle depth below the hip joint"),
+    GaitParameter("Z_sw", "m", 0.005, 0.050, 0.0251, "swing-foot lift"),
+    GaitParameter("Y_ft", "m", 0.100, 0.160, 0.1, "lateral distance between the feet"),
+    GaitParameter("Y_ss", "m", 0.0, 0.060, 0.0289, "peak lateral foot shift in single support"),
+    GaitParameter("Y_ds", "m", 0.0, 0.050, 0.0196, "lateral foot shift at double-support ends"),
+    GaitParameter("K_R", "rad", 0.0, 0.15, 0.0701, "trunk-roll amplitude (stance hip roll)"),
+    GaitParameter("K_S", "rad", 0.0, 0.60, 0.2026, "shoulder-pitch swing amplitude"),
+)
+PARAMETER_NAMES: tuple[str, ...] = tuple(p.name for p in GAIT_PARAMETERS)
+PARAMETERS_BY_NAME: dict[str, GaitParameter] = {p.name: p for p in GAIT_PARAMETERS}
+DEFAULT_PARAMETERS: dict[str, float] = {p.name: p.default for p in GAIT_PARAMETERS}
+
+
+class ParameterError(ValueError):
+    """A gait parameter that is unknown, not finite or outside its box."""
+
+    def __init__(self, name: str, message: str) -> None:
+        super().__init__(f"{name}: {message}")
+        self.parameter = name
+
+
+def resolve_parameters(values: Mapping[str, float]) -> dict[str, float]:
+    """The full, checked parameter set: defaults filled in, ``<name>_left``/``_right`` averaged."""
+    pairs: dict[str, dict[str, float]] = {}
+    resolved = dict(DEFAULT_PARAMETERS)
+    given: set[str] = set()
+    for key, raw in values.items():
+        base, _, side = key.rpartition("_")
+        if side in ("left", "right") and base in PARAMETERS_BY_NAME:
+            pairs.setdefault(base, {})[side] = _finite(key, raw)
+        elif key in PARAMETERS_BY_NAME:
+            resolved[key] = _finite(key, raw)
+            given.add(key)
+        else:
+            raise ParameterError(
+                key, f"unknown gait parameter (known: {', '.join(PARAMETER_NAMES)})"
+            )
+    for base, sides in pairs.items():
+        if base in given:
+            raise ParameterError(
+                base, "give either the parameter or its _left/_right pair, not both"
+            )
+        if len(sides) != 2:
+            raise ParameterError(base, "a _left/_right split needs both sides")
+        for side, value in sides.items():
+            _check_box(f"{base}_{side}", PARAMETERS_BY_NAME[base], value)
+        resolved[base] = 0.5 * (sides["left"] + sides["right"])
+    for parameter in GAIT_PARAMETERS:
+        _check_box(parameter.name, parameter, resolved[parameter.name])
+    return resolved
+
+
+def _finite(key: str, raw: float) -> float:
+    try:
+        value = float(raw)
+    except (TypeError, ValueError):
+        raise ParameterError(key, f"must be a number, got {raw!r}") from None
+    if not math.isfinite(value):
+        raise ParameterError(key, f"must be finite, got {value}")
+    return value
+
+
+def _check_box(key: str, parameter: GaitParameter, value: float) -> None:
+    if not parameter.lower <= value <= parameter.upper:
+        raise ParameterError(
+            key,
+            f"{value:g} {parameter.unit} is outside its box "
+            f"[{parameter.lower:g}, {parameter.upper:g}] {parameter.unit}",
+        )
+
+
+def hip_yaw_pitch_amplitude(omega_rad_per_s: float) -> float:
+    """H_YPM of eq. (2): -2 sqrt(2) |omega| T_tot (always <= 0)."""
+    return -2.0 * SQRT2 * abs(omega_rad_per_s) * T_TOT_S
+
+
+def ramp(time_s: FloatArray) -> FloatArray:
+    """Amplitude factor: 0 while standing, a half-cosine rise to 1 over RAMP_S."""
+    progress = np.clip((time_s - STAND_S) / RAMP_S, 0.0, 1.0)
+    return 0.5 * (1.0 - np.cos(math.pi * progress))
+
+
+@dataclass(frozen=True)
+class StepPhase:
+    """Where each time sample is in the step sequence (arrays over the time grid)."""
+
+    step_index: npt.NDArray[np.int64]  # k = 0, 1, ... (negative while standing)
+    single_support: npt.NDArray[np.bool_]
+    progress: FloatArray  # s in [0, 1] within the current phase
+    left_swings: npt.NDArray[np.bool_]  # the foot that swings in step k is the left one
+
+
+def step_phase(time_s: FloatArray, ss_ratio: float, left_first: bool) -> StepPhase:
+    gait_time = np.maximum(time_s - STAND_S, 0.0) / T_TOT_S
+    step_index = np.floor(gait_time).astype(np.int64)
+    within = gait_time - step_index
+    single = within < ss_ratio
+    progress = np.where(single, within / ss_ratio, (within - ss_ratio) / (1.0 - ss_ratio))
+    even = step_index % 2 == 0
+    return StepPhase(step_index, single, progress, even == left_first)
+
+
+def joint_targets(
+    params: Mapping[str, float], v_m_per_s: float, omega_rad_per_s: float, time_s: FloatArray
+) -> dict[str, FloatArray]:
+    """Joint targets (rad, by joint name) over ``time_s`` for the command (v, omega).
+
+    ``params`` must be resolved (``resolve_parameters``). With v = 0 the gait turns on the spot
+    (X_tot = X_ds = 0, X_sw0 = NEUTRAL_X_SW0_M, as in section 5.1).
+    """
+    p = dict(params)
+    if v_m_per_s == 0.0:
+        p.update(X_tot=0.0, X_ds=0.0, X_sw0=NEUTRAL_X_SW0_M)
+    phase = step_phase(time_s, p["ss_ratio"], left_first=omega_rad_per_s >= 0.0)
+    amplitude = ramp(time_s)
+    sine = np.sin(math.pi * phase.progress)
+    rise = 0.5 * (1.0 - np.cos(math.pi * phase.progress))
+    single = phase.single_support
+    stance_side = np.where(phase.left_swings, -1.0, 1.0)  # +1: left foot is the stance foot
+
+    com_shift = np.where(
+        single,
+        stance_side * (p["Y_ds"] + (p["Y_ss"] - p["Y_ds"]) * sine),
+        stance_side * p["Y_ds"] * (1.0 - 2.0 * phase.progress),
+    )
+    hyp = amplitude * hip_yaw_pitch_law(phase, rise, hip_yaw_pitch_amplitude(omega_rad_per_s))
+    targets: dict[str, FloatArray] = {}
+    for prefix, side in (("L", 1.0), ("R", -1.0)):
+        swings = phase.left_swings if side > 0 else ~phase.left_swings
+        x = foot_x(p, swings, single, phase.progress)
+        centre = p["X_sw0"] + 0.5 * (p["X_tot"] + p["X_ds"])
+        z = -p["Z_st"] + amplitude * p["Z_sw"] * np.where(single & swings, sine, 0.0)
+        y = side * (0.5 * p["Y_ft"] - HIP_OFFSET_Y_M) - amplitude * com_shift
+        ankle = np.stack([centre + amplitude * (x - centre), y, z], axis=-1)
+        leg = leg_ik(within_reach(ankle))  # a box corner may ask for more than a straight leg
+        trunk_roll = np.where(single & ~swings, side * p["K_R"] * sine, 0.0)
+        targets[f"{prefix}HipRoll"] = leg.hip_roll + amplitude * trunk_roll
+        targets[f"{prefix}HipPitch"] = leg.hip_pitch - hyp / SQRT2
+        targets[f"{prefix}KneePitch"] = leg.knee_pitch
+        targets[f"{prefix}AnklePitch"] = leg.ankle_pitch
+        targets[f"{prefix}AnkleRoll"] = leg.ankle_roll
+    targets["LHipYawPitch"] = hyp
+    targets.update(arm_targets(p["K_S"], v_m_per_s, omega_rad_per_s, phase, sine, rise, amplitude))
+    zeros = np.zeros_like(time_s)
+    targets["HeadYaw"] = zeros
+    targets["HeadPitch"] = zeros
+    return targets
+
+
+def foot_x(
+    p: Mapping[str, float],
+    swings: npt.NDArray[np.bool_],
+    single: npt.NDArray[np.bool_],
+    progress: FloatArray,
+) -> FloatArray:
+    """One foot's abscissa: semi-elliptic swing from X_sw0 by X_tot + X_ds, straight stance line."""
+    landing = p["X_sw0"] + p["X_tot"] + p["X_ds"]
+    swing_x = p["X_sw0"] + (p["X_tot"] + p["X_ds"]) * 0.5 * (1.0 - np.cos(math.pi * progress))
+    after_own_swing = landing - p["X_ds"] * progress
+    stance_x = landing - p["X_ds"] - (p["X_tot"] - p["X_ds"]) * progress
+    after_other_swing = landing - p["X_tot"] - p["X_ds"] * progress
+    return np.where(
+        swings,
+        np.where(single, swing_x, after_own_swing),
+        np.where(single, stance_x, after_other_swing),
+    )
+
+
+def hip_yaw_pitch_law(phase: StepPhase, rise: FloatArray, amplitude_rad: float) -> FloatArray:
+    """H_YP over a double step: a cosine rise 0 -> H_YPM in the first swing, back in the second."""
+    first_step = phase.step_index % 2 == 0
+    in_first = np.where(phase.single_support, rise, 1.0)
+    in_second = np.where(phase.single_support, 1.0 - rise, 0.0)
+    return amplitude_rad * np.where(first_step, in_first, in_second)
+
+
+def arm_targets(
+    k_s: float,
+    v_m_per_s: float,
+    omega_rad_per_s: float,
+    phase: StepPhase,
+    sine: FloatArray,
+    rise: FloatArray,
+    amplitude: FloatArray,
+) -> dict[str, FloatArray]:
+    """Shoulder pitch: the rectilinear and rotation laws blended by the command; elbows locked."""
+    turn_weight = (
+        abs(omega_rad_per_s)
+        * ARM_BLEND_LENGTH_M
+        / (abs(v_m_per_s) + abs(omega_rad_per_s) * ARM_BLEND_LENGTH_M)
+        if omega_rad_per_s != 0.0
+        else 0.0
+    )
+    left_back = np.where(phase.left_swings, 1.0, -1.0)
+    rectilinear_left = np.where(phase.single_support, left_back * sine, 0.0)
+    rotation_left = math.copysign(1.0, omega_rad_per_s) * np.where(
+        phase.single_support, rise, 1.0 - rise
+    )
+    left = k_s * amplitude * ((1.0 - turn_weight) * rectilinear_left + turn_weight * rotation_left)
+    zeros = np.zeros_like(sine)
+    return {
+        "LShoulderPitch": SHOULDER_PITCH_DOWN_RAD + left,
+        "RShoulderPitch": SHOULDER_PITCH_DOWN_RAD - left,
+        "LShoulderRoll": zeros + 0.1,
+        "RShoulderRoll": zeros - 0.1,
+        "LElbowYaw": zeros - math.pi / 2,
+        "RElbowYaw": zeros + math.pi / 2,
+        "LElbowRoll": zeros - 0.0349,
+        "RElbowRoll": zeros + 0.0349,
+    }

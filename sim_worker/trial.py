@@ -1,0 +1,217 @@
+"""One simulated trial: the open-loop gait in MuJoCo, its metrics (section 5.2), its recording."""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+import numpy.typing as npt
+from mujoco import rollout
+
+from sim_worker.gait import joint_targets, resolve_parameters
+from sim_worker.metrics import FitnessWeights, TrialMetrics, score
+from sim_worker.model import actuator_names, hinge_joint_names, model_with_friction
+from sim_worker.recording import Recording
+from sim_worker.tasks import Task
+
+FloatArray = npt.NDArray[np.float64]
+
+RECORDING_RATE_HZ = 50.0
+CHUNK_S = 1.0  # physics runs in chunks of this length; a fall stops it at the next chunk end
+FALL_TAIL_S = 1.0  # the recording goes on this long after a fall
+FALL_TILT_RAD = math.radians(50.0)  # torso tilted further than this from upright: fallen
+FALL_HEIGHT_M = 0.18  # torso origin lower than this: fallen (standing: about 0.31 m)
+TARGET_OFFSET_STD_RAD = 0.003  # per-seed servo calibration offset of each joint target
+INITIAL_YAW_STD_RAD = 0.003  # per-seed initial heading error
+STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
+
+
+@dataclass(frozen=True)
+class TrialOutcome:
+    metrics: TrialMetrics
+    recording: Recording
+
+
+@dataclass(frozen=True)
+class Rollout:
+    """Physics samples at the recording rate, up to where the simulation stopped."""
+
+    qpos: FloatArray  # (n_frames, nq)
+    com_xy_m: FloatArray  # (n_frames, 2)
+    fall_frame: int | None
+
+
+def control_sequence(
+    model: mujoco.MjModel, params: Mapping[str, float], command: tuple[float, float], n_steps: int
+) -> FloatArray:
+    """Joint targets per physics step for the gait command (v, omega), shape (n_steps, nu)."""
+    time_s = (np.arange(n_steps) + 1) * model.opt.timestep
+    targets = joint_targets(params, command[0], command[1], time_s)
+    return np.stack([targets[name] for name in actuator_names(model)], axis=-1)
+
+
+def initial_state(
+    model: mujoco.MjModel, first_targets: FloatArray, heading_rad: float
+) -> FloatArray:
+    """Standing at the first targets, soles on the floor, centre of mass over the origin."""
+    data = mujoco.MjData(model)
+    for name, value in zip(actuator_names(model), first_targets, strict=True):
+        data.joint(name).qpos[0] = value
+    data.joint("RHipYawPitch").qpos[0] = data.joint("LHipYawPitch").qpos[0]
+    data.qpos[3:7] = [math.cos(heading_rad / 2), 0.0, 0.0, math.sin(heading_rad / 2)]
+    mujoco.mj_kinematics(model, data)
+    mujoco.mj_comPos(model, data)
+    sole_bottom = min(data.geom(g).xpos[2] - model.geom(g).size[2] for g in ("l_sole", "r_sole"))
+    data.qpos[0] -= data.subtree_com[0][0]
+    data.qpos[1] -= data.subtree_com[0][1]
+    data.qpos[2] -= sole_bottom - 1e-4
+    mujoco.mj_forward(model, data)
+    state = np.empty(mujoco.mj_stateSize(model, STATE_SPEC))
+    mujoco.mj_getState(model, data, state, STATE_SPEC)
+    return state
+
+
+def fallen(qpos: FloatArray) -> npt.NDArray[np.bool_]:
+    """Per frame: torso tilted beyond FALL_TILT_RAD or lower than FALL_HEIGHT_M."""
+    qx, qy = qpos[:, 4], qpos[:, 5]
+    up_z = 1.0 - 2.0 * (qx**2 + qy**2)
+    return (up_z < math.cos(FALL_TILT_RAD)) | (qpos[:, 2] < FALL_HEIGHT_M)
+
+
+def simulate(model: mujoco.MjModel, state: FloatArray, ctrl: FloatArray) -> Rollout:
+    """Step the physics through ``ctrl`` in chunks; stop FALL_TAIL_S after a fall."""
+    data = mujoco.MjData(model)
+    mujoco.mj_setState(model, data, state, STATE_SPEC)
+    stride = round(1.0 / (RECORDING_RATE_HZ * model.opt.timestep))
+    chunk = stride * round(CHUNK_S * RECORDING_RATE_HZ)
+    qpos_slice = slice(1, 1 + model.nq)
+    frames_qpos = [state[qpos_slice][None, :]]
+    mujoco.mj_forward(model, data)
+    frames_com = [data.subtree_com[0][None, :2].copy()]
+    fall_frame: int | None = None
+    stop_step = ctrl.shape[0]
+    start = 0
+    while start < stop_step:
+        end = min(start + chunk, stop_step)
+        states, sensors = rollout.rollout(
+            model, data, state, ctrl[None, start:end], initial_warmstart=data.qacc_warmstart
+        )
+        state = states[0, -1]
+        picked = slice(stride - 1, None, stride)
+        frames_qpos.append(states[0, picked, qpos_slice])
+        frames_com.append(sensors[0, picked, :2])
+        if fall_frame is None:
+            falls = np.flatnonzero(fallen(frames_qpos[-1]))
+            if falls.size:
+                fall_frame = sum(len(f) for f in frames_qpos[:-1]) + int(falls[0])
+                stop_step = min(
+                    stop_step, fall_frame * stride + round(FALL_TAIL_S / model.opt.timestep)
+                )
+        start = end
+    return Rollout(np.concatenate(frames_qpos), np.concatenate(frames_com), fall_frame)
+
+
+def heading(qpos: FloatArray) -> FloatArray:
+    """Unwrapped torso yaw per frame (rad)."""
+    w, x, y, z = qpos[:, 3], qpos[:, 4], qpos[:, 5], qpos[:, 6]
+    return np.unwrap(np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y**2 + z**2)))
+
+
+def seeded_offsets(seed: int, n_actuators: int) -> tuple[FloatArray, float]:
+    """The seed's per-joint target offsets (rad) and initial heading error (rad)."""
+    rng = np.random.default_rng(np.random.SeedSequence(seed))
+    offsets = rng.normal(0.0, TARGET_OFFSET_STD_RAD, n_actuators)
+    return offsets, float(rng.normal(0.0, INITIAL_YAW_STD_RAD))
+
+
+def trial_meta(seed: int, task: Task, friction: float | None) -> dict[str, str | float | int]:
+    meta: dict[str, str | float | int] = {"seed": seed, "task": task.kind}
+    if friction is not None:
+        meta["friction"] = friction
+    return meta
+
+
+def run_trial(
+    params: Mapping[str, float],
+    task: Task,
+    *,
+    seed: int,
+    weights: FitnessWeights | None = None,
+    friction: float | None = None,
+) -> TrialOutcome:
+    """Simulate one walk of ``task`` under ``params`` (filled and box-checked) and score it."""
+    started = time.perf_counter()
+    resolved = resolve_parameters(params)
+    model = model_with_friction(friction)
+    n_steps = round(task.duration_s / model.opt.timestep)
+    offsets, heading_error = seeded_offsets(seed, model.nu)
+    command = task.gait_command(resolved["X_tot"])
+    ctrl = control_sequence(model, resolved, command, n_steps) + offsets
+    walk = simulate(model, initial_state(model, ctrl[0], heading_error), ctrl)
+    end = walk.fall_frame if walk.fall_frame is not None else len(walk.qpos) - 1
+    fall_time = None if walk.fall_frame is None else walk.fall_frame / RECORDING_RATE_HZ
+    yaw = heading(walk.qpos)
+    metrics = score(
+        task,
+        com_xy_m=walk.com_xy_m[: end + 1],
+        turned_rad=float(yaw[end] - yaw[0]),
+        fall_time_s=fall_time,
+        weights=weights or FitnessWeights(),
+        wall_time_s=time.perf_counter() - started,
+    )
+    recording = Recording(
+        rate_hz=RECORDING_RATE_HZ,
+        qpos=walk.qpos,
+        joint_names=hinge_joint_names(model),
+        com_xy_m=walk.com_xy_m,
+        intended_path_xy_m=task.intended_path_xy(),
+        kind="simulated",
+        fall_time_s=fall_time,
+        meta=trial_meta(seed, task, friction),
+    )
+    return TrialOutcome(metrics=metrics, recording=recording)
+
+
+def commanded_recording(params: Mapping[str, float], task: Task) -> Recording:
+    """A kinematic replay (no physics): the open-loop targets, the base carried along the path."""
+    resolved = resolve_parameters(params)
+    model = model_with_friction(None)
+    n_frames = round(task.duration_s * RECORDING_RATE_HZ) + 1
+    time_s = np.arange(n_frames) / RECORDING_RATE_HZ
+    v, omega = task.gait_command(resolved["X_tot"])
+    targets = joint_targets(resolved, v, omega, time_s)
+    names = actuator_names(model)
+    start = initial_state(model, np.array([targets[n][0] for n in names]), 0.0)
+    qpos = np.tile(start[1 : 1 + model.nq], (n_frames, 1))
+    for name in names:
+        qpos[:, model.joint(name).qposadr[0]] = targets[name]
+    qpos[:, model.joint("RHipYawPitch").qposadr[0]] = targets["LHipYawPitch"]
+    pose = task.intended_pose(time_s)
+    offset_xy = qpos[0, :2].copy()
+    cos_h, sin_h = np.cos(pose[:, 2]), np.sin(pose[:, 2])
+    qpos[:, 0] = pose[:, 0] + cos_h * offset_xy[0] - sin_h * offset_xy[1]
+    qpos[:, 1] = pose[:, 1] + sin_h * offset_xy[0] + cos_h * offset_xy[1]
+    zeros = np.zeros(n_frames)
+    qpos[:, 3:7] = np.stack([np.cos(pose[:, 2] / 2), zeros, zeros, np.sin(pose[:, 2] / 2)], -1)
+    return Recording(
+        rate_hz=RECORDING_RATE_HZ,
+        qpos=qpos,
+        joint_names=hinge_joint_names(model),
+        com_xy_m=pose[:, :2],
+        intended_path_xy_m=task.intended_path_xy(),
+        kind="commanded",
+        meta={"task": task.kind},
+    )
+
+
+__all__ = [
+    "FitnessWeights",
+    "TrialMetrics",
+    "TrialOutcome",
+    "commanded_recording",
+    "run_trial",
+]

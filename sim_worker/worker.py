@@ -1,0 +1,182 @@
+"""`stridelab worker`: claim trials over HTTP, run them, upload metrics and recordings.
+
+The worker needs only the server's URL and a worker token, never the database. It heartbeats its
+lease from a thread; on SIGTERM or SIGINT it hands its trial back (release) and exits. A server
+that is briefly unreachable (restarting) is retried with back-off.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import signal
+import socket
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from types import FrameType
+from typing import Any, TypeVar
+
+import httpx
+
+from backend.client import ApiError, Client
+from sim_worker.metrics import FitnessWeights
+from sim_worker.tasks import Task
+from sim_worker.trial import TrialOutcome, run_trial
+
+log = logging.getLogger("stridelab.worker")
+T = TypeVar("T")
+
+RETRY_FOR_S = 300.0  # how long an unreachable server is retried before giving up
+HEARTBEATS_PER_LEASE = 3
+
+
+@dataclass(frozen=True)
+class WorkerOptions:
+    server: str
+    token: str
+    name: str
+    poll_s: float = 1.0
+    max_trials: int | None = None  # stop after this many results (tests, benchmarks)
+    exit_when_idle: bool = False  # stop when the queue is empty
+
+
+class _Lease:
+    """The heartbeat thread of one claimed trial; ``lost`` is set when the server refuses it."""
+
+    def __init__(self, client: Client, trial_id: int, lease_id: str, lease_s: float) -> None:
+        self.client, self.trial_id, self.lease_id = client, trial_id, lease_id
+        self.period_s = lease_s / HEARTBEATS_PER_LEASE
+        self.lost = threading.Event()
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._beat, daemon=True, name=f"hb-{trial_id}")
+        self._thread.start()
+
+    def _beat(self) -> None:
+        while not self._stop.wait(self.period_s):
+            try:
+                self.client.heartbeat(self.trial_id, self.lease_id)
+            except ApiError as error:
+                if error.status_code == 409:
+                    log.warning("trial %s: lease lost (%s)", self.trial_id, error.detail)
+                    self.lost.set()
+                    return
+            except httpx.HTTPError as error:
+                log.warning("trial %s: heartbeat failed: %s", self.trial_id, error)
+
+    def stop(self) -> None:
+        self._stop.set()
+        self._thread.join()
+
+
+def run_claimed(claimed: dict[str, Any]) -> TrialOutcome:
+    """Run one claimed trial exactly as the server described it."""
+    return run_trial(
+        claimed["values"],
+        Task.model_validate(claimed["task"]),
+        seed=int(claimed["seed"]),
+        weights=FitnessWeights(**claimed["weights"]),
+    )
+
+
+class Worker:
+    def __init__(self, options: WorkerOptions) -> None:
+        self.options = options
+        self.client = Client(options.server, options.token)
+        self.stopping = threading.Event()
+        self.results = 0
+
+    def _retrying(self, call: Callable[[], T]) -> T:
+        """``call()``, retrying connection errors and 5xx answers for up to RETRY_FOR_S."""
+        deadline, delay_s = time.monotonic() + RETRY_FOR_S, 0.2
+        while True:
+            try:
+                return call()
+            except (httpx.TransportError, ApiError) as error:
+                if isinstance(error, ApiError) and error.status_code < 500:
+                    raise
+                if time.monotonic() > deadline:
+                    raise
+                log.info("server unreachable (%s); retrying in %.1f s", error, delay_s)
+                time.sleep(delay_s)
+                delay_s = min(delay_s * 2, 5.0)
+
+    def stop(self, signum: int, _frame: FrameType | None) -> None:
+        log.info("signal %s: handing back and stopping", signum)
+        self.stopping.set()
+
+    def run(self) -> int:
+        """Work until stopped; returns the number of results the server took."""
+        worker_id = self._retrying(
+            lambda: self.client.register_worker(self.options.name, socket.gethostname())
+        )
+        log.info("worker %s registered as %s", self.options.name, worker_id)
+        while not self.stopping.is_set():
+            if self.options.max_trials is not None and self.results >= self.options.max_trials:
+                break
+            claimed = self._retrying(lambda: self.client.claim(worker_id, 1))
+            if not claimed:
+                if self.options.exit_when_idle:
+                    break
+                self.stopping.wait(self.options.poll_s)
+                continue
+            self._work(claimed[0])
+        self.client.close()
+        return self.results
+
+    def _work(self, claimed: dict[str, Any]) -> None:
+        trial_id, lease_id = int(claimed["trial_id"]), str(claimed["lease_id"])
+        lease = _Lease(self.client, trial_id, lease_id, float(claimed["lease_s"]))
+        box: dict[str, TrialOutcome | BaseException] = {}
+        runner = threading.Thread(target=lambda: box.update(out=_safe_run(claimed)), daemon=True)
+        runner.start()
+        while runner.is_alive() and not self.stopping.is_set():
+            runner.join(0.2)
+        lease.stop()
+        if lease.lost.is_set():  # the server gave the trial to another worker
+            return
+        if runner.is_alive():  # stopping: hand the trial back unfinished
+            self._quietly(lambda: self.client.release(trial_id, lease_id))
+            return
+        outcome = box["out"]
+        if isinstance(outcome, BaseException):
+            log.error("trial %s failed: %r", trial_id, outcome)
+            self._quietly(lambda: self.client.report_failure(trial_id, lease_id, repr(outcome)))
+            return
+        metrics = outcome.metrics.model_dump(mode="json")
+        recording = outcome.recording.to_bytes()
+        if self._quietly(lambda: self.client.submit_result(trial_id, lease_id, metrics, recording)):
+            self.results += 1
+            log.info("trial %s: fitness %.4f", trial_id, outcome.metrics.fitness)
+
+    def _quietly(self, call: Callable[[], object]) -> bool:
+        """Send to the server; a 409 (lease gone, result already taken) is logged, not raised."""
+        try:
+            self._retrying(call)
+        except ApiError as error:
+            if error.status_code != 409:
+                raise
+            log.warning("refused by the server: %s", error.detail)
+            return False
+        return True
+
+
+def _safe_run(claimed: dict[str, Any]) -> TrialOutcome | BaseException:
+    try:
+        return run_claimed(claimed)
+    except Exception as error:  # reported to the server as a failed attempt
+        return error
+
+
+def main(options: WorkerOptions) -> int:
+    """Run a worker in this process with SIGTERM / SIGINT handling."""
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(message)s")
+    worker = Worker(options)
+    signal.signal(signal.SIGTERM, worker.stop)
+    signal.signal(signal.SIGINT, worker.stop)
+    return worker.run()
+
+
+def default_name() -> str:
+    return f"{socket.gethostname()}-{os.getpid()}"

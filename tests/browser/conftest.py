@@ -1,0 +1,55 @@
+"""Shared browser fixtures: a real lab and headless Debian Chromium per test module, and a page.
+
+Module scope: each module's lab and browser are closed before the next module starts, so a
+module may also drive Playwright its own way."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+from playwright.sync_api import Browser, Page, sync_playwright
+
+from .lab import CHROMIUM_ARGS, Lab, chromium_path, running_lab
+
+
+@pytest.fixture(scope="module")
+def lab(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Lab]:
+    if not Path(chromium_path()).exists():
+        pytest.fail(f"no Chromium at {chromium_path()}: `make chromium`, or set STRIDELAB_CHROMIUM")
+    with running_lab(tmp_path_factory.mktemp("lab")) as running:
+        yield running
+
+
+@pytest.fixture(scope="module")
+def browser() -> Iterator[Browser]:
+    with sync_playwright() as playwright:
+        chromium = playwright.chromium.launch(executable_path=chromium_path(), args=CHROMIUM_ARGS)
+        yield chromium
+        chromium.close()
+
+
+@pytest.fixture
+def browser_page(browser: Browser) -> Iterator[Page]:
+    """A page in a fresh browser context (no session)."""
+    context = browser.new_context(viewport={"width": 1400, "height": 900}, accept_downloads=True)
+    page = context.new_page()
+    page.set_default_timeout(20_000)
+    yield page
+    context.close()
+
+
+@pytest.fixture
+def page(browser_page: Page, lab: Lab) -> Page:
+    """A page logged in as the admin, on the campaign list."""
+    log_in(browser_page, lab)
+    return browser_page
+
+
+def log_in(page: Page, lab: Lab, username: str | None = None, password: str | None = None) -> None:
+    page.goto(f"{lab.url}/")
+    page.get_by_label("User name").fill(username or lab.username)
+    page.get_by_label("Password").fill(password or lab.password)
+    page.get_by_role("button", name="Log in").click()
+    page.get_by_role("heading", name="Campaigns").wait_for()

@@ -1,0 +1,127 @@
+"""A real lab for browser tests and screenshots: `stridelab serve` and simulation workers as
+subprocesses, on a free port, with a fresh SQLite database in a temporary folder."""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from contextlib import ExitStack, contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+
+import httpx
+
+REPO = Path(__file__).resolve().parents[2]
+STRIDELAB = str(Path(sys.executable).with_name("stridelab"))
+ADMIN_USER = "admin"
+ADMIN_PASSWORD = "browser-test-password"
+START_TIMEOUT_S = 60.0
+CHROMIUM_ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+
+
+def chromium_path() -> str:
+    return os.environ.get("STRIDELAB_CHROMIUM", "/usr/bin/chromium")
+
+
+@dataclass(frozen=True)
+class Lab:
+    url: str
+    username: str
+    password: str
+    var_dir: Path
+
+    def api_token(self) -> str:
+        """A session token of the admin, for preparing data over the REST API."""
+        answer = httpx.post(
+            f"{self.url}/api/auth/login",
+            json={"username": self.username, "password": self.password},
+            timeout=10,
+        )
+        answer.raise_for_status()
+        token: str = answer.json()["access_token"]
+        return token
+
+
+def _free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        port: int = sock.getsockname()[1]
+        return port
+
+
+def _cli(env: dict[str, str], *args: str) -> str:
+    done = subprocess.run(
+        [STRIDELAB, *args], env=env, cwd=REPO, capture_output=True, text=True, timeout=120
+    )
+    if done.returncode != 0:
+        raise RuntimeError(f"stridelab {' '.join(args)} failed: {done.stderr[-2000:]}")
+    return done.stdout
+
+
+def _wait_healthy(url: str, server: subprocess.Popen[bytes], log: Path) -> None:
+    deadline = time.monotonic() + START_TIMEOUT_S
+    while time.monotonic() < deadline:
+        if server.poll() is not None:
+            raise RuntimeError(f"the server exited: {log.read_text()[-2000:]}")
+        try:
+            if httpx.get(f"{url}/api/health", timeout=2).status_code == 200:
+                return
+        except httpx.HTTPError:
+            pass
+        time.sleep(0.2)
+    raise RuntimeError(f"the server did not answer within {START_TIMEOUT_S} s")
+
+
+@contextmanager
+def _process(args: list[str], env: dict[str, str], log: Path) -> Iterator[subprocess.Popen[bytes]]:
+    with log.open("wb") as out:
+        process = subprocess.Popen(args, env=env, cwd=REPO, stdout=out, stderr=subprocess.STDOUT)
+    try:
+        yield process
+    finally:
+        if process.poll() is None:
+            process.send_signal(signal.SIGTERM)
+            try:
+                process.wait(timeout=15)
+            except subprocess.TimeoutExpired:
+                process.kill()
+                process.wait(timeout=5)
+
+
+@contextmanager
+def running_lab(var_dir: Path, workers: int = 1) -> Iterator[Lab]:
+    """Migrate, create the admin and a worker token, start the server and ``workers`` workers."""
+    var_dir.mkdir(parents=True, exist_ok=True)
+    env = {
+        **os.environ,
+        "STRIDELAB_DATABASE_URL": f"sqlite:///{var_dir / 'lab.db'}",
+        "STRIDELAB_VAR_DIR": str(var_dir),
+        "STRIDELAB_EVENTS_POLL_S": "0.2",
+    }
+    _cli(env, "migrate")
+    _cli(env, "user", "create", ADMIN_USER, "--role", "admin", "--password", ADMIN_PASSWORD)
+    token = _cli(env, "token", "create", "--user", "sim-worker", "--new-worker").strip().split()[-1]
+    url = f"http://127.0.0.1:{_free_port()}"
+    port = url.rsplit(":", 1)[1]
+    with ExitStack() as stack:
+        serve = [STRIDELAB, "serve", "--host", "127.0.0.1", "--port", port]
+        server = stack.enter_context(_process(serve, env, var_dir / "serve.log"))
+        _wait_healthy(url, server, var_dir / "serve.log")
+        for k in range(workers):
+            work = [STRIDELAB, "worker", "--server", url, "--token", token, "--name", f"w{k}"]
+            stack.enter_context(_process(work, env, var_dir / f"worker-{k}.log"))
+        yield Lab(url, ADMIN_USER, ADMIN_PASSWORD, var_dir)

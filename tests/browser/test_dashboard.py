@@ -1,0 +1,160 @@
+"""The dashboard in real Chromium against a real server, database and simulation worker."""
+
+from __future__ import annotations
+
+import csv
+import io
+import re
+
+import httpx
+import pytest
+from playwright.sync_api import Page, expect
+
+from .conftest import log_in
+from .lab import Lab
+
+pytestmark = pytest.mark.browser
+
+LEARNED = ("X_tot", "K_R")  # k = 2, Lambda = 2: p = 4 trials per iteration
+N_ITER = 2
+LIVE_TIMEOUT_MS = 90_000
+
+
+def api_get(lab: Lab, path: str) -> object:
+    answer = httpx.get(
+        f"{lab.url}{path}", headers={"Authorization": f"Bearer {lab.api_token()}"}, timeout=10
+    )
+    answer.raise_for_status()
+    return answer.json()
+
+
+def test_login_refuses_a_wrong_password(browser_page: Page, lab: Lab) -> None:
+    browser_page.goto(f"{lab.url}/campaigns/1")
+    browser_page.get_by_label("User name").fill(lab.username)
+    browser_page.get_by_label("Password").fill("not-the-password")
+    browser_page.get_by_role("button", name="Log in").click()
+    expect(browser_page.get_by_role("alert")).to_contain_text("Wrong user name or password")
+    log_in(browser_page, lab)
+    expect(browser_page.get_by_role("link", name="New campaign").first).to_be_visible()
+
+
+def test_server_validation_messages_appear_at_their_fields(page: Page) -> None:
+    page.get_by_role("link", name="New campaign").first.click()
+    eta = page.locator('input[name="eta"]')
+    eta.fill("-1")
+    page.get_by_role("button", name="Create campaign").click()
+    expect(page.locator('[data-field="eta"] .field-error')).to_contain_text("greater than 0")
+    expect(eta).to_have_attribute("aria-invalid", "true")
+
+    eta.fill("0.05")
+    page.locator('input[name="parameters.X_tot.eps"]').fill("0.5")  # X_tot's box is 0.1 wide
+    page.get_by_role("button", name="Create campaign").click()
+    row = page.locator('tr[data-parameter="X_tot"]')
+    expect(row.locator(".field-error")).to_contain_text("eps")
+    expect(page.locator('[data-field="eta"] .field-error')).to_have_count(0)
+    expect(page).to_have_url(re.compile(r"/campaigns/new$"))
+
+
+def create_tiny_pg_campaign(page: Page, name: str) -> int:
+    """Fill the form: PG, N_ITER iterations, the LEARNED parameters, 2 s walks; not started."""
+    page.get_by_role("link", name="New campaign").first.click()
+    page.locator('input[name="name"]').fill(name)
+    page.locator('select[name="algorithm"]').select_option("pg")
+    page.locator('input[name="n_iter"]').fill(str(N_ITER))
+    page.locator('input[name="task.duration_s"]').fill("2")
+    for box in page.locator('[data-testid="parameter-table"] tbody tr').all():
+        learn = box.get_attribute("data-parameter") in LEARNED
+        box.get_by_role("checkbox").set_checked(learn)
+    page.get_by_label("start it at once").uncheck()
+    page.get_by_role("button", name="Create campaign").click()
+    expect(page).to_have_url(re.compile(r"/campaigns/\d+$"))
+    match = re.search(r"/campaigns/(\d+)$", page.url)
+    assert match is not None
+    return int(match.group(1))
+
+
+def test_a_pg_campaign_runs_live_and_exports(page: Page, lab: Lab) -> None:
+    campaign_id = create_tiny_pg_campaign(page, "tiny PG from the browser")
+    expect(page.locator(".page-head .badge").first).to_have_text("draft")
+    expect(page.get_by_test_id("campaign-progress")).to_contain_text(f"0 / {N_ITER}")
+
+    # A second tab on the campaign list follows the same campaign without reloading.
+    listing = page.context.new_page()
+    listing.goto(f"{lab.url}/")
+    row = listing.locator(f'tr[data-campaign-id="{campaign_id}"]')
+    expect(row).to_contain_text("draft")
+    for tab in (page, listing):
+        tab.evaluate("window.__notReloaded = true")
+
+    page.get_by_role("button", name="Start").click()
+    expect(page.get_by_test_id("campaign-progress")).to_contain_text(
+        f"{N_ITER} / {N_ITER}", timeout=LIVE_TIMEOUT_MS
+    )
+    expect(page.locator(".page-head .badge").first).to_have_text("finished")
+    expect(row.get_by_test_id("progress")).to_contain_text(f"{N_ITER} / {N_ITER}")
+    expect(row).to_contain_text("finished")
+    expect(row.get_by_test_id("experiments")).to_have_text(str(N_ITER * 2 * len(LEARNED)))
+    for tab in (page, listing):
+        assert tab.evaluate("window.__notReloaded") is True
+    listing.close()
+
+    # The learning charts are drawn from the finished iterations.
+    curve = page.get_by_role("figure", name="Learning curve")
+    expect(curve.locator(".recharts-line")).to_have_count(2)
+    campaign = api_get(lab, f"/api/campaigns/{campaign_id}")
+    assert isinstance(campaign, dict)
+    best = f"{campaign['best_fitness']:.3f}"
+    expect(page.get_by_test_id("campaign-best")).to_have_text(best)
+
+    # An iteration: its gradient table holds the learned parameters, its trial table p trials.
+    page.get_by_test_id("iteration-table").get_by_role("link").last.click()
+    expect(page.get_by_role("heading", name="Iteration 1")).to_be_visible()
+    names = page.get_by_test_id("gradient-table").locator("tbody tr td:first-child")
+    expect(names).to_have_text(list(LEARNED))
+    expect(page.get_by_test_id("trial-table").locator("tbody tr")).to_have_count(2 * len(LEARNED))
+
+    # A trial's 3D playback: viser's client in the trial page, playing the trial's file.
+    page.get_by_test_id("trial-table").get_by_role("link", name="▶ 3D").first.click()
+    expect(page.get_by_role("heading", name=re.compile(r"Trial #\d+"))).to_be_visible()
+    frame = page.get_by_test_id("playback-frame")
+    expect(frame).to_have_attribute("src", re.compile(r"^/viser/\?playbackPath=.*playback\.viser"))
+    expect(
+        page.frame_locator('[data-testid="playback-frame"]').locator("canvas").first
+    ).to_be_attached(timeout=30_000)
+
+    # CSV export: one row per trial of the campaign, as the API lists them.
+    page.get_by_role("link", name=re.compile("tiny PG from the browser")).click()
+    with page.expect_download() as download:
+        page.get_by_role("button", name="Export CSV").click()
+    assert download.value.suggested_filename == f"campaign-{campaign_id}.csv"
+    path = download.value.path()
+    rows = list(csv.DictReader(io.StringIO(path.read_text())))
+    trials = api_get(lab, f"/api/campaigns/{campaign_id}/trials")
+    assert isinstance(trials, list)
+    assert [int(r["trial_id"]) for r in rows] == [t["id"] for t in trials]
+    assert {r["status"] for r in rows} == {"succeeded"}
+    assert len(rows) == N_ITER * 2 * len(LEARNED)
+
+
+def test_compare_overlays_selected_campaigns(page: Page, lab: Lab) -> None:
+    token = lab.api_token()
+    ids = []
+    for algorithm in ("pg", "pgpr"):
+        answer = httpx.post(
+            f"{lab.url}/api/campaigns",
+            json={"name": f"compare {algorithm}", "algorithm": algorithm, "n_iter": 3},
+            headers={"Authorization": f"Bearer {token}"},
+            timeout=10,
+        )
+        answer.raise_for_status()
+        ids.append(answer.json()["id"])
+    page.reload()
+    for campaign_id in ids:
+        page.locator(f'tr[data-campaign-id="{campaign_id}"]').get_by_role("checkbox").check()
+    page.get_by_role("button", name="Compare selected (2)").click()
+    expect(page).to_have_url(re.compile(rf"/compare\?ids={ids[0]}(,|%2C){ids[1]}$"))
+    table = page.get_by_test_id("compare-table")
+    expect(table.locator("tbody tr")).to_have_count(2)
+    expect(table).to_contain_text("compare pg")
+    expect(table).to_contain_text("PGPR")
+    expect(page.get_by_role("figure", name="Best fitness so far")).to_be_visible()

@@ -1,0 +1,103 @@
+"""The operator form in real Chromium: an operator scores a tiny real campaign's trials on a
+tablet-sized page, and after the iteration's p = 2 trials the form shows the next iteration's."""
+
+from __future__ import annotations
+
+import json
+import secrets
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import httpx
+import pytest
+from playwright.sync_api import Browser, Page, ViewportSize, expect
+
+from .conftest import log_in
+from .lab import Lab
+
+pytestmark = pytest.mark.browser
+
+TABLET: ViewportSize = {"width": 800, "height": 1200}
+OPERATOR_PASSWORD = "operator-password"
+
+
+def prepare(lab: Lab) -> dict[str, Any]:
+    """An operator, a robot and a started real campaign: 1 learned parameter, Lambda 2."""
+    suffix = secrets.token_hex(3)
+    with httpx.Client(
+        base_url=lab.url, headers={"Authorization": f"Bearer {lab.api_token()}"}, timeout=30
+    ) as admin:
+        user = {"username": f"op-{suffix}", "password": OPERATOR_PASSWORD, "role": "operator"}
+        admin.post("/api/users", json=user).raise_for_status()
+        robot = admin.post("/api/robots", json={"name": f"Nao-{suffix}"}).json()
+        spec = {
+            "name": f"real walk {suffix}",
+            "algorithm": "pg",
+            "parameters": [{"name": "X_tot"}],
+            "Lambda": 2,
+            "n_iter": 2,
+            "task": {"kind": "line", "duration_s": 20},
+            "robot_kind": "real",
+            "robot_name": robot["name"],
+        }
+        campaign = admin.post("/api/campaigns", params={"start": True}, json=spec)
+        campaign.raise_for_status()
+    return {"user": user, "robot": robot, "campaign": campaign.json()}
+
+
+@pytest.fixture
+def tablet(browser: Browser) -> Iterator[Page]:
+    context = browser.new_context(viewport=TABLET, accept_downloads=True, has_touch=True)
+    page = context.new_page()
+    page.set_default_timeout(20_000)
+    yield page
+    context.close()
+
+
+def score(page: Page, distance_m: str, stability: str) -> None:
+    page.get_by_label("Distance walked (m)").fill(distance_m)
+    page.get_by_label("Stability (0 to 10)").fill(stability)
+    page.get_by_role("button", name="Submit score").click()
+
+
+def test_an_operator_scores_an_iteration_and_gets_the_next_one(
+    lab: Lab, tablet: Page, tmp_path: Path
+) -> None:
+    made = prepare(lab)
+    page = tablet
+    log_in(page, lab, made["user"]["username"], OPERATOR_PASSWORD)
+    page.get_by_role("link", name="Operator").click()
+    page.get_by_role("link", name=made["robot"]["name"]).click()
+    trial = page.get_by_role("region", name="Trial")
+    expect(trial).to_contain_text("iteration 1 of 2, policy 1 of 2")
+    expect(trial).to_contain_text("Walk straight for 20 s")
+    first_heading = trial.get_by_role("heading").inner_text()
+
+    page.get_by_role("button", name="Start").click()
+    expect(page.get_by_role("timer")).not_to_have_text("0.0 s / 20 s", timeout=5_000)
+    page.get_by_role("button", name="Stop").click()
+    with page.expect_download() as download:
+        page.get_by_role("button", name="Download JSON").click()
+    saved = tmp_path / "parameters.json"
+    download.value.save_as(saved)
+    parameters = json.loads(saved.read_text())
+    assert parameters["format"] == "stridelab.parameters/1" and "X_tot" in parameters["parameters"]
+
+    score(page, "-1", "7")  # refused by the server, named, and nothing changes
+    expect(page.get_by_role("alert")).to_contain_text("distance_m")
+    expect(trial).to_contain_text("policy 1 of 2")
+
+    score(page, "1.2", "7")
+    expect(page.get_by_role("region", name="Last entry")).to_contain_text("scored: fitness 47.000")
+    expect(trial).to_contain_text("iteration 1 of 2, policy 2 of 2")
+    assert trial.get_by_role("heading").inner_text() != first_heading
+
+    score(page, "0.9", "8.5")
+    expect(page.get_by_role("region", name="Last entry")).to_contain_text("campaign advanced")
+    expect(trial).to_contain_text("iteration 2 of 2, policy 1 of 2")
+
+    with httpx.Client(base_url=lab.url, timeout=30) as client:
+        token = {"Authorization": f"Bearer {lab.api_token()}"}
+        campaign = client.get(f"/api/campaigns/{made['campaign']['id']}", headers=token).json()
+    assert (campaign["experiments"], campaign["iteration"]) == (2, 1)

@@ -1,0 +1,108 @@
+"""The dashboard's trial page plays a real walk in viser's client, in real Chromium."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterator
+from io import BytesIO
+
+import httpx
+import numpy as np
+import pytest
+from PIL import Image
+from playwright.sync_api import FloatRect, Page, sync_playwright
+
+from .conftest import log_in
+from .lab import CHROMIUM_ARGS, Lab, chromium_path
+
+pytestmark = pytest.mark.browser
+
+WEBGL_ARGS = [
+    *(arg for arg in CHROMIUM_ARGS if arg != "--disable-gpu"),
+    "--use-angle=swiftshader",
+    "--enable-unsafe-swiftshader",
+]
+SPEC = {
+    "name": "playback in the browser",
+    "algorithm": "pg",
+    "n_iter": 1,
+    "task": {"kind": "circle", "duration_s": 3.0},
+}
+
+
+@pytest.fixture
+def webgl_page(lab: Lab) -> Iterator[Page]:
+    """A logged-in page in a Chromium with WebGL (SwiftShader), which viser's client needs."""
+    with sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=chromium_path(), args=WEBGL_ARGS)
+        try:
+            page = browser.new_page(viewport={"width": 1400, "height": 1000})
+            page.set_default_timeout(30_000)
+            log_in(page, lab)
+            yield page
+        finally:
+            browser.close()
+
+
+def succeeded_trial(lab: Lab, timeout_s: float = 90.0) -> int:
+    """Start a one-iteration campaign (the lab's worker runs it); a trial that succeeded."""
+    with httpx.Client(
+        base_url=lab.url, headers={"Authorization": f"Bearer {lab.api_token()}"}
+    ) as client:
+        campaign = client.post("/api/campaigns", json=SPEC, params={"start": True})
+        assert campaign.status_code == 201, campaign.text
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            trials = client.get(f"/api/campaigns/{campaign.json()['id']}/trials").json()
+            done = [t["id"] for t in trials if t["status"] == "succeeded"]
+            if done:
+                return int(done[0])
+            time.sleep(0.5)
+    raise TimeoutError("no trial succeeded")
+
+
+def orange_pixels(png: bytes) -> int:
+    """Pixels of the robot's orange chest and visor (nothing else in the scene is orange)."""
+    rgb = np.asarray(Image.open(BytesIO(png)).convert("RGB")).astype(int)
+    r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
+    return int(np.count_nonzero((r > 150) & (r - g > 50) & (g - b > 40)))
+
+
+def test_trial_page_plays_the_walk_in_viser(lab: Lab, webgl_page: Page) -> None:
+    trial_id = succeeded_trial(lab)
+    page = webgl_page
+    loaded: list[str] = []
+    page.on("console", lambda message: loaded.append(message.text))
+    page.goto(f"{lab.url}/trials/{trial_id}")
+    frame_element = page.get_by_test_id("playback-frame")
+    frame_element.wait_for(timeout=30_000)
+    frame = frame_element.content_frame
+    frame.locator("canvas").first.wait_for(timeout=60_000)
+    deadline = time.monotonic() + 60
+    while not any("File loaded" in text for text in loaded) and time.monotonic() < deadline:
+        page.wait_for_timeout(250)
+    assert any("File loaded" in text for text in loaded), loaded
+    frame.get_by_label("Show scene tree").click()
+    robot = f"/trial_{trial_id}/robot"
+    for node in (f"/trial_{trial_id}", robot, f"{robot}/torso"):
+        frame.locator(f'[data-scene-node="{node}"]').click()
+    for body in ("neck", "l_shoulder", "r_shoulder", "l_pelvis", "r_pelvis"):
+        frame.locator(f'[data-scene-node="{robot}/torso/{body}"]').wait_for()
+    page.mouse.move(0, 0)  # no hover label over the robot
+    page.wait_for_timeout(1500)  # a few rendered frames of the walk
+    box = frame_element.bounding_box()
+    assert box is not None
+    centre: FloatRect = {
+        "x": box["x"] + box["width"] * 0.2,
+        "y": box["y"] + box["height"] * 0.15,
+        "width": box["width"] * 0.6,
+        "height": box["height"] * 0.7,
+    }
+    drawn = orange_pixels(page.screenshot(clip=centre))
+    assert drawn > 100, f"the robot is not drawn ({drawn} orange pixels)"
+    # Hide the robot's node in viser's scene tree: its orange parts go with it.
+    frame.locator(f'[data-scene-node="{robot}"] svg').nth(1).click()
+    page.mouse.move(0, 0)
+    page.wait_for_timeout(1000)
+    hidden = orange_pixels(page.screenshot(clip=centre))
+    assert hidden < drawn / 20, f"{hidden} orange pixels left with the robot hidden"

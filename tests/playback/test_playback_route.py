@@ -1,0 +1,122 @@
+"""The playback routes: a stored trial's walk, a real-robot trial's commanded gait, comparisons."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import pytest
+from fastapi.testclient import TestClient
+
+from backend.core.config import Settings
+from backend.db.enums import Role
+from backend.db.models import Recording as RecordingRow
+from backend.db.session import session_scope
+
+from .viser_file import decode_viser_file
+from .walks import WALK_S, short_walk
+
+TASK = {"kind": "circle", "duration_s": WALK_S}
+
+
+def bearer(token: str) -> dict[str, str]:
+    return {"Authorization": f"Bearer {token}"}
+
+
+def start_campaign(api: TestClient, token: str, **spec: Any) -> list[int]:
+    """Create and start a campaign; the ids of its first trials."""
+    body = {"name": "playback", "algorithm": "pg", "task": TASK, **spec}
+    answer = api.post("/api/campaigns", json=body, params={"start": True}, headers=bearer(token))
+    assert answer.status_code == 201, answer.text
+    trials = api.get(f"/api/campaigns/{answer.json()['id']}/trials", headers=bearer(token))
+    assert trials.status_code == 200, trials.text
+    return [t["id"] for t in trials.json()]
+
+
+def store_recording(settings: Settings, trial_id: int, seed: int) -> None:
+    data = short_walk(seed).to_bytes()
+    with session_scope(settings.database_url) as session:
+        session.add(
+            RecordingRow(
+                trial_id=trial_id,
+                kind="simulated",
+                data=data,
+                size_bytes=len(data),
+                duration_s=short_walk(seed).duration_s,
+                n_frames=short_walk(seed).n_frames,
+            )
+        )
+
+
+@pytest.fixture
+def scientist(make_token: Callable[[Role], str]) -> str:
+    return make_token(Role.scientist)
+
+
+def test_stored_trial_plays_back_and_is_cached(
+    api: TestClient, settings: Settings, scientist: str, make_token: Callable[[Role], str]
+) -> None:
+    trial_id = start_campaign(api, scientist)[0]
+    url = f"/api/trials/{trial_id}/playback.viser"
+    viewer = make_token(Role.viewer)
+    assert api.get(url, headers=bearer(viewer)).status_code == 404  # not run yet
+    store_recording(settings, trial_id, seed=1)
+    assert api.get(url).status_code == 401
+    assert api.get(url, params={"token": "nope"}).status_code == 401
+    assert api.get(url, headers=bearer(make_token(Role.worker))).status_code == 403
+    answer = api.get(url, params={"token": viewer})  # how viser's client fetches it
+    assert answer.status_code == 200, answer.text
+    playback = decode_viser_file(answer.content)
+    assert playback.duration_s == pytest.approx(short_walk(1).duration_s, abs=1e-9)
+    assert f"/trial_{trial_id}/robot/torso" in playback.created()
+    cached = list((settings.var_dir / "playback").glob("*.viser"))
+    assert [p.read_bytes() for p in cached] == [answer.content]
+    again = api.get(url, headers={**bearer(viewer), "If-None-Match": answer.headers["ETag"]})
+    assert again.status_code == 304
+    free = api.get(url, params={"token": viewer, "camera": "free"})
+    assert free.status_code == 200 and free.headers["ETag"] != answer.headers["ETag"]
+    bad = api.get(url, params={"token": viewer, "camera": "orbit"})
+    assert bad.status_code == 422 and bad.json()["detail"][0]["loc"] == ["query", "camera"]
+
+
+def test_real_robot_trial_plays_back_its_commanded_gait(api: TestClient, scientist: str) -> None:
+    robot = api.post("/api/robots", json={"name": "nao-7"}, headers=bearer(scientist))
+    assert robot.status_code == 201, robot.text
+    trial_id = start_campaign(api, scientist, robot_kind="real", robot_name="nao-7")[0]
+    answer = api.get(f"/api/trials/{trial_id}/playback.viser", headers=bearer(scientist))
+    assert answer.status_code == 200, answer.text
+    playback = decode_viser_file(answer.content)
+    assert playback.duration_s == pytest.approx(WALK_S)
+    label = playback.created()[f"/trial_{trial_id}/label"]["props"]["text"]
+    assert label == f"trial {trial_id} (commanded)"
+
+
+def test_two_trials_play_on_one_timeline(
+    api: TestClient, settings: Settings, scientist: str
+) -> None:
+    first, second = start_campaign(api, scientist)[:2]
+    store_recording(settings, first, seed=1)
+    store_recording(settings, second, seed=2)
+    answer = api.get(
+        "/api/playback/compare.viser",
+        params={"trial_ids": f"{first},{second}", "offset_m": 1.0},
+        headers=bearer(scientist),
+    )
+    assert answer.status_code == 200, answer.text
+    playback = decode_viser_file(answer.content)
+    created = playback.created()
+    assert {f"/trial_{first}/robot/torso", f"/trial_{second}/robot/torso"} <= set(created)
+    for trial_ids in ("1", "1,x", "1,1", "1,2,3,4,5"):
+        bad = api.get(
+            "/api/playback/compare.viser",
+            params={"trial_ids": trial_ids},
+            headers=bearer(scientist),
+        )
+        assert bad.status_code == 422, trial_ids
+        assert "trial_ids" in bad.text
+    missing = api.get(
+        "/api/playback/compare.viser",
+        params={"trial_ids": f"{first},999999"},
+        headers=bearer(scientist),
+    )
+    assert missing.status_code == 404 and "999999" in missing.text

@@ -1,0 +1,53 @@
+"""Helpers of the server tests: small campaign specs, auth headers."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any, TypeVar
+
+import yaml
+
+from backend.schemas.spec import CampaignSpec
+
+T = TypeVar("T")
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+
+SHORT_TASK = {"kind": "circle", "duration_s": 2.0, "radius_m": 1.0, "speed_m_per_s": 0.15}
+
+
+def small_spec(**overrides: Any) -> CampaignSpec:
+    """PG on two learned parameters: p = 4 trials per iteration, two iterations, 2 s walks."""
+    fields: dict[str, Any] = {
+        "name": "small",
+        "algorithm": "pg",
+        "parameters": [{"name": "X_tot"}, {"name": "Z_sw"}],
+        "n_iter": 2,
+        "task": SHORT_TASK,
+        "seed": 7,
+    }
+    merged = {**fields, **overrides}  # an override of None drops the field: its default applies
+    return CampaignSpec.model_validate({k: v for k, v in merged.items() if v is not None})
+
+
+def bearer(token: str) -> dict[str, str]:
+    return {"Authorization": f"Bearer {token}"}
+
+
+def wait_for(condition: Callable[[], T | None], timeout_s: float, what: str) -> T:
+    """Poll ``condition`` every 50 ms until it returns something truthy."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        value = condition()
+        if value:
+            return value
+        time.sleep(0.05)
+    raise TimeoutError(f"timed out after {timeout_s} s waiting for {what}")
+
+
+def example_spec(name: str, **overrides: Any) -> dict[str, Any]:
+    """An examples/*.yaml spec with some fields replaced (to shorten it)."""
+    data: dict[str, Any] = yaml.safe_load((EXAMPLES / name).read_text())
+    data.pop("N_iter", None)
+    return {**data, **overrides}

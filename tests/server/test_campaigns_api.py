@@ -1,0 +1,92 @@
+"""The campaign and queue routes in process: control, reads, exports, recordings, conflicts."""
+
+from __future__ import annotations
+
+import base64
+from collections.abc import Callable
+from typing import Any
+
+from fastapi.testclient import TestClient
+
+from backend.db.enums import Role
+from server.support import SHORT_TASK, bearer
+from sim_worker.tasks import Task
+from sim_worker.trial import run_trial
+
+SPEC = {
+    "name": "api",
+    "algorithm": "pg",
+    "parameters": [{"name": "X_tot"}, {"name": "Z_sw"}],
+    "n_iter": 1,
+    "task": SHORT_TASK,
+}
+
+
+def test_control_actions_follow_the_campaign_states(
+    api: TestClient, make_token: Callable[[Role], str]
+) -> None:
+    headers = bearer(make_token(Role.scientist))
+    campaign = api.post("/api/campaigns", json=SPEC, headers=headers).json()
+    path = f"/api/campaigns/{campaign['id']}"
+    assert campaign["status"] == "draft"
+    assert api.get(f"{path}/trials", headers=headers).json() == []
+    assert api.post(f"{path}/pause", headers=headers).status_code == 409
+    assert api.post(f"{path}/start", headers=headers).json()["status"] == "running"
+    assert len(api.get(f"{path}/trials", headers=headers).json()) == 4
+    assert api.post(f"{path}/start", headers=headers).status_code == 409
+    assert api.post(f"{path}/pause", headers=headers).json()["status"] == "paused"
+    assert api.post(f"{path}/resume", headers=headers).json()["status"] == "running"
+    assert api.post(f"{path}/cancel", headers=headers).json()["status"] == "cancelled"
+    statuses = {t["status"] for t in api.get(f"{path}/trials", headers=headers).json()}
+    assert statuses == {"cancelled"}
+    assert api.post(f"{path}/resume", headers=headers).status_code == 409
+    assert api.post(f"{path}/explode", headers=headers).status_code == 422
+
+
+def test_results_recordings_and_exports_over_http(
+    api: TestClient, make_token: Callable[[Role], str]
+) -> None:
+    scientist, worker = bearer(make_token(Role.scientist)), bearer(make_token(Role.worker))
+    made = api.post("/api/campaigns", params={"start": "true"}, json=SPEC, headers=scientist)
+    campaign_id = made.json()["id"]
+    worker_id = api.post("/api/workers", json={"name": "w"}, headers=worker).json()["id"]
+    claimed: list[dict[str, Any]] = api.post(
+        "/api/queue/claim", json={"worker_id": worker_id, "limit": 8}, headers=worker
+    ).json()
+    assert len(claimed) == 4 and claimed[0]["task"]["duration_s"] == SHORT_TASK["duration_s"]
+    walk = run_trial(claimed[0]["values"], Task.model_validate(claimed[0]["task"]), seed=1)
+    data = walk.recording.to_bytes()
+    first = claimed[0]
+    result_path = f"/api/queue/trials/{first['trial_id']}/result"
+    bad = {"lease_id": first["lease_id"], "metrics": {"fitness": 1.0}, "recording_b64": "@@"}
+    assert api.post(result_path, json=bad, headers=worker).status_code == 422
+    not_a_walk = {**bad, "recording_b64": base64.b64encode(b"junk").decode()}
+    rejected = api.post(result_path, json=not_a_walk, headers=worker)
+    assert (
+        rejected.status_code == 422 and rejected.json()["detail"][0]["loc"][-1] == "recording_b64"
+    )
+    body = {
+        "lease_id": first["lease_id"],
+        "metrics": walk.metrics.model_dump(mode="json"),
+        "recording_b64": base64.b64encode(data).decode(),
+    }
+    assert api.post(result_path, json=body, headers=worker).status_code == 200
+    assert api.post(result_path, json=body, headers=worker).status_code == 409
+    for other, fitness in zip(claimed[1:], (0.5, 0.25, 0.125), strict=True):
+        answer = api.post(
+            f"/api/queue/trials/{other['trial_id']}/result",
+            json={"lease_id": other["lease_id"], "metrics": {"fitness": fitness}},
+            headers=worker,
+        )
+        assert answer.status_code == 200
+    campaign = api.get(f"/api/campaigns/{campaign_id}", headers=scientist).json()
+    assert campaign["status"] == "finished" and campaign["experiments"] == 4
+    recording = api.get(f"/api/trials/{first['trial_id']}/recording", headers=scientist)
+    assert recording.content == data
+    exported = api.get(f"/api/campaigns/{campaign_id}/export.json", headers=scientist).json()
+    assert len(exported["trials"]) == 4 and exported["iterations"][0]["report"]["n_policies"] == 4
+    assert exported["runs"][0]["best_fitness"] == campaign["best_fitness"]
+    csv_lines = api.get(f"/api/campaigns/{campaign_id}/export.csv", headers=scientist).text
+    header, *rows = csv_lines.splitlines()
+    assert header.startswith("trial_id,run_key,iteration") and "metric_d_re_m" in header
+    assert len(rows) == 4 and "X_tot" in header.split(",")

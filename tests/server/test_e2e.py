@@ -1,0 +1,83 @@
+"""End to end: a shortened paper PG campaign through a real uvicorn server and two real worker
+processes, followed live over server-sent events, ends with a best fitness above the initial."""
+
+from __future__ import annotations
+
+import json
+import threading
+from typing import Any
+
+import httpx
+
+from backend.schemas.spec import CampaignSpec
+from server.support import example_spec, wait_for
+from sim_worker.metrics import FitnessWeights
+from sim_worker.recording import Recording
+from sim_worker.tasks import Task
+from sim_worker.trial import run_trial
+
+N_ITER = 3
+TASK = {"kind": "circle", "duration_s": 4.0, "radius_m": 1.0, "speed_m_per_s": 0.15}
+
+
+def follow_events(url: str, token: str, campaign_id: int, into: list[dict[str, Any]]) -> None:
+    """Collect the campaign's SSE events until it finishes."""
+    headers = {"Authorization": f"Bearer {token}"}
+    path = f"{url}/api/campaigns/{campaign_id}/events?after=0"
+    with httpx.stream("GET", path, headers=headers, timeout=120) as response:
+        for line in response.iter_lines():
+            if line.startswith("data: "):
+                into.append(json.loads(line[6:]))
+                if into[-1]["kind"] == "campaign" and into[-1]["status"] == "finished":
+                    return
+
+
+def test_a_paper_pg_campaign_finishes_through_the_server_and_two_workers(live_lab: Any) -> None:
+    spec = example_spec("paper-pg.yaml", n_iter=N_ITER, task=TASK)
+    with live_lab.client() as api:
+        made = api.post("/api/campaigns", params={"start": "true"}, json=spec)
+        assert made.status_code == 201, made.text
+        campaign_id = made.json()["id"]
+        events: list[dict[str, Any]] = []
+        listener = threading.Thread(
+            target=follow_events,
+            args=(live_lab.url, live_lab.admin_token, campaign_id, events),
+            daemon=True,
+        )
+        listener.start()
+        workers = [live_lab.start_worker(), live_lab.start_worker()]
+
+        def finished() -> dict[str, Any] | None:
+            campaign: dict[str, Any] = api.get(f"/api/campaigns/{campaign_id}").json()
+            return campaign if campaign["status"] == "finished" else None
+
+        campaign = wait_for(finished, 180, f"the campaign to finish\n{live_lab.logs()}")
+        assert all(w.poll() is None for w in workers), live_lab.logs()
+        iterations = api.get(f"/api/campaigns/{campaign_id}/iterations").json()
+        trials = api.get(f"/api/campaigns/{campaign_id}/trials").json()
+        done = [w["trials_done"] for w in api.get("/api/workers").json()]
+        recording = api.get(f"/api/trials/{trials[0]['id']}/recording")
+        csv_rows = api.get(f"/api/campaigns/{campaign_id}/export.csv").text.splitlines()
+    listener.join(timeout=10)
+
+    p = 16  # Lambda k = 2 * 8
+    assert [i["iteration"] for i in iterations] == list(range(1, N_ITER + 1))
+    assert all(i["status"] == "closed" and i["n_policies"] == p for i in iterations)
+    assert len(trials) == N_ITER * p and {t["status"] for t in trials} == {"succeeded"}
+    assert campaign["experiments"] == N_ITER * p
+    assert len(done) == 2 and all(n > 0 for n in done) and sum(done) == N_ITER * p
+    assert len(csv_rows) == 1 + N_ITER * p
+
+    walk = Recording.from_bytes(recording.content)
+    assert abs(walk.duration_s - TASK["duration_s"]) < 0.1 or walk.fall_time_s is not None
+
+    kinds = [(e["kind"], e.get("iteration")) for e in events if e["kind"] == "iteration"]
+    assert kinds == [("iteration", i) for i in range(1, N_ITER + 1)]
+
+    parsed = CampaignSpec.model_validate(spec)
+    initial = {p.name: p.initial for p in parsed.complete_parameters()}
+    initial_fitness = run_trial(
+        initial, Task.model_validate(TASK), seed=0, weights=FitnessWeights(**spec["weights"])
+    ).metrics.fitness
+    assert campaign["best_fitness"] > initial_fitness
+    assert iterations[-1]["best_fitness"] == campaign["best_fitness"]

@@ -1,0 +1,96 @@
+"""Faults: a worker SIGKILLed mid-trial, and the server killed and restarted mid-campaign. The
+campaign still finishes, every trial is counted once, and the final parameters equal those of
+an uninterrupted run with the same seed."""
+
+from __future__ import annotations
+
+import signal
+from collections import Counter
+from pathlib import Path
+from typing import Any
+
+import httpx
+
+from backend.schemas.spec import CampaignSpec
+from backend.services.local_run import LocalRun
+from server.support import SHORT_TASK, wait_for
+
+SPEC: dict[str, Any] = {
+    "name": "faults",
+    "algorithm": "pg",
+    "parameters": [{"name": "X_tot"}, {"name": "Z_sw"}, {"name": "K_R"}],
+    "n_iter": 2,
+    "task": {**SHORT_TASK, "duration_s": 3.0},
+    "seed": 11,
+}
+
+
+def uninterrupted_final_values(tmp_path: Path) -> dict[str, float]:
+    summary = LocalRun(CampaignSpec.model_validate(SPEC), tmp_path, workers=1).run(lambda _: None)
+    assert summary["status"] == "finished"
+    values: dict[str, float] = summary["final_values"]
+    return values
+
+
+def start(api: httpx.Client) -> int:
+    made = api.post("/api/campaigns", params={"start": "true"}, json=SPEC)
+    assert made.status_code == 201, made.text
+    campaign_id: int = made.json()["id"]
+    return campaign_id
+
+
+def experiments(api: httpx.Client, campaign_id: int) -> int:
+    count: int = api.get(f"/api/campaigns/{campaign_id}").json()["experiments"]
+    return count
+
+
+def check_counted_once_and_final(
+    api: httpx.Client, campaign_id: int, expected: dict[str, float], logs: str
+) -> list[dict[str, Any]]:
+    """Wait for the end; each policy has exactly one counted trial; same final parameters."""
+
+    def finished() -> bool:
+        return bool(api.get(f"/api/campaigns/{campaign_id}").json()["status"] == "finished")
+
+    wait_for(finished, 120, f"the campaign to finish\n{logs}")
+    campaign = api.get(f"/api/campaigns/{campaign_id}").json()
+    trials = api.get(f"/api/campaigns/{campaign_id}/trials").json()
+    iterations = api.get(f"/api/campaigns/{campaign_id}/iterations").json()
+    counted = Counter(
+        (t["run_key"], t["iteration"], t["policy_index"]) for t in trials if t["counted"]
+    )
+    p = 6  # Lambda k = 2 * 3
+    assert sorted(counted) == [(0, i, m) for i in (1, 2) for m in range(p)]
+    assert set(counted.values()) == {1}, "a policy was counted twice"
+    assert campaign["experiments"] == 2 * p == sum(i["n_policies"] for i in iterations)
+    assert all(t["status"] == "succeeded" for t in trials if t["counted"])
+    assert iterations[-1]["report"]["x_after"] == expected
+    return list(trials)
+
+
+def test_a_worker_killed_mid_trial_loses_nothing(live_lab: Any, tmp_path: Path) -> None:
+    expected = uninterrupted_final_values(tmp_path)
+    with live_lab.client() as api:
+        campaign_id = start(api)
+        doomed = live_lab.start_worker()
+        wait_for(lambda: experiments(api, campaign_id) >= 2, 60, "two results")
+        doomed.send_signal(signal.SIGKILL)  # it holds the lease of the trial it is running
+        doomed.wait(timeout=10)
+        live_lab.start_worker()
+        trials = check_counted_once_and_final(api, campaign_id, expected, live_lab.logs())
+        attempts = [a for t in trials for a in api.get(f"/api/trials/{t['id']}/attempts").json()]
+    assert [a["outcome"] for a in attempts].count("expired") == 1, attempts
+    assert {a["outcome"] for a in attempts} == {"succeeded", "expired"}
+
+
+def test_a_server_restarted_mid_campaign_loses_nothing(live_lab: Any, tmp_path: Path) -> None:
+    expected = uninterrupted_final_values(tmp_path)
+    with live_lab.client() as api:
+        campaign_id = start(api)
+        workers = [live_lab.start_worker(), live_lab.start_worker()]
+        wait_for(lambda: experiments(api, campaign_id) >= 3, 60, "three results")
+    live_lab.kill_server()
+    live_lab.start_server()
+    with live_lab.client() as api:
+        check_counted_once_and_final(api, campaign_id, expected, live_lab.logs())
+    assert all(w.poll() is None for w in workers), "a worker died with the server"

@@ -1,0 +1,55 @@
+"""`stridelab campaign run --local SPEC --iterations N --json` for the paper's PG and PGPR
+examples (with shorter walks): the best fitness rises and PGPR uses no more experiments."""
+
+from __future__ import annotations
+
+import itertools
+import json
+import subprocess
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from server.support import SHORT_TASK, example_spec
+
+STRIDELAB = Path(__file__).resolve().parents[2] / ".venv" / "bin" / "stridelab"
+ITERATIONS = 6
+
+
+def run_local(tmp_path: Path, example: str) -> dict[str, Any]:
+    spec = tmp_path / example
+    spec.write_text(yaml.safe_dump(example_spec(example, task=SHORT_TASK)))
+    command = ["campaign", "run", "--local", str(spec), "--iterations", str(ITERATIONS)]
+    done = subprocess.run(
+        [str(STRIDELAB), *command, "--json", "--workers", "2"],
+        capture_output=True,
+        text=True,
+        timeout=240,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr
+    summary: dict[str, Any] = json.loads(done.stdout)
+    return summary
+
+
+def test_local_runs_of_the_paper_examples(tmp_path: Path) -> None:
+    pg, pgpr = run_local(tmp_path, "paper-pg.yaml"), run_local(tmp_path, "paper-pgpr.yaml")
+    for summary in (pg, pgpr):
+        lines = summary["iterations"]
+        assert summary["status"] == "finished"
+        # PGPR ends early when every parameter has become irrelevant (no search direction left)
+        assert [line["iteration"] for line in lines] == list(range(1, len(lines) + 1))
+        assert {"iteration", "best_fitness", "mean_fitness", "experiments", "relevant"} <= set(
+            lines[0]
+        )
+        best = [line["best_fitness"] for line in lines]
+        assert best == sorted(best) and best[-1] > best[0], best
+        experiments = [line["experiments"] for line in lines]
+        assert experiments == sorted(experiments) and experiments[-1] == summary["experiments"]
+    assert len(pg["iterations"]) == ITERATIONS and pg["experiments"] == 16 * ITERATIONS
+    assert pgpr["experiments"] <= pg["experiments"]
+    relevant = [set(line["relevant"]) for line in pgpr["iterations"]]
+    assert all(later <= earlier for earlier, later in itertools.pairwise(relevant))
+    # eq. (4): p^0 = Lambda k = 16, then p^i = Lambda |J^i|
+    assert pgpr["experiments"] == 16 + sum(2 * len(j) for j in relevant[:-1])

@@ -1,0 +1,138 @@
+"""Simulated trials in real MuJoCo: the default gait walks robustly; falls; determinism; CLI."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from backend.cli import app
+from sim_worker.gait import DEFAULT_PARAMETERS, GAIT_PARAMETERS, ParameterError
+from sim_worker.metrics import FitnessWeights, TrialMetrics
+from sim_worker.recording import Recording
+from sim_worker.tasks import Task
+from sim_worker.trial import commanded_recording, run_trial
+
+CIRCLE = Task(kind="circle", radius_m=1.0)
+LINE = Task(kind="line")
+TURN = Task(kind="turn", omega_rad_per_s=0.3)
+
+
+def assert_walks(task: Task, metrics: TrialMetrics) -> None:
+    """The issue's thresholds for a 20 s task."""
+    assert not metrics.fell, f"fell at {metrics.fall_time_s} s"
+    if task.kind == "circle":
+        assert metrics.d_re_m >= 2.0 and metrics.e_m <= 0.3, metrics
+    elif task.kind == "line":
+        assert metrics.d_re_m >= 2.0, metrics
+    else:
+        assert math.copysign(1.0, task.omega) * metrics.turned_rad >= math.pi / 2, metrics
+
+
+@pytest.mark.parametrize(
+    "task",
+    [
+        CIRCLE,
+        Task(kind="circle", radius_m=-1.0),
+        LINE,
+        TURN,
+        Task(kind="turn", omega_rad_per_s=-0.3),
+    ],
+)
+def test_default_gait_walks_each_task(task: Task) -> None:
+    assert_walks(task, run_trial({}, task, seed=0).metrics)
+
+
+def perturbed(name: str, factor: float) -> dict[str, float]:
+    box = next(p for p in GAIT_PARAMETERS if p.name == name)
+    return {name: float(np.clip(DEFAULT_PARAMETERS[name] * factor, box.lower, box.upper))}
+
+
+@pytest.mark.parametrize("factor", [0.95, 1.05])
+@pytest.mark.parametrize("name", [p.name for p in GAIT_PARAMETERS])
+def test_default_gait_survives_each_parameter_moved_5_percent(name: str, factor: float) -> None:
+    for task in (CIRCLE, LINE, TURN):
+        assert_walks(task, run_trial(perturbed(name, factor), task, seed=1).metrics)
+
+
+@pytest.mark.parametrize("friction", [0.7, 0.8, 1.0])
+def test_default_gait_walks_on_soles_of_friction_0_7_to_1(friction: float) -> None:
+    for task in (CIRCLE, LINE, TURN):
+        assert_walks(task, run_trial({}, task, seed=2, friction=friction).metrics)
+
+
+def test_same_seed_and_parameters_give_bit_identical_metrics() -> None:
+    task = Task(kind="circle", radius_m=1.0, duration_s=6.0)
+    first = run_trial({"Z_sw": 0.025}, task, seed=7)
+    again = run_trial({"Z_sw": 0.025}, task, seed=7)
+    other_seed = run_trial({"Z_sw": 0.025}, task, seed=8)
+    strip = {"wall_time_s"}
+    assert first.metrics.model_dump(exclude=strip) == again.metrics.model_dump(exclude=strip)
+    assert np.array_equal(first.recording.qpos, again.recording.qpos)
+    assert first.metrics.d_re_m != other_seed.metrics.d_re_m  # the seed does vary the walk
+
+
+def test_a_parameter_outside_its_box_is_refused_before_simulating() -> None:
+    with pytest.raises(ParameterError, match="X_tot") as caught:
+        run_trial({"X_tot": 0.5}, LINE, seed=0)
+    assert caught.value.parameter == "X_tot"
+
+
+def test_recording_holds_the_walk_at_50_hz_and_survives_serialisation() -> None:
+    outcome = run_trial({}, Task(kind="line", duration_s=4.0), seed=0)
+    recording = outcome.recording
+    assert recording.rate_hz == 50.0 and recording.n_frames == 201
+    assert recording.qpos.shape[1] == 7 + len(recording.joint_names) == 29
+    # the base moved forward along x, and the centre of mass path ends where the metrics say
+    assert recording.qpos[-1, 0] - recording.qpos[0, 0] > 0.2
+    assert recording.com_xy_m[-1, 0] == pytest.approx(outcome.metrics.d_re_m)
+    data = recording.to_bytes()
+    assert len(data) < 200_000
+    restored = Recording.from_bytes(data)
+    np.testing.assert_allclose(restored.qpos, recording.qpos, atol=1e-5)
+
+
+def test_commanded_recording_replays_the_targets_along_the_intended_path() -> None:
+    task = Task(kind="circle", radius_m=-1.0, duration_s=5.0)
+    recording = commanded_recording({}, task)
+    assert recording.kind == "commanded" and recording.fall_time_s is None
+    assert recording.n_frames == 251
+    np.testing.assert_allclose(recording.com_xy_m[-1], task.intended_pose(np.array([5.0]))[0, :2])
+    knee = recording.joint_names.index("LKneePitch") + 7
+    assert np.ptp(recording.qpos[50:, knee]) > 0.05  # the legs step
+
+
+def test_cli_trial_prints_the_metrics_as_json() -> None:
+    result = CliRunner().invoke(
+        app,
+        ["trial", "--task", "line", "--speed", "0.12", "--duration", "3", "--seed", "4", "--json"],
+    )
+    assert result.exit_code == 0, result.output
+    printed = json.loads(result.stdout)
+    expected = run_trial({}, Task(kind="line", speed_m_per_s=0.12, duration_s=3.0), seed=4).metrics
+    assert printed["fell"] is False and printed["fall_time_s"] is None
+    for key in ("d_re_m", "e_m", "L", "P", "fitness", "turned_rad", "sim_time_s"):
+        assert printed[key] == getattr(expected, key)
+    assert printed["wall_time_s"] > 0
+
+
+def test_cli_refuses_a_parameter_outside_its_box(tmp_path: Path) -> None:
+    params = tmp_path / "params.json"
+    params.write_text(json.dumps({"Y_ft": 0.5}))
+    result = CliRunner().invoke(app, ["trial", "--params", str(params), "--json"])
+    assert result.exit_code != 0
+    assert "Y_ft" in result.output and "box" in result.output
+
+
+def test_fitness_weights_combine_length_and_precision() -> None:
+    task = Task(kind="line", duration_s=3.0)
+    plain = run_trial({}, task, seed=0).metrics
+    weighted = run_trial(
+        {}, task, seed=0, weights=FitnessWeights(lambda_L=0.5, lambda_P=2.0)
+    ).metrics
+    assert weighted.fitness == pytest.approx(0.5 * plain.L + 2.0 * plain.P)
+    assert pytest.approx(plain.d_re_m / task.speed) == plain.L
