@@ -99,7 +99,7 @@ def run_lab(settings: Settings, host: str | None, port: int | None, workers: int
         )
     sys.stdout.flush()
     try:
-        uvicorn.run(create_app(settings), host=host, port=port)
+        uvicorn.run(create_app(settings), host=host, port=port, access_log=False)
     finally:
         for process in processes:
             process.terminate()

@@ -4,7 +4,8 @@
 
 Raw: one C rollout (mujoco.rollout) of the runner's own control sequence from the same initial
 state, and the same as a Python mj_step loop; no gait, no metrics, no recording. Runner:
-run_trial() end to end. Each figure is the best of --repeats runs of a --duration s line walk.
+run_trial() end to end. Each figure is the best of --repeats interleaved rounds of a --duration s
+line walk.
 """
 
 from __future__ import annotations
@@ -25,19 +26,21 @@ from sim_worker.tasks import Task
 from sim_worker.trial import STATE_SPEC, control_sequence, initial_state, run_trial
 
 
-def best_wall_s(run: Callable[[], object], repeats: int) -> float:
-    times = []
+def best_wall_s(runs: dict[str, Callable[[], object]], repeats: int) -> dict[str, float]:
+    """The least wall time of each run over ``repeats`` rounds, interleaved against load drift."""
+    best = dict.fromkeys(runs, float("inf"))
     for _ in range(repeats):
-        started = time.perf_counter()
-        run()
-        times.append(time.perf_counter() - started)
-    return min(times)
+        for name, run in runs.items():
+            started = time.perf_counter()
+            run()
+            best[name] = min(best[name], time.perf_counter() - started)
+    return best
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--duration", type=float, default=15.0)
-    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--repeats", type=int, default=9)
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     args = parser.parse_args()
     task = Task(kind="line", duration_s=args.duration)
@@ -61,9 +64,8 @@ def main() -> None:
         run_trial({}, task, seed=0)
 
     runner()  # warm the model cache
-    raw_s = best_wall_s(raw_rollout, args.repeats)
-    loop_s = best_wall_s(raw_loop, args.repeats)
-    runner_s = best_wall_s(runner, args.repeats)
+    best = best_wall_s({"raw": raw_rollout, "loop": raw_loop, "runner": runner}, args.repeats)
+    raw_s, loop_s, runner_s = best["raw"], best["loop"], best["runner"]
     outcome = run_trial({}, task, seed=0)
     result = {
         "trial_sim_s": task.duration_s,

@@ -1,12 +1,14 @@
 """Recording + MJCF -> a ``.viser`` scene file that viser's shipped web client plays back.
 
-The scene is written straight into viser's own ``StateSerializer`` (no server, no port): one frame
-node per body carrying its geoms (boxes, spheres, ellipsoids, cylinders and capsule meshes taken
-from the MuJoCo model), the floor, the intended path, the centre-of-mass path and the fall
-marker at time 0, then only body poses per recorded frame (computed by ``mj_kinematics`` from the
-recording's ``qpos``), each sent only when it changed. The client's own bar gives play, pause,
-scrubbing and speed. ``PLAYBACK_FORMAT_VERSION`` and viser's version key the derived files, so
-a change of either regenerates them from the compact recordings.
+No viser server is started (no port, no thread): viser's own message classes are written by
+``PlaybackWriter`` into viser's file format. At time 0 the file creates one frame node per body,
+nested like the MJCF's body tree, carrying its geoms (boxes, spheres, ellipsoids, cylinders, and
+capsules as meshes) with the model's sizes, poses and colours; the floor, the intended path, the
+centre-of-mass path, the fall marker and labels. Then, per recorded frame, each body's pose in
+its parent's frame (from ``mj_kinematics`` on the recording's ``qpos``), sent only when it
+changed: hinged bodies only turn, so a frame is mostly one quaternion per body. The client's own
+bar gives play, pause, scrubbing and speed. ``PLAYBACK_FORMAT_VERSION`` and viser's version key
+the derived files, so changing either regenerates them from the compact recordings.
 """
 
 from __future__ import annotations
@@ -78,7 +80,6 @@ class BodyVisual:
     body_id: int
     name: str
     path: str  # node path below the robot's root node, e.g. "torso/l_hip"
-    parent_id: int
     geoms: tuple[GeomVisual, ...]
 
 
@@ -140,7 +141,7 @@ def model_visuals(model: Any) -> tuple[BodyVisual, ...]:
             path = f"{paths[parent_id]}/{_node_name(name)}".lstrip("/")
             paths[body_id] = path
         if body_id > 0 or drawn:
-            bodies.append(BodyVisual(body_id, _node_name(name), path, parent_id, drawn))
+            bodies.append(BodyVisual(body_id, _node_name(name), path, drawn))
     return tuple(bodies)
 
 
@@ -282,13 +283,15 @@ class _SceneBuilder:
         self.writer.add(0.0, message)
         self.writer.add(0.0, vm.SetSceneNodeVisibilityMessage(message.name, True))
 
-    def place(self, time_s: float, name: str, position: npt.ArrayLike, wxyz: npt.ArrayLike) -> None:
-        """Send a node's pose (relative to its parent); identity parts are the client default."""
+    def place(
+        self, name: str, position: npt.ArrayLike, wxyz: npt.ArrayLike = IDENTITY_WXYZ
+    ) -> None:
+        """A node's fixed pose in its parent's frame, from time 0 (identity is the default)."""
         position_array, wxyz_array = np.asarray(position, float), np.asarray(wxyz, float)
-        if time_s > 0.0 or np.any(position_array != 0.0):
-            self.writer.add(time_s, vm.SetPositionMessage(name, _floats(position_array, 3)))
-        if time_s > 0.0 or np.any(wxyz_array != IDENTITY_WXYZ):
-            self.writer.add(time_s, vm.SetOrientationMessage(name, _floats(wxyz_array, 4)))
+        if np.any(position_array != 0.0):
+            self.writer.add(0.0, vm.SetPositionMessage(name, _floats(position_array, 3)))
+        if np.any(wxyz_array != IDENTITY_WXYZ):
+            self.writer.add(0.0, vm.SetOrientationMessage(name, _floats(wxyz_array, 4)))
 
     def add_track(self, index: int, key: str, track: PlaybackTrack) -> None:
         recording = track.recording
@@ -306,7 +309,7 @@ class _SceneBuilder:
             self.create(_line(f"{root}/com_path", com, lift_z_m + PATH_LIFT_M, color))
         start = intended[0] if len(intended) else com[0]
         self.create(_label(f"{root}/label", f"{track.label} ({recording.kind})"))
-        self.place(0.0, f"{root}/label", [*start, self.floor_z_m + 0.7], IDENTITY_WXYZ)
+        self.place(f"{root}/label", [*start, self.floor_z_m + 0.7])
         if recording.fall_time_s is not None and len(com):
             self._add_fall(f"{root}/fall", recording.fall_time_s, recording.rate_hz, com)
         self._add_robot(f"{root}/robot", recording, shift_xy, None if index == 0 else color)
@@ -317,23 +320,23 @@ class _SceneBuilder:
         frame = min(round(fall_time_s * rate_hz), len(com) - 1)
         marker = vm.IcosphereProps(radius=0.06, subdivisions=2, **_surface(FALL_COLOR, 0.8))
         self.create(vm.IcosphereMessage(name, marker))
-        self.place(0.0, name, [*com[frame], self.floor_z_m], IDENTITY_WXYZ)
+        self.place(name, [*com[frame], self.floor_z_m])
         self.create(_label(f"{name}/label", f"fell at {fall_time_s:.2f} s"))
-        self.place(0.0, f"{name}/label", [0.0, 0.0, 0.12], IDENTITY_WXYZ)
+        self.place(f"{name}/label", [0.0, 0.0, 0.12])
 
     def _add_robot(
         self, root: str, recording: Recording, shift_xy: npt.NDArray[np.float64], tint: Rgb | None
     ) -> None:
         """The robot's root node (at the track's offset), then one node per body below it."""
         self.create(vm.FrameMessage(root, _hidden_frame()))
-        self.place(0.0, root, [*shift_xy, 0.0], IDENTITY_WXYZ)
+        self.place(root, [*shift_xy, 0.0])
         names = [f"{root}/{body.path}" for body in self.bodies]
         for body, body_name in zip(self.bodies, names, strict=True):
             self.create(vm.FrameMessage(body_name, _hidden_frame()))
             for geom in body.geoms:
                 geom_name = f"{body_name}/{geom.name}"
                 self.create(_geom_message(geom_name, geom, tint))
-                self.place(0.0, geom_name, geom.position_in_body_m, geom.wxyz_in_body)
+                self.place(geom_name, geom.position_in_body_m, geom.wxyz_in_body)
         ids = [body.body_id for body in self.bodies]
         positions, quaternions = body_poses_in_parent(self.model, recording.qpos, ids)
         times_s = recording.time_s
@@ -374,10 +377,10 @@ class _SceneBuilder:
         low, high = points.min(axis=0) - FLOOR_MARGIN_M, points.max(axis=0) + FLOOR_MARGIN_M
         centre = (low + high) / 2
         self.create(_grid("/floor", high - low))
-        self.place(0.0, "/floor", [*centre, self.floor_z_m], IDENTITY_WXYZ)
+        self.place("/floor", [*centre, self.floor_z_m])
         extent_m = float(np.max(high - low))
         look_at = np.array([*centre, self.floor_z_m])
-        position = look_at + extent_m * np.array([-0.5, -0.7, 0.6])
+        position = look_at + extent_m * np.array([-0.35, -0.5, 0.45])
         self.writer.add(0.0, vm.SetCameraUpDirectionMessage((0.0, 0.0, 1.0), initial=True))
         self.writer.add(0.0, vm.SetCameraLookAtMessage(_floats(look_at, 3), initial=True))
         self.writer.add(0.0, vm.SetCameraPositionMessage(_floats(position, 3), initial=True))

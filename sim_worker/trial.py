@@ -21,7 +21,7 @@ from sim_worker.tasks import Task
 FloatArray = npt.NDArray[np.float64]
 
 RECORDING_RATE_HZ = 50.0
-CHUNK_S = 1.0  # physics runs in chunks of this length; a fall stops it at the next chunk end
+CHUNK_S = 2.0  # physics runs in chunks of this length; a fall stops it at the next chunk end
 FALL_TAIL_S = 1.0  # the recording goes on this long after a fall
 FALL_TILT_RAD = math.radians(50.0)  # torso tilted further than this from upright: fallen
 FALL_HEIGHT_M = 0.18  # torso origin lower than this: fallen (standing: about 0.31 m)
@@ -95,12 +95,23 @@ def simulate(model: mujoco.MjModel, state: FloatArray, ctrl: FloatArray) -> Roll
     fall_frame: int | None = None
     stop_step = ctrl.shape[0]
     start = 0
+    states = np.empty((1, chunk, state.size))
+    sensors = np.empty((1, chunk, model.nsensordata))
     while start < stop_step:
         end = min(start + chunk, stop_step)
-        states, sensors = rollout.rollout(
-            model, data, state, ctrl[None, start:end], initial_warmstart=data.qacc_warmstart
+        if end - start < chunk:
+            states, sensors = states[:, : end - start], sensors[:, : end - start]
+        rollout.rollout(
+            model,
+            data,
+            state[None],
+            np.ascontiguousarray(ctrl[None, start:end]),
+            initial_warmstart=data.qacc_warmstart[None],
+            state=states,
+            sensordata=sensors,
+            skip_checks=True,
         )
-        state = states[0, -1]
+        state = states[0, -1].copy()
         picked = slice(stride - 1, None, stride)
         frames_qpos.append(states[0, picked, qpos_slice])
         frames_com.append(sensors[0, picked, :2])

@@ -14,19 +14,19 @@ import numpy as np
 
 # (commanded omega, measured yaw rate) in rad/s, turning on the spot (v = 0)
 TURN_RATE_TABLE: tuple[tuple[float, float], ...] = (
-    (0.05, 0.0716),
-    (0.10, 0.1532),
-    (0.15, 0.2345),
-    (0.20, 0.3075),
-    (0.30, 0.4840),
-    (0.40, 0.6397),
+    (0.05, 0.0789),
+    (0.10, 0.1656),
+    (0.15, 0.2609),
+    (0.20, 0.3654),
+    (0.30, 0.5380),
+    (0.40, 0.6579),
 )
 # (commanded omega / (X_tot / T_tot), measured yaw rate / measured speed) in 1/m, walking
 CURVATURE_TABLE: tuple[tuple[float, float], ...] = (
-    (0.355, 0.531),
-    (0.709, 1.280),
-    (1.064, 2.229),
-    (1.418, 3.351),
+    (0.250, 0.392),
+    (0.500, 0.829),
+    (0.750, 1.276),
+    (1.000, 1.876),
 )
 
 

@@ -86,6 +86,7 @@ class Worker:
         self.client = Client(options.server, options.token)
         self.stopping = threading.Event()
         self.results = 0
+        self.abandoned_run = False  # a trial thread still runs (handed back on a signal)
 
     def _retrying(self, call: Callable[[], T]) -> T:
         """``call()``, retrying connection errors and 5xx answers for up to RETRY_FOR_S."""
@@ -137,6 +138,7 @@ class Worker:
         if lease.lost.is_set():  # the server gave the trial to another worker
             return
         if runner.is_alive():  # stopping: hand the trial back unfinished
+            self.abandoned_run = True
             self._quietly(lambda: self.client.release(trial_id, lease_id))
             return
         outcome = box["out"]
@@ -172,10 +174,15 @@ def _safe_run(claimed: dict[str, Any]) -> TrialOutcome | BaseException:
 def main(options: WorkerOptions) -> int:
     """Run a worker in this process with SIGTERM / SIGINT handling."""
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(message)s")
+    logging.getLogger("httpx").setLevel(logging.WARNING)
     worker = Worker(options)
     signal.signal(signal.SIGTERM, worker.stop)
     signal.signal(signal.SIGINT, worker.stop)
-    return worker.run()
+    results = worker.run()
+    if worker.abandoned_run:  # never finalise the interpreter under a running simulation
+        logging.shutdown()
+        os._exit(0)
+    return results
 
 
 def default_name() -> str:

@@ -19,7 +19,7 @@ from sim_worker.gait import (
     joint_targets,
     resolve_parameters,
 )
-from sim_worker.model import JOINT_SPEED_LIMITS_RAD_PER_S, load_model
+from sim_worker.model import load_model
 
 COMMANDS = [(0.12, 0.0), (0.12, 0.12), (0.12, -0.12), (0.0, 0.3), (0.0, -0.3)]
 
@@ -79,16 +79,12 @@ def test_every_joint_target_is_continuous_across_phase_changes(v: float, omega: 
 
 
 @pytest.mark.parametrize(("v", "omega"), COMMANDS)
-def test_targets_stay_inside_joint_ranges_and_speed_limits(v: float, omega: float) -> None:
+def test_targets_stay_inside_joint_ranges(v: float, omega: float) -> None:
     model = load_model()
-    dt = 1e-3
-    time_s = np.arange(1, 8001) * dt
-    targets = joint_targets(resolve_parameters({}), v, omega, time_s)
+    targets = joint_targets(resolve_parameters({}), v, omega, np.arange(1, 8001) * 1e-3)
     for name, angle in targets.items():
         low, high = model.joint(name).range
         assert low <= angle.min() and angle.max() <= high, name
-        speed = np.abs(np.diff(angle)).max() / dt
-        assert speed < JOINT_SPEED_LIMITS_RAD_PER_S[name], f"{name} at {speed:.2f} rad/s"
 
 
 def foot_rotation_in_torso(

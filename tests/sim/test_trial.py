@@ -6,16 +6,19 @@ import json
 import math
 from pathlib import Path
 
+import mujoco
 import numpy as np
 import pytest
+from mujoco import rollout
 from typer.testing import CliRunner
 
 from backend.cli import app
-from sim_worker.gait import DEFAULT_PARAMETERS, GAIT_PARAMETERS, ParameterError
+from sim_worker.gait import DEFAULT_PARAMETERS, GAIT_PARAMETERS, ParameterError, resolve_parameters
 from sim_worker.metrics import FitnessWeights, TrialMetrics
+from sim_worker.model import JOINT_SPEED_LIMITS_RAD_PER_S, load_model
 from sim_worker.recording import Recording
 from sim_worker.tasks import Task
-from sim_worker.trial import commanded_recording, run_trial
+from sim_worker.trial import commanded_recording, control_sequence, initial_state, run_trial
 
 CIRCLE = Task(kind="circle", radius_m=1.0)
 LINE = Task(kind="line")
@@ -63,6 +66,20 @@ def test_default_gait_survives_each_parameter_moved_5_percent(name: str, factor:
 def test_default_gait_walks_on_soles_of_friction_0_7_to_1(friction: float) -> None:
     for task in (CIRCLE, LINE, TURN):
         assert_walks(task, run_trial({}, task, seed=2, friction=friction).metrics)
+
+
+@pytest.mark.parametrize("task", [LINE, TURN])
+def test_simulated_joints_stay_under_the_datasheet_speeds(task: Task) -> None:
+    """The servo low-passes the targets: no joint moves faster than its datasheet speed."""
+    model = load_model()
+    params = resolve_parameters({})
+    ctrl = control_sequence(model, params, task.gait_command(params["X_tot"]), 5000)
+    states, _ = rollout.rollout(
+        model, mujoco.MjData(model), initial_state(model, ctrl[0], 0.0), ctrl[None]
+    )
+    qvel = states[0, :, 1 + model.nq : 1 + model.nq + model.nv]
+    for name, limit in JOINT_SPEED_LIMITS_RAD_PER_S.items():
+        assert np.abs(qvel[:, model.joint(name).dofadr[0]]).max() < limit, name
 
 
 def test_same_seed_and_parameters_give_bit_identical_metrics() -> None:

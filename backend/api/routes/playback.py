@@ -114,15 +114,19 @@ def cached_playback(cache_dir: Path, key: str, build: Callable[[], bytes]) -> Pa
     path = cache_dir / f"{key}.viser"
     with _key_locks_guard:
         lock = _key_locks.setdefault(key, threading.Lock())
-    with lock:
-        if not path.exists():
-            cache_dir.mkdir(parents=True, exist_ok=True)
-            data = build()
-            with tempfile.NamedTemporaryFile(dir=cache_dir, suffix=".part", delete=False) as part:
-                part.write(data)
-            os.replace(part.name, path)
-    with _key_locks_guard:
-        _key_locks.pop(key, None)
+    try:
+        with lock:
+            if not path.exists():
+                cache_dir.mkdir(parents=True, exist_ok=True)
+                data = build()
+                with tempfile.NamedTemporaryFile(
+                    dir=cache_dir, suffix=".part", delete=False
+                ) as part:
+                    part.write(data)
+                os.replace(part.name, path)
+    finally:
+        with _key_locks_guard:
+            _key_locks.pop(key, None)
     return path
 
 

@@ -68,11 +68,12 @@ export function BandChart({
 }: {
   title: string;
   band: BandPoint[];
-  runs: { name: string; rows: Record<string, number | null>[] };
+  /** Each run's own values, one column per run (the output of `overlay`), drawn thin. */
+  runs: Record<string, number | null>[];
 }) {
-  const names = Object.keys(runs.rows[0] ?? {}).filter((k) => k !== "iteration");
+  const names = [...new Set(runs.flatMap((row) => Object.keys(row)))].filter((k) => k !== "iteration");
   const rows = band.map((b) => ({
-    ...runs.rows.find((r) => r.iteration === b.iteration),
+    ...runs.find((r) => r.iteration === b.iteration),
     iteration: b.iteration,
     mean: b.mean,
     band: b.band,

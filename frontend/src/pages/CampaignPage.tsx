@@ -2,10 +2,11 @@
 import { useState } from "react";
 import { Link, useParams } from "react-router-dom";
 import { parameterBoxes, runSummaries, specNumber } from "../api/adapters";
-import { useCampaign, useLearning, useLive, useTrials } from "../api/queries";
+import { useCampaign, useCampaigns, useLearning, useLearningOf, useLive, useTrials } from "../api/queries";
 import type { Campaign, Iteration, Run } from "../api/types";
 import { LiveDot, Progress, StatusBadge } from "../components/bits";
 import {
+  BandChart,
   ExperimentsChart,
   LearningCurveChart,
   OverlayChart,
@@ -17,9 +18,10 @@ import { fmt, fmtDate, fmtPercent } from "../components/format";
 import { Empty, QueryView } from "../components/States";
 import { TrialTable } from "../components/TrialTable";
 import { experimentsRows, savedFraction } from "../transforms/experiments";
-import { learningCurve, overlay } from "../transforms/learningCurve";
+import { learningCurve, meanStdBand, overlay } from "../transforms/learningCurve";
 import { parameterPaths } from "../transforms/parameterPaths";
 import { branchFreezes, frozenParameters, relevanceRows } from "../transforms/relevance";
+import { repeatsOf } from "../transforms/repeats";
 import { runTree } from "../transforms/runTree";
 import type { RunSummary } from "../transforms/types";
 
@@ -98,6 +100,7 @@ function Learning({ campaign }: { campaign: Campaign }) {
             ) : (
               <RunCharts campaign={campaign} run={run} runs={summaries} />
             )}
+            <RepeatsSection campaign={campaign} />
             {summaries.length > 1 && <RunTreeSection runs={runs} summaries={summaries} />}
             <IterationsSection campaign={campaign} iterations={iterations.filter((it) => it.run_key === (run?.id ?? 0))} />
             <TrialsSection campaign={campaign} />
@@ -120,7 +123,7 @@ function RunCharts({ campaign, run, runs }: { campaign: Campaign; run: RunSummar
         <LearningCurveChart points={learningCurve(run.iterations)} />
         <ParameterPathsChart rows={parameterPaths(boxes, run.iterations)} names={learned} />
         <RelevanceChart rows={relevanceRows(run.iterations)} names={learned} threshold={specNumber(campaign, "T_r", 0)} frozen={frozen} />
-        <ExperimentsChart rows={experiments} usedName={`${run.label} (eq. ${campaign.algorithm === "pg" && frozen.length === 0 ? 3 : 4})`} />
+        <ExperimentsChart rows={experiments} usedName={`used by ${run.label}`} />
       </div>
       <section className="card">
         <h2>Frozen parameters (Table 2)</h2>
@@ -142,6 +145,28 @@ function RunCharts({ campaign, run, runs }: { campaign: Campaign; run: RunSummar
         )}
       </section>
     </>
+  );
+}
+
+/** Fig. 8's repeated sessions: campaigns of this set-up with other seeds, as mean ± std bands. */
+function RepeatsSection({ campaign }: { campaign: Campaign }) {
+  const campaigns = useCampaigns();
+  const repeats = repeatsOf(campaign, campaigns.data ?? []);
+  const learning = useLearningOf(repeats.length > 1 ? repeats.map((c) => c.id) : []);
+  if (repeats.length < 2 || learning.some((q) => !q.data)) return null;
+  const curves = repeats.map((c, k) => {
+    const data = learning[k]!.data!;
+    const root = runSummaries(data.runs, data.iterations.filter((it) => it.status === "closed"))[0];
+    return { name: `seed ${c.seed}${c.id === campaign.id ? " (this)" : ""}`, points: learningCurve(root?.iterations ?? []) };
+  });
+  return (
+    <section>
+      <h2>Repeated runs: {repeats.length} campaigns of this set-up, other seeds</h2>
+      <div className="grid grid-2">
+        <BandChart title="Best fitness so far" band={meanStdBand(curves.map((c) => c.points), "bestSoFar")} runs={overlay(curves, "bestSoFar")} />
+        <BandChart title="Mean fitness per iteration" band={meanStdBand(curves.map((c) => c.points), "mean")} runs={overlay(curves, "mean")} />
+      </div>
+    </section>
   );
 }
 

@@ -117,7 +117,7 @@ function Comparison({ campaigns }: { campaigns: Campaign[] }) {
           .filter(([, curves]) => curves.length >= 2)
           .map(([algorithm, curves]) => (
             <BandChart key={algorithm} title={`${algorithm}: best so far, repeated runs`} band={meanStdBand(curves.map((c) => c.points), "bestSoFar")}
-              runs={{ name: algorithm, rows: overlay(curves, "bestSoFar") }} />
+              runs={overlay(curves, "bestSoFar")} />
           ))}
       </div>
     </>
