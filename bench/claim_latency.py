@@ -15,7 +15,7 @@ import time
 from typing import Any
 
 import psycopg
-from sqlalchemy import insert
+from sqlalchemy import insert, text
 from sqlalchemy.engine import make_url
 
 from backend.db.enums import Role, TrialStatus
@@ -57,9 +57,12 @@ def fill(url: str, n_trials: int, n_claimers: int) -> list[int]:
             for index in range(n_trials - 16)
         ]
         session.execute(insert(Trial), rows)
-        return [
-            queue.register_worker(session, user.id, f"c{i}", "bench").id for i in range(n_claimers)
-        ]
+        ids = [queue.register_worker(session, user.id, f"c{i}", "b").id for i in range(n_claimers)]
+    if make_url(url).get_backend_name() == "postgresql":  # what autovacuum does after a bulk insert
+        with engine_for(url).connect() as connection:
+            connection.execute(text("ANALYZE trials"))
+            connection.commit()
+    return ids
 
 
 def claimer(url: str, worker_id: int, start_at: float) -> list[float]:

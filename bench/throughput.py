@@ -49,7 +49,10 @@ def through_server(folder: Path, spec: dict[str, Any], n_workers: int) -> dict[s
     env = {**os.environ, "STRIDELAB_DATABASE_URL": url, "STRIDELAB_WORKER_TOKEN": worker_token}
     env["STRIDELAB_STATIC_DIR"] = str(folder / "none")
     server = subprocess.Popen(
-        [str(STRIDELAB), "serve", "--port", str(PORT)], env=env, stderr=subprocess.DEVNULL
+        [str(STRIDELAB), "serve", "--port", str(PORT)],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
     )
     base = f"http://127.0.0.1:{PORT}"
     try:
@@ -76,11 +79,13 @@ def through_server(folder: Path, spec: dict[str, Any], n_workers: int) -> dict[s
     finally:
         server.terminate()
         server.wait()
-    first = min(a["started_at"] for trial in attempts for a in trial)
-    last = max(t["finished_at"] for t in exported["trials"])
-    span_s = (_time(last) - _time(first)).total_seconds()
+    leases = sorted(
+        (_time(a["started_at"]), _time(a["ended_at"])) for trial in attempts for a in trial
+    )
+    span_s = (leases[-1][1] - leases[0][0]).total_seconds()
+    held_s = sum((end - begin).total_seconds() for begin, end in leases)
     assert exported["campaign"]["status"] == "finished"
-    return {"trials": exported["trials"], "span_s": span_s}
+    return {"trials": exported["trials"], "span_s": span_s, "mean_lease_s": held_s / len(leases)}
 
 
 def _time(stamp: str) -> datetime:
@@ -117,6 +122,8 @@ def main() -> None:
         "server_trials_per_s": round(n / served["span_s"], 3),
         "runner_trials_per_s": round(n / alone_s, 3),
         "ratio_per_worker": round(alone_s / served["span_s"] / args.workers, 3),
+        "runner_s_per_trial": round(alone_s / n, 4),
+        "mean_lease_s": round(served["mean_lease_s"], 4),  # claim to result, per trial
     }
     print(json.dumps(result) if args.json else "\n".join(f"{k}: {v}" for k, v in result.items()))
 

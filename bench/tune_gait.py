@@ -1,11 +1,12 @@
 """Bounded cross-entropy search for a robust default gait (the paper's 0X) around the defaults.
 
-    python bench/tune_gait.py --iterations 16 --population 16 --budget-s 1500
+    python bench/tune_gait.py --iterations 8 --population 12 --focus Z_st,Y_ft --budget-s 600
 
-Each candidate walks 20 s tasks: a line, 1 m circles both ways and turns on the spot both ways, once
-as it is (sole friction 0.9) and once more each with every parameter scaled by a random factor in
-[0.95, 1.05] and a random sole friction in [0.7, 1.0] (the same draws for every candidate of an
-iteration). The score rewards distance and turning, and punishes falls and path errors. Prints the
+Each candidate walks 20 s tasks: a line, 1 m circles both ways and turns on the spot both ways as
+it is (sole friction 0.9); a line and a circle with every parameter scaled by a random factor in
+[0.95, 1.05] at a random sole friction in [0.7, 1.0]; and a line and a circle with each --focus
+parameter alone moved by -5 % and +5 % (the same draws for every candidate of an iteration). The
+score rewards distance and turning, and punishes falls and path errors. Prints the
 best parameter set so far after each iteration, as JSON (it becomes GAIT_PARAMETERS' defaults, see
 docs/gait.md).
 """
@@ -48,17 +49,36 @@ def task_score(task: Task, metrics: TrialMetrics) -> float:
 
 
 def robustness_score(
-    values: np.ndarray, factors: np.ndarray, frictions: np.ndarray, seed: int
+    values: np.ndarray, rows: list[tuple[np.ndarray, float, tuple[Task, ...]]]
 ) -> float:
-    """Sum of task scores: row 0 of ``factors`` is the plain set, the others perturb it."""
+    """Sum of task scores over rows of (parameter factors, sole friction, tasks)."""
     total = 0.0
-    for row, friction in zip(factors, frictions, strict=True):
-        scaled = np.clip(values * row, LOWER, UPPER)
+    for factors, friction, tasks in rows:
+        scaled = np.clip(values * factors, LOWER, UPPER)
         params = dict(zip(NAMES, scaled.tolist(), strict=True))
-        for task in TASKS:
-            metrics = run_trial(params, task, seed=seed, friction=float(friction)).metrics
+        for task in tasks:
+            metrics = run_trial(params, task, seed=1, friction=friction).metrics
             total += task_score(task, metrics)
     return total
+
+
+def check_rows(
+    rng: np.random.Generator, focus: list[str]
+) -> list[tuple[np.ndarray, float, tuple[Task, ...]]]:
+    """This iteration's checks: the plain set on every task; then, on a line and a circle, the set
+    with all parameters scaled by random factors in [0.95, 1.05] at a random friction in [0.7, 1],
+    and with each ``focus`` parameter alone moved by -5 % and +5 %."""
+    walks = TASKS[:2]
+    rows = [
+        (np.ones(len(NAMES)), 0.9, TASKS),
+        (rng.uniform(0.95, 1.05, len(NAMES)), float(rng.uniform(0.7, 1.0)), walks),
+    ]
+    for name in focus:
+        for factor in (0.95, 1.05):
+            factors = np.ones(len(NAMES))
+            factors[NAMES.index(name)] = factor
+            rows.append((factors, 0.9, walks))
+    return rows
 
 
 def rounded(values: np.ndarray) -> dict[str, float]:
@@ -73,6 +93,9 @@ def main() -> None:
     parser.add_argument("--budget-s", type=float, default=1500.0)
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--spread", type=float, default=0.04, help="initial std, fraction of box")
+    parser.add_argument(
+        "--focus", type=lambda text: text.split(","), default=[], help="e.g. Z_st,Y_ft"
+    )
     args = parser.parse_args()
     rng = np.random.default_rng(args.seed)
     mean = np.array([DEFAULT_PARAMETERS[n] for n in NAMES])
@@ -80,15 +103,12 @@ def main() -> None:
     best_score, best_values = -np.inf, mean.copy()
     started = time.monotonic()
     for iteration in range(1, args.iterations + 1):
-        factors = np.vstack([np.ones(len(NAMES)), rng.uniform(0.95, 1.05, len(NAMES))])
-        frictions = np.array([0.9, rng.uniform(0.7, 1.0)])
+        rows = check_rows(rng, args.focus)
         samples = np.clip(
             mean + std * rng.standard_normal((args.population, len(NAMES))), LOWER, UPPER
         )
         samples[0] = best_values  # the incumbent is re-scored under this iteration's draws
-        scores = np.array(
-            [robustness_score(s, factors, frictions, seed=iteration) for s in samples]
-        )
+        scores = np.array([robustness_score(sample, rows) for sample in samples])
         order = np.argsort(scores)[::-1][: args.elites]
         best_score, best_values = float(scores[order[0]]), samples[order[0]].copy()
         mean = samples[order].mean(axis=0)

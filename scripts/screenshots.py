@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 import httpx
-from playwright.sync_api import Page, sync_playwright
+from playwright.sync_api import FloatRect, Page, ViewportSize, sync_playwright
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from tests.browser.lab import CHROMIUM_ARGS, Lab, chromium_path, running_lab
@@ -23,7 +23,7 @@ N_ITER = 10
 WALK_S = 5.0
 T_R = 0.008  # R^i(j) of this simulator's walks is of the order of 0.01 to 0.1 (fitness units)
 PR_START = 4
-VIEWPORT = {"width": 1400, "height": 900}
+VIEWPORT: ViewportSize = {"width": 1400, "height": 900}
 PLAYBACK_HEIGHT = 1250
 RUN_TIMEOUT_S = 900.0
 # viser's 3D view needs WebGL: Chromium's software renderer (no GPU here).
@@ -68,7 +68,7 @@ class Camera:
     def shoot(self, name: str, max_height: int = 1600) -> None:
         path = self.out / f"{name}.png"
         height = min(max_height, int(self.page.evaluate("document.documentElement.scrollHeight")))
-        clip = {"x": 0, "y": 0, "width": VIEWPORT["width"], "height": height}
+        clip: FloatRect = {"x": 0, "y": 0, "width": VIEWPORT["width"], "height": height}
         self.page.screenshot(path=str(path), clip=clip, full_page=True)
         print(f"{path} ({path.stat().st_size // 1024} KiB)")
 

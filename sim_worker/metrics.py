@@ -24,6 +24,9 @@ class FitnessWeights:
     lambda_P: float = 1.0
 
 
+DEFAULT_WEIGHTS = FitnessWeights()
+
+
 class TrialMetrics(BaseModel):
     """One trial's outcome; ``model_dump()`` gives the ``stridelab trial --json`` keys."""
 

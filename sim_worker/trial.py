@@ -13,7 +13,7 @@ import numpy.typing as npt
 from mujoco import rollout
 
 from sim_worker.gait import joint_targets, resolve_parameters
-from sim_worker.metrics import FitnessWeights, TrialMetrics, score
+from sim_worker.metrics import DEFAULT_WEIGHTS, FitnessWeights, TrialMetrics, score
 from sim_worker.model import actuator_names, hinge_joint_names, model_with_friction
 from sim_worker.recording import Recording
 from sim_worker.tasks import Task
@@ -102,19 +102,20 @@ def simulate(model: mujoco.MjModel, state: FloatArray, ctrl: FloatArray) -> Roll
         if end - start < chunk:
             states, sensors = states[:, : end - start], sensors[:, : end - start]
         rollout.rollout(
-            model,
-            data,
+            [model],
+            [data],
             state[None],
             np.ascontiguousarray(ctrl[None, start:end]),
             initial_warmstart=data.qacc_warmstart[None],
             state=states,
             sensordata=sensors,
             skip_checks=True,
+            nstep=end - start,
         )
         state = states[0, -1].copy()
         picked = slice(stride - 1, None, stride)
-        frames_qpos.append(states[0, picked, qpos_slice])
-        frames_com.append(sensors[0, picked, :2])
+        frames_qpos.append(states[0, picked, qpos_slice].copy())  # the buffers are reused
+        frames_com.append(sensors[0, picked, :2].copy())
         if fall_frame is None:
             falls = np.flatnonzero(fallen(frames_qpos[-1]))
             if falls.size:
@@ -123,7 +124,10 @@ def simulate(model: mujoco.MjModel, state: FloatArray, ctrl: FloatArray) -> Roll
                     stop_step, fall_frame * stride + round(FALL_TAIL_S / model.opt.timestep)
                 )
         start = end
-    return Rollout(np.concatenate(frames_qpos), np.concatenate(frames_com), fall_frame)
+    n_frames = stop_step // stride + 1  # the last chunk may have run past the stop
+    return Rollout(
+        np.concatenate(frames_qpos)[:n_frames], np.concatenate(frames_com)[:n_frames], fall_frame
+    )
 
 
 def heading(qpos: FloatArray) -> FloatArray:
@@ -151,7 +155,7 @@ def run_trial(
     task: Task,
     *,
     seed: int,
-    weights: FitnessWeights | None = None,
+    weights: FitnessWeights = DEFAULT_WEIGHTS,
     friction: float | None = None,
 ) -> TrialOutcome:
     """Simulate one walk of ``task`` under ``params`` (filled and box-checked) and score it."""
@@ -171,7 +175,7 @@ def run_trial(
         com_xy_m=walk.com_xy_m[: end + 1],
         turned_rad=float(yaw[end] - yaw[0]),
         fall_time_s=fall_time,
-        weights=weights or FitnessWeights(),
+        weights=weights,
         wall_time_s=time.perf_counter() - started,
     )
     recording = Recording(

@@ -1,8 +1,9 @@
 """`stridelab worker`: claim trials over HTTP, run them, upload metrics and recordings.
 
 The worker needs only the server's URL and a worker token, never the database. It heartbeats its
-lease from a thread; on SIGTERM or SIGINT it hands its trial back (release) and exits. A server
-that is briefly unreachable (restarting) is retried with back-off.
+lease from a thread and uploads a result while the next trial runs; on SIGTERM or SIGINT it
+hands its running trial back (release), finishes the upload in flight and exits. A server that
+is briefly unreachable (restarting) is retried with back-off.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import socket
 import threading
 import time
 from collections.abc import Callable
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from types import FrameType
 from typing import Any, TypeVar
@@ -108,25 +110,42 @@ class Worker:
         self.stopping.set()
 
     def run(self) -> int:
-        """Work until stopped; returns the number of results the server took."""
+        """Work until stopped; returns the number of results the server took.
+
+        Uploads are pipelined: while one trial's result goes to the server (its lease still
+        heartbeating), the next trial already runs.
+        """
         worker_id = self._retrying(
             lambda: self.client.register_worker(self.options.name, socket.gethostname())
         )
         log.info("worker %s registered as %s", self.options.name, worker_id)
-        while not self.stopping.is_set():
-            if self.options.max_trials is not None and self.results >= self.options.max_trials:
-                break
-            claimed = self._retrying(lambda: self.client.claim(worker_id, 1))
-            if not claimed:
-                if self.options.exit_when_idle:
-                    break
-                self.stopping.wait(self.options.poll_s)
-                continue
-            self._work(claimed[0])
+        with ThreadPoolExecutor(1, thread_name_prefix="upload") as uploads:
+            pending: Future[None] | None = None
+            while not self.stopping.is_set() and not self._enough(pending):
+                claimed = self._retrying(lambda: self.client.claim(worker_id, 1))
+                if not claimed:
+                    if pending is not None:  # its result may queue the next iteration
+                        _wait(pending)
+                        pending = None
+                        continue
+                    if self.options.exit_when_idle:
+                        break
+                    self.stopping.wait(self.options.poll_s)
+                    continue
+                done = self._run(claimed[0])
+                if done is not None:
+                    _wait(pending)
+                    pending = uploads.submit(self._upload, *done)
+            _wait(pending)
         self.client.close()
         return self.results
 
-    def _work(self, claimed: dict[str, Any]) -> None:
+    def _enough(self, pending: Future[None] | None) -> bool:
+        limit = self.options.max_trials
+        return limit is not None and self.results + (pending is not None) >= limit
+
+    def _run(self, claimed: dict[str, Any]) -> tuple[_Lease, TrialOutcome] | None:
+        """Run a claimed trial; its outcome to upload, or None when there is nothing to send."""
         trial_id, lease_id = int(claimed["trial_id"]), str(claimed["lease_id"])
         lease = _Lease(self.client, trial_id, lease_id, float(claimed["lease_s"]))
         box: dict[str, TrialOutcome | BaseException] = {}
@@ -134,23 +153,36 @@ class Worker:
         runner.start()
         while runner.is_alive() and not self.stopping.is_set():
             runner.join(0.2)
-        lease.stop()
-        if lease.lost.is_set():  # the server gave the trial to another worker
-            return
         if runner.is_alive():  # stopping: hand the trial back unfinished
+            lease.stop()
             self.abandoned_run = True
-            self._quietly(lambda: self.client.release(trial_id, lease_id))
-            return
+            if not lease.lost.is_set():
+                self._quietly(lambda: self.client.release(trial_id, lease_id))
+            return None
         outcome = box["out"]
         if isinstance(outcome, BaseException):
+            lease.stop()
             log.error("trial %s failed: %r", trial_id, outcome)
-            self._quietly(lambda: self.client.report_failure(trial_id, lease_id, repr(outcome)))
-            return
-        metrics = outcome.metrics.model_dump(mode="json")
-        recording = outcome.recording.to_bytes()
-        if self._quietly(lambda: self.client.submit_result(trial_id, lease_id, metrics, recording)):
-            self.results += 1
-            log.info("trial %s: fitness %.4f", trial_id, outcome.metrics.fitness)
+            if not lease.lost.is_set():
+                self._quietly(lambda: self.client.report_failure(trial_id, lease_id, repr(outcome)))
+            return None
+        return lease, outcome
+
+    def _upload(self, lease: _Lease, outcome: TrialOutcome) -> None:
+        """Send a result (in the upload thread); the lease heartbeats until it is taken."""
+        try:
+            if lease.lost.is_set():  # the server gave the trial to another worker
+                return
+            metrics = outcome.metrics.model_dump(mode="json")
+            recording = outcome.recording.to_bytes()
+            trial_id, lease_id = lease.trial_id, lease.lease_id
+            if self._quietly(
+                lambda: self.client.submit_result(trial_id, lease_id, metrics, recording)
+            ):
+                self.results += 1
+                log.info("trial %s: fitness %.4f", trial_id, outcome.metrics.fitness)
+        finally:
+            lease.stop()
 
     def _quietly(self, call: Callable[[], object]) -> bool:
         """Send to the server; a 409 (lease gone, result already taken) is logged, not raised."""
@@ -162,6 +194,12 @@ class Worker:
             log.warning("refused by the server: %s", error.detail)
             return False
         return True
+
+
+def _wait(pending: Future[None] | None) -> None:
+    """Wait for an upload; its error (not a 409) is raised here."""
+    if pending is not None:
+        pending.result()
 
 
 def _safe_run(claimed: dict[str, Any]) -> TrialOutcome | BaseException:

@@ -158,3 +158,22 @@ def test_compare_overlays_selected_campaigns(page: Page, lab: Lab) -> None:
     expect(table).to_contain_text("compare pg")
     expect(table).to_contain_text("PGPR")
     expect(page.get_by_role("figure", name="Best fitness so far")).to_be_visible()
+
+
+def test_a_viewer_sees_campaigns_but_no_controls(browser_page: Page, lab: Lab) -> None:
+    headers = {"Authorization": f"Bearer {lab.api_token()}"}
+    viewer = {"username": "viewer-1", "password": "viewer-password", "role": "viewer"}
+    httpx.post(f"{lab.url}/api/users", json=viewer, headers=headers, timeout=10).raise_for_status()
+    draft = httpx.post(
+        f"{lab.url}/api/campaigns", json={"name": "viewed", "algorithm": "pg"}, headers=headers
+    )
+    draft.raise_for_status()
+    log_in(browser_page, lab, viewer["username"], viewer["password"])
+    expect(browser_page.get_by_role("link", name="New campaign")).to_have_count(0)
+    expect(browser_page.get_by_role("link", name="Operator")).to_have_count(0)
+    browser_page.get_by_role("link", name="viewed", exact=True).click()
+    expect(browser_page.get_by_role("button", name="Export CSV")).to_be_visible()
+    for control in ("Start", "Cancel", "Branch"):
+        expect(browser_page.get_by_role("button", name=control, exact=True)).to_have_count(0)
+    browser_page.goto(f"{lab.url}/campaigns/new")
+    expect(browser_page.get_by_text("Creating campaigns needs the scientist role.")).to_be_visible()

@@ -17,7 +17,7 @@ from sim_worker.tasks import Task
 from sim_worker.trial import run_trial
 
 N_ITER = 3
-TASK = {"kind": "circle", "duration_s": 4.0, "radius_m": 1.0, "speed_m_per_s": 0.15}
+TASK: dict[str, Any] = {"kind": "circle", "duration_s": 4.0, "radius_m": 1.0, "speed_m_per_s": 0.15}
 
 
 def follow_events(url: str, token: str, campaign_id: int, into: list[dict[str, Any]]) -> None:
@@ -75,7 +75,7 @@ def test_a_paper_pg_campaign_finishes_through_the_server_and_two_workers(live_la
     assert kinds == [("iteration", i) for i in range(1, N_ITER + 1)]
 
     parsed = CampaignSpec.model_validate(spec)
-    initial = {p.name: p.initial for p in parsed.complete_parameters()}
+    initial = {p.name: float(p.initial or 0.0) for p in parsed.complete_parameters()}
     initial_fitness = run_trial(
         initial, Task.model_validate(TASK), seed=0, weights=FitnessWeights(**spec["weights"])
     ).metrics.fitness

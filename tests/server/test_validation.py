@@ -70,6 +70,7 @@ json_values = st.recursive(
     ),
     max_leaves=12,
 )
+FUZZ_TOKENS: dict[int, str] = {}  # one admin token per app (hypothesis reuses the fixtures)
 SPEC_KEYS = [*VALID, "parameters", "eta", "Lambda", "seed", "weights", "robot_kind", "split"]
 
 
@@ -87,8 +88,7 @@ SPEC_KEYS = [*VALID, "parameters", "eta", "Lambda", "seed", "weights", "robot_ki
 def test_fuzzed_bodies_never_make_a_500(
     api: TestClient, make_token: Callable[[Role], str], body: Any
 ) -> None:
-    token = make_token(Role.admin) if not hasattr(api, "_fuzz_token") else api._fuzz_token
-    api._fuzz_token = token  # type: ignore[attr-defined]
+    token = FUZZ_TOKENS.get(id(api)) or FUZZ_TOKENS.setdefault(id(api), make_token(Role.admin))
     for path in ("/api/campaigns", "/api/queue/claim", "/api/auth/login", "/api/robots"):
         answer = api.post(
             path,

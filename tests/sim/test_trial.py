@@ -14,11 +14,17 @@ from typer.testing import CliRunner
 
 from backend.cli import app
 from sim_worker.gait import DEFAULT_PARAMETERS, GAIT_PARAMETERS, ParameterError, resolve_parameters
-from sim_worker.metrics import FitnessWeights, TrialMetrics
+from sim_worker.metrics import FitnessWeights, TrialMetrics, score
 from sim_worker.model import JOINT_SPEED_LIMITS_RAD_PER_S, load_model
 from sim_worker.recording import Recording
 from sim_worker.tasks import Task
-from sim_worker.trial import commanded_recording, control_sequence, initial_state, run_trial
+from sim_worker.trial import (
+    commanded_recording,
+    control_sequence,
+    fallen,
+    initial_state,
+    run_trial,
+)
 
 CIRCLE = Task(kind="circle", radius_m=1.0)
 LINE = Task(kind="line")
@@ -80,6 +86,49 @@ def test_simulated_joints_stay_under_the_datasheet_speeds(task: Task) -> None:
     qvel = states[0, :, 1 + model.nq : 1 + model.nq + model.nv]
     for name, limit in JOINT_SPEED_LIMITS_RAD_PER_S.items():
         assert np.abs(qvel[:, model.joint(name).dofadr[0]]).max() < limit, name
+
+
+# A full parameter set (independent of the defaults) and two bad variants of it found by a scan.
+BASE_SET = {
+    "ss_ratio": 0.65, "X_tot": 0.069, "X_sw0": -0.032, "X_ds": 0.007, "Z_st": 0.187, "Z_sw": 0.024,
+    "Y_ft": 0.100, "Y_ss": 0.035, "Y_ds": 0.022, "K_R": 0.073, "K_S": 0.20,
+}  # fmt: skip
+FALLS_EARLY = BASE_SET | {"X_tot": 0.08}  # overstrides: falls after about 2.6 s
+FALLS_LATE = BASE_SET | {"Z_st": 0.195}  # legs too straight: falls after about 9.5 s
+
+
+def test_falls_are_detected_and_a_late_fall_scores_better_than_an_early_one() -> None:
+    early = run_trial(FALLS_EARLY, LINE, seed=0)
+    late = run_trial(FALLS_LATE, LINE, seed=0)
+    for outcome in (early, late):
+        metrics, recording = outcome.metrics, outcome.recording
+        assert metrics.fell and metrics.fall_time_s is not None
+        assert recording.fall_time_s == metrics.fall_time_s == metrics.sim_time_s
+        fall_frame = round(metrics.fall_time_s * recording.rate_hz)
+        assert fallen(recording.qpos[fall_frame : fall_frame + 1])[0]
+        assert not fallen(recording.qpos[:fall_frame]).any()
+        # the physics ran on for a second after the fall, and the robot lies on the floor
+        assert recording.duration_s == pytest.approx(metrics.fall_time_s + 1.0, abs=0.03)
+        assert recording.qpos[-1, 2] < 0.15
+    assert early.metrics.fall_time_s < late.metrics.fall_time_s
+    assert late.metrics.fitness > early.metrics.fitness
+
+
+def test_scoring_the_same_walk_with_a_later_fall_gives_a_higher_fitness() -> None:
+    walk = run_trial({}, LINE, seed=0)
+    fitness = [
+        score(
+            LINE,
+            com_xy_m=walk.recording.com_xy_m[: round(t * 50) + 1],
+            turned_rad=0.0,
+            fall_time_s=t,
+            weights=FitnessWeights(),
+            wall_time_s=0.0,
+        ).fitness
+        for t in (2.0, 6.0, 10.0, 14.0, 18.0)
+    ]
+    assert fitness == sorted(fitness) and fitness[0] < fitness[-1]
+    assert fitness[-1] < walk.metrics.fitness  # and not falling beats all of them
 
 
 def test_same_seed_and_parameters_give_bit_identical_metrics() -> None:

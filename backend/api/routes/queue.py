@@ -37,7 +37,6 @@ def claim(
     worker = session.get(Worker, body.worker_id)
     if worker is None or (worker.user_id != user.id and user.role != Role.admin):
         raise HTTPException(status.HTTP_404_NOT_FOUND, f"worker {body.worker_id} not found")
-    queue.expire_leases(session, policy)
     return [
         ClaimedTrial(
             trial_id=c.trial.id,

@@ -12,6 +12,7 @@ export type CampaignAction = "start" | "pause" | "resume" | "cancel";
 export const keys = {
   campaigns: ["campaigns"] as const,
   campaign: (id: number) => ["campaign", id] as const,
+  trials: ["trial"] as const,
 };
 
 export function useCampaigns() {
@@ -67,7 +68,7 @@ export function useTrials(id: number, filter: { run_key?: number; iteration?: nu
 
 export function useTrial(id: number) {
   return useQuery({
-    queryKey: ["trial", id],
+    queryKey: [...keys.trials, id],
     queryFn: async () => unwrap(await api.GET("/api/trials/{trial_id}", { params: { path: { trial_id: id } } })),
   });
 }
@@ -117,6 +118,7 @@ export function useLive(campaignId: number | null): LiveState {
       timer = null;
       void client.invalidateQueries({ queryKey: keys.campaigns });
       for (const id of touched) void client.invalidateQueries({ queryKey: keys.campaign(id) });
+      void client.invalidateQueries({ queryKey: keys.trials });
       touched.clear();
     };
     void followEvents(

@@ -8,5 +8,3 @@ export type Run = Schemas["RunOut"];
 export type Iteration = Schemas["IterationOut"];
 export type Trial = Schemas["TrialOut"];
 export type CampaignSpec = Schemas["CampaignSpec"];
-export type ParameterIn = Schemas["ParameterIn"];
-export type CampaignStatus = Campaign["status"];

@@ -19,8 +19,8 @@ import type { FrozenParameter } from "../transforms/relevance";
 import { colour, fmt } from "./format";
 
 const HEIGHT = 280;
-/** Axis ticks with three significant digits, so close values stay apart (0.005, 0.01). */
-const tick = (value: number) => String(Number(value.toPrecision(3)));
+/** Axis ticks with four significant digits, so close values stay apart (1.445, 1.45; 0.005). */
+const tick = (value: number) => String(Number(value.toPrecision(4)));
 const tooltipNumber = (value: unknown) =>
   Array.isArray(value) ? value.map((v) => fmt(Number(v))).join(" – ") : fmt(Number(value));
 

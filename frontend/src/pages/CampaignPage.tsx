@@ -101,7 +101,7 @@ function Learning({ campaign }: { campaign: Campaign }) {
               <RunCharts campaign={campaign} run={run} runs={summaries} />
             )}
             <RepeatsSection campaign={campaign} />
-            {summaries.length > 1 && <RunTreeSection runs={runs} summaries={summaries} />}
+            {summaries.length > 1 && <RunTreeSection campaignId={campaign.id} runs={runs} summaries={summaries} />}
             <IterationsSection campaign={campaign} iterations={iterations.filter((it) => it.run_key === (run?.id ?? 0))} />
             <TrialsSection campaign={campaign} />
           </>
@@ -170,16 +170,17 @@ function RepeatsSection({ campaign }: { campaign: Campaign }) {
   );
 }
 
-function RunTreeSection({ runs, summaries }: { runs: Run[]; summaries: RunSummary[] }) {
-  const nodes = runTree(summaries);
-  const rows = overlay(nodes.map((n) => ({ name: n.run.label, points: n.curve })), "bestSoFar");
+function RunTreeSection({ campaignId, runs, summaries }: { campaignId: number; runs: Run[]; summaries: RunSummary[] }) {
+  const trials = useTrials(campaignId);
+  const nodes = runTree(summaries, trials.data ?? []);
+  const rows = overlay(nodes.map((n) => ({ name: n.run.label, points: n.curve })), "mean");
   return (
     <section className="grid grid-2">
-      <OverlayChart title="Split runs: best fitness so far" note="each branch from the iteration it split off" rows={rows} names={nodes.map((n) => n.run.label)} />
-      <div className="card">
+      <OverlayChart title="Split runs: mean fitness per iteration" note="each branch from the iteration it split off" rows={rows} names={nodes.map((n) => n.run.label)} />
+      <div className="card scroll-x">
         <h2>Run tree (Table 3)</h2>
         <table>
-          <thead><tr><th>Run</th><th className="num">Split at</th><th>Fixed</th><th className="num">F₀</th><th className="num">Max fitness</th><th className="num">Iterations</th></tr></thead>
+          <thead><tr><th>Run</th><th className="num">Split at</th><th>Fixed</th><th className="num">F₀</th><th className="num" title="the best of the run's own trials">Max fitness</th><th className="num">Iterations</th></tr></thead>
           <tbody>
             {nodes.map((n) => {
               const row = runs.find((r) => r.run_key === n.run.id);
@@ -187,7 +188,7 @@ function RunTreeSection({ runs, summaries }: { runs: Run[]; summaries: RunSummar
                 <tr key={n.run.id}>
                   <td style={{ paddingLeft: `${0.6 + n.depth * 1.2}rem` }}>{n.depth > 0 ? "└ " : ""}{n.run.label}</td>
                   <td className="num">{n.run.splitIteration ?? "–"}</td>
-                  <td className="mono">{Object.entries(row?.frozen ?? {}).map(([k, v]) => `${k}=${fmt(v)}`).join(", ") || "–"}</td>
+                  <td className="mono wrap">{Object.entries(row?.frozen ?? {}).map(([k, v]) => `${k}=${fmt(v)}`).join(", ") || "–"}</td>
                   <td className="num">{fmt(n.firstFitness)}</td>
                   <td className="num">{fmt(n.maxFitness)}</td>
                   <td className="num">{row?.iteration ?? n.curve.length}{row?.finished ? " ✓" : ""}</td>

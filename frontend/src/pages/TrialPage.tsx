@@ -1,8 +1,8 @@
 /** One trial: status, metrics, the parameter set it ran, and its walk in viser's 3D playback. */
-import { useState } from "react";
+import { Fragment, useState } from "react";
 import { Link, useParams } from "react-router-dom";
 import { comparePlaybackUrl, trialPlaybackUrl } from "../api/playback";
-import { useCampaign, useTrial, useTrials } from "../api/queries";
+import { useCampaign, useLive, useTrial, useTrials } from "../api/queries";
 import type { Trial } from "../api/types";
 import { StatusBadge } from "../components/bits";
 import { fmt, fmtDate } from "../components/format";
@@ -32,6 +32,7 @@ export function TrialPage() {
 
 function TrialView({ trial }: { trial: Trial }) {
   const campaign = useCampaign(trial.campaign_id);
+  useLive(trial.campaign_id);
   const metrics = trial.metrics ?? {};
   return (
     <section className="page">
@@ -57,7 +58,10 @@ function TrialView({ trial }: { trial: Trial }) {
             <dl className="kv" data-testid="trial-metrics">
               <dt>fell</dt><dd>{metrics.fell ? "yes" : "no"}</dd>
               {METRICS.filter(([key]) => typeof metrics[key] === "number").map(([key, label, digits]) => (
-                <FragmentRow key={key} label={label} value={fmt(metrics[key] as number, digits)} />
+                <Fragment key={key}>
+                  <dt>{label}</dt>
+                  <dd>{fmt(metrics[key] as number, digits)}</dd>
+                </Fragment>
               ))}
             </dl>
           ) : (
@@ -85,15 +89,6 @@ function TrialView({ trial }: { trial: Trial }) {
       </div>
       <Playback trial={trial} />
     </section>
-  );
-}
-
-function FragmentRow({ label, value }: { label: string; value: string }) {
-  return (
-    <>
-      <dt>{label}</dt>
-      <dd>{value}</dd>
-    </>
   );
 }
 

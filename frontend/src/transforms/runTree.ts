@@ -6,14 +6,22 @@ export interface RunNode {
   run: RunSummary;
   depth: number;
   curve: CurvePoint[];
-  /** The highest fitness any policy of the run reached (Table 3's entries). */
+  /** The highest fitness the run's own policies reached (Table 3's entries); a branch starts
+   * with its parent's best so far, so its curve alone cannot tell. */
   maxFitness: number | null;
   /** The first iteration's mean fitness (Table 3's F_0); for a branch, its first own iteration. */
   firstFitness: number | null;
 }
 
 /** Depth-first order (parent, then its branches by split iteration), so a list reads as a tree. */
-export function runTree(runs: readonly RunSummary[]): RunNode[] {
+export function runTree(
+  runs: readonly RunSummary[],
+  trials: readonly { run_key: number; fitness: number | null }[],
+): RunNode[] {
+  const own = new Map<number, number>();
+  for (const t of trials) {
+    if (t.fitness !== null && t.fitness > (own.get(t.run_key) ?? -Infinity)) own.set(t.run_key, t.fitness);
+  }
   const ids = new Set(runs.map((r) => r.id));
   const children = new Map<number | null, RunSummary[]>();
   for (const run of runs) {
@@ -29,7 +37,7 @@ export function runTree(runs: readonly RunSummary[]): RunNode[] {
       run,
       depth,
       curve,
-      maxFitness: curve.at(-1)?.bestSoFar ?? null,
+      maxFitness: own.get(run.id) ?? null,
       firstFitness: curve[0]?.mean ?? null,
     });
     for (const child of order(children.get(run.id) ?? [])) visit(child, depth + 1);
