@@ -231,9 +231,13 @@ def campaign_watch(
     campaign_id: int, server: Server = "http://127.0.0.1:8000", token: Token = ""
 ) -> None:
     """Follow a campaign live: a line per iteration, a progress bar on a terminal."""
+    from backend.client import ApiError
     from backend.watch import watch
 
-    watch(server, token, campaign_id)
+    try:
+        watch(server, token, campaign_id)
+    except ApiError as error:
+        raise fail(str(error)) from None
 
 
 @campaign_app.command("export")

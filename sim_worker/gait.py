@@ -44,17 +44,19 @@ class GaitParameter:
 
 
 GAIT_PARAMETERS: tuple[GaitParameter, ...] = (
-    GaitParameter("ss_ratio", "1", 0.35, 0.90, 0.66, "single-support share of a step (ss%)"),
-    GaitParameter("X_tot", "m", 0.0, 0.10, 0.068, "step length"),
-    GaitParameter("X_sw0", "m", -0.10, 0.04, -0.034, "swing-foot abscissa at single-support start"),
-    GaitParameter("X_ds", "m", 0.0, 0.04, 0.006, "share of X_tot covered in double support"),
-    GaitParameter("Z_st", "m", 0.160, 0.200, 0.186, "stance ankle depth below the hip joint"),
-    GaitParameter("Z_sw", "m", 0.005, 0.050, 0.024, "swing-foot lift"),
-    GaitParameter("Y_ft", "m", 0.090, 0.160, 0.1, "lateral distance between the feet"),
-    GaitParameter("Y_ss", "m", 0.0, 0.060, 0.035, "peak lateral foot shift in single support"),
-    GaitParameter("Y_ds", "m", 0.0, 0.050, 0.023, "lateral foot shift at double-support ends"),
-    GaitParameter("K_R", "rad", 0.0, 0.15, 0.074, "trunk-roll amplitude (stance hip roll)"),
-    GaitParameter("K_S", "rad", 0.0, 0.60, 0.2, "shoulder-pitch swing amplitude"),
+    GaitParameter("ss_ratio", "1", 0.35, 0.90, 0.6569, "single-support share of a step (ss%)"),
+    GaitParameter("X_tot", "m", 0.0, 0.10, 0.0656, "step length"),
+    GaitParameter(
+        "X_sw0", "m", -0.10, 0.04, -0.0375, "swing-foot abscissa at single-support start"
+    ),
+    GaitParameter("X_ds", "m", 0.0, 0.04, 0.0064, "share of X_tot covered in double support"),
+    GaitParameter("Z_st", "m", 0.160, 0.200, 0.180, "stance ankle depth below the hip joint"),
+    GaitParameter("Z_sw", "m", 0.005, 0.050, 0.0235, "swing-foot lift"),
+    GaitParameter("Y_ft", "m", 0.090, 0.160, 0.1033, "lateral distance between the feet"),
+    GaitParameter("Y_ss", "m", 0.0, 0.060, 0.0328, "peak lateral foot shift in single support"),
+    GaitParameter("Y_ds", "m", 0.0, 0.050, 0.0244, "lateral foot shift at double-support ends"),
+    GaitParameter("K_R", "rad", 0.0, 0.15, 0.0848, "trunk-roll amplitude (stance hip roll)"),
+    GaitParameter("K_S", "rad", 0.0, 0.60, 0.1769, "shoulder-pitch swing amplitude"),
 )
 PARAMETER_NAMES: tuple[str, ...] = tuple(p.name for p in GAIT_PARAMETERS)
 PARAMETERS_BY_NAME: dict[str, GaitParameter] = {p.name: p for p in GAIT_PARAMETERS}

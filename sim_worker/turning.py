@@ -14,19 +14,19 @@ import numpy as np
 
 # (commanded omega, measured yaw rate) in rad/s, turning on the spot (v = 0)
 TURN_RATE_TABLE: tuple[tuple[float, float], ...] = (
-    (0.05, 0.0789),
-    (0.10, 0.1656),
-    (0.15, 0.2609),
-    (0.20, 0.3654),
-    (0.30, 0.5380),
-    (0.40, 0.6579),
+    (0.05, 0.0794),
+    (0.10, 0.1667),
+    (0.15, 0.2556),
+    (0.20, 0.3515),
+    (0.30, 0.5342),
+    (0.40, 0.6496),
 )
 # (commanded omega / (X_tot / T_tot), measured yaw rate / measured speed) in 1/m, walking
 CURVATURE_TABLE: tuple[tuple[float, float], ...] = (
-    (0.250, 0.392),
-    (0.500, 0.829),
-    (0.750, 1.276),
-    (1.000, 1.876),
+    (0.250, 0.282),
+    (0.500, 0.703),
+    (0.750, 1.064),
+    (1.000, 1.485),
 )
 
 

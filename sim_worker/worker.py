@@ -1,14 +1,16 @@
 """`stridelab worker`: claim trials over HTTP, run them, upload metrics and recordings.
 
-The worker needs only the server's URL and a worker token, never the database. It heartbeats its
-lease from a thread and uploads a result while the next trial runs; on SIGTERM or SIGINT it
-hands its running trial back (release), finishes the upload in flight and exits. A server that
-is briefly unreachable (restarting) is retried with back-off.
+The worker needs only the server's URL and a worker token, never the database. Trials run in a
+child process; the worker heartbeats the lease from a thread and uploads a result while the next
+trial runs. On SIGTERM or SIGINT it hands its running trial back (release) and kills the child,
+finishes the upload in flight and exits.
+A server that is briefly unreachable (restarting) is retried with back-off.
 """
 
 from __future__ import annotations
 
 import logging
+import multiprocessing
 import os
 import signal
 import socket
@@ -17,6 +19,7 @@ import time
 from collections.abc import Callable
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
+from multiprocessing.connection import Connection
 from types import FrameType
 from typing import Any, TypeVar
 
@@ -72,6 +75,46 @@ class _Lease:
         self._thread.join()
 
 
+class _Simulator:
+    """A child process that runs trials, so that encoding and HTTP in the worker never wait for
+    the simulation (the GIL) and a trial handed back on a signal is simply killed."""
+
+    def __init__(self) -> None:
+        context = multiprocessing.get_context("spawn")
+        self.connection, child = context.Pipe()
+        self.process = context.Process(target=_simulate_forever, args=(child,), daemon=True)
+        self.process.start()
+        self.connection.recv()  # ready: imported, so the first lease is not spent starting up
+
+    def submit(self, claimed: dict[str, Any]) -> None:
+        self.connection.send(claimed)
+
+    def wait(self, timeout_s: float) -> bool:
+        return bool(self.connection.poll(timeout_s))
+
+    def result(self) -> TrialOutcome | BaseException:
+        try:
+            outcome: TrialOutcome | BaseException = self.connection.recv()
+        except EOFError:
+            return RuntimeError(f"the simulation process died ({self.process.exitcode})")
+        return outcome
+
+    def stop(self) -> None:
+        self.process.terminate()
+        self.process.join()
+
+
+def _simulate_forever(connection: Connection) -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the worker decides; it terminates us
+    connection.send("ready")
+    while True:
+        try:
+            claimed = connection.recv()
+        except EOFError:
+            return
+        connection.send(_safe_run(claimed))
+
+
 def run_claimed(claimed: dict[str, Any]) -> TrialOutcome:
     """Run one claimed trial exactly as the server described it."""
     return run_trial(
@@ -88,7 +131,6 @@ class Worker:
         self.client = Client(options.server, options.token)
         self.stopping = threading.Event()
         self.results = 0
-        self.abandoned_run = False  # a trial thread still runs (handed back on a signal)
 
     def _retrying(self, call: Callable[[], T]) -> T:
         """``call()``, retrying connection errors and 5xx answers for up to RETRY_FOR_S."""
@@ -115,6 +157,7 @@ class Worker:
         Uploads are pipelined: while one trial's result goes to the server (its lease still
         heartbeating), the next trial already runs.
         """
+        self.simulator = _Simulator()
         worker_id = self._retrying(
             lambda: self.client.register_worker(self.options.name, socket.gethostname())
         )
@@ -137,6 +180,7 @@ class Worker:
                     _wait(pending)
                     pending = uploads.submit(self._upload, *done)
             _wait(pending)
+        self.simulator.stop()
         self.client.close()
         return self.results
 
@@ -148,18 +192,18 @@ class Worker:
         """Run a claimed trial; its outcome to upload, or None when there is nothing to send."""
         trial_id, lease_id = int(claimed["trial_id"]), str(claimed["lease_id"])
         lease = _Lease(self.client, trial_id, lease_id, float(claimed["lease_s"]))
-        box: dict[str, TrialOutcome | BaseException] = {}
-        runner = threading.Thread(target=lambda: box.update(out=_safe_run(claimed)), daemon=True)
-        runner.start()
-        while runner.is_alive() and not self.stopping.is_set():
-            runner.join(0.2)
-        if runner.is_alive():  # stopping: hand the trial back unfinished
+        self.simulator.submit(claimed)
+        finished = False
+        while not finished and not self.stopping.is_set():
+            finished = self.simulator.wait(0.2)
+        if not finished:  # stopping: hand the trial back unfinished
             lease.stop()
-            self.abandoned_run = True
             if not lease.lost.is_set():
                 self._quietly(lambda: self.client.release(trial_id, lease_id))
             return None
-        outcome = box["out"]
+        outcome = self.simulator.result()
+        if isinstance(outcome, RuntimeError) and not self.simulator.process.is_alive():
+            self.simulator = _Simulator()  # it crashed: the trial counts as failed, go on
         if isinstance(outcome, BaseException):
             lease.stop()
             log.error("trial %s failed: %r", trial_id, outcome)
@@ -216,11 +260,7 @@ def main(options: WorkerOptions) -> int:
     worker = Worker(options)
     signal.signal(signal.SIGTERM, worker.stop)
     signal.signal(signal.SIGINT, worker.stop)
-    results = worker.run()
-    if worker.abandoned_run:  # never finalise the interpreter under a running simulation
-        logging.shutdown()
-        os._exit(0)
-    return results
+    return worker.run()
 
 
 def default_name() -> str:

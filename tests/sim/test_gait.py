@@ -81,7 +81,7 @@ def test_every_joint_target_is_continuous_across_phase_changes(v: float, omega: 
 @pytest.mark.parametrize(("v", "omega"), COMMANDS)
 def test_targets_stay_inside_joint_ranges(v: float, omega: float) -> None:
     model = load_model()
-    targets = joint_targets(resolve_parameters({}), v, omega, np.arange(1, 8001) * 1e-3)
+    targets = joint_targets(resolve_parameters({}), v, omega, np.linspace(1e-3, 8.0, 8000))
     for name, angle in targets.items():
         low, high = model.joint(name).range
         assert low <= angle.min() and angle.max() <= high, name

@@ -110,7 +110,8 @@ def test_falls_are_detected_and_a_late_fall_scores_better_than_an_early_one() ->
         # the physics ran on for a second after the fall, and the robot lies on the floor
         assert recording.duration_s == pytest.approx(metrics.fall_time_s + 1.0, abs=0.03)
         assert recording.qpos[-1, 2] < 0.15
-    assert early.metrics.fall_time_s < late.metrics.fall_time_s
+    early_s, late_s = early.metrics.fall_time_s, late.metrics.fall_time_s
+    assert early_s is not None and late_s is not None and early_s < late_s
     assert late.metrics.fitness > early.metrics.fitness
 
 
