@@ -23,6 +23,7 @@ from backend.api.routes import (
     auth,
     campaigns,
     events,
+    examples,
     operator,
     queue,
     robots,
@@ -38,7 +39,7 @@ from backend.services import campaigns as campaign_service
 from backend.services import queue as queue_service
 from backend.services.errors import BodyError, Conflict
 
-ROUTERS = (auth, users, campaigns, events, trials, queue, workers, robots, operator)
+ROUTERS = (auth, users, campaigns, examples, events, trials, queue, workers, robots, operator)
 PLAYBACK_MODULE = "backend.api.routes.playback"
 
 

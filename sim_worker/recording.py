@@ -3,21 +3,25 @@
 A recording holds the MuJoCo ``qpos`` of the whole model (floating base pose, then every joint in
 model order) sampled at ``rate_hz``, the world-frame path of the centre of mass, the intended path
 and the fall, if any. Positions are quantised to 10 µm / 10 µrad and delta-encoded over time before
-deflate, which keeps a 20 s walk at 50 Hz to a few tens of kilobytes.
+zstd compression, which keeps a 20 s walk at 50 Hz to a few tens of kilobytes.
 """
 
 from __future__ import annotations
 
 import io
 import json
+import math
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 import numpy.typing as npt
+import zstandard
 
 QUANTUM = 1e-5  # metres or radians per integer step of the stored qpos
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2  # 1: a deflated .npz (still read); 2: MAGIC, header length, JSON, zstd frame
+MAGIC = b"STRIDELAB-REC\n"
+ZSTD_LEVEL = 3  # about 0.5 ms for a 20 s walk, smaller than format 1's deflate (12 ms)
 
 RecordingKind = Literal["simulated", "commanded"]
 
@@ -49,8 +53,14 @@ class Recording:
         return np.arange(self.n_frames, dtype=np.float64) / self.rate_hz
 
     def to_bytes(self) -> bytes:
+        """Format 2: magic, JSON header (fields and array layout), one zstd frame of the arrays."""
         quanta = np.rint(self.qpos / QUANTUM).astype(np.int64)
         deltas = np.diff(quanta, axis=0, prepend=np.zeros((1, quanta.shape[1]), np.int64))
+        arrays = {
+            "qpos_deltas": deltas.astype(np.int32),
+            "com_xy_mm": np.rint(self.com_xy_m * 1e3).astype(np.int32),
+            "intended_path_xy_mm": np.rint(self.intended_path_xy_m * 1e3).astype(np.int32),
+        }
         header = {
             "format_version": FORMAT_VERSION,
             "rate_hz": self.rate_hz,
@@ -59,34 +69,62 @@ class Recording:
             "fall_time_s": self.fall_time_s,
             "model_name": self.model_name,
             "meta": self.meta,
+            # column-major int32 little-endian: each channel's deltas sit together and pack well
+            "arrays": [{"name": name, "shape": list(a.shape)} for name, a in arrays.items()],
         }
-        buffer = io.BytesIO()
-        np.savez_compressed(
-            buffer,
-            header=np.frombuffer(json.dumps(header).encode(), dtype=np.uint8),
-            qpos_deltas=deltas.astype(np.int32),
-            com_xy_mm=np.rint(self.com_xy_m * 1e3).astype(np.int32),
-            intended_path_xy_mm=np.rint(self.intended_path_xy_m * 1e3).astype(np.int32),
-        )
-        return buffer.getvalue()
+        header_bytes = json.dumps(header).encode()
+        payload = b"".join(np.asfortranarray(a, dtype="<i4").tobytes("F") for a in arrays.values())
+        compressed = zstandard.ZstdCompressor(level=ZSTD_LEVEL).compress(payload)
+        return MAGIC + len(header_bytes).to_bytes(4, "little") + header_bytes + compressed
 
     @classmethod
     def from_bytes(cls, data: bytes) -> Recording:
-        with np.load(io.BytesIO(data), allow_pickle=False) as archive:
-            header = json.loads(archive["header"].tobytes().decode())
-            if header.get("format_version") != FORMAT_VERSION:
-                raise ValueError(f"unsupported recording format {header.get('format_version')!r}")
-            qpos = np.cumsum(archive["qpos_deltas"].astype(np.int64), axis=0) * QUANTUM
-            com_xy_m = archive["com_xy_mm"].astype(np.float64) / 1e3
-            path_xy_m = archive["intended_path_xy_mm"].astype(np.float64) / 1e3
+        """Read format 2, or format 1 (a compressed ``.npz``: recordings stored before)."""
+        header, arrays = _read_v2(data) if data.startswith(MAGIC) else _read_v1(data)
+        qpos = (np.cumsum(arrays["qpos_deltas"], axis=0, dtype=np.int64) * QUANTUM).astype(
+            np.float64
+        )
         return cls(
             rate_hz=float(header["rate_hz"]),
             qpos=qpos,
             joint_names=tuple(header["joint_names"]),
-            com_xy_m=com_xy_m,
-            intended_path_xy_m=path_xy_m,
+            com_xy_m=arrays["com_xy_mm"].astype(np.float64) / 1e3,
+            intended_path_xy_m=arrays["intended_path_xy_mm"].astype(np.float64) / 1e3,
             kind=header["kind"],
             fall_time_s=header["fall_time_s"],
             model_name=header["model_name"],
             meta=header["meta"],
         )
+
+
+Header = dict[str, Any]
+Arrays = dict[str, npt.NDArray[np.int32]]
+
+
+def _read_v2(data: bytes) -> tuple[Header, Arrays]:
+    offset = len(MAGIC) + 4
+    header_end = offset + int.from_bytes(data[len(MAGIC) : offset], "little")
+    header: Header = json.loads(data[offset:header_end])
+    if header.get("format_version") != FORMAT_VERSION:
+        raise ValueError(f"unsupported recording format {header.get('format_version')!r}")
+    payload = zstandard.ZstdDecompressor().decompress(data[header_end:])
+    arrays: Arrays = {}
+    start = 0
+    for layout in header["arrays"]:
+        shape = tuple(int(n) for n in layout["shape"])
+        end = start + 4 * math.prod(shape)
+        flat = np.frombuffer(payload, dtype="<i4", count=(end - start) // 4, offset=start)
+        arrays[str(layout["name"])] = flat.reshape(shape, order="F")
+        start = end
+    if start != len(payload):
+        raise ValueError(f"recording payload is {len(payload)} bytes; its header says {start}")
+    return header, arrays
+
+
+def _read_v1(data: bytes) -> tuple[Header, Arrays]:
+    with np.load(io.BytesIO(data), allow_pickle=False) as archive:
+        header: Header = json.loads(archive["header"].tobytes().decode())
+        if header.get("format_version") != 1:
+            raise ValueError(f"unsupported recording format {header.get('format_version')!r}")
+        names = ("qpos_deltas", "com_xy_mm", "intended_path_xy_mm")
+        return header, {name: archive[name] for name in names}

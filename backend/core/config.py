@@ -35,6 +35,10 @@ class Settings(BaseSettings):
         default=900.0, gt=0, description="A real-robot trial waiting longer is flagged stale."
     )
     static_dir: Path = Path(__file__).resolve().parents[1] / "static"
+    examples_dir: Path = Field(
+        default=Path(__file__).resolve().parents[2] / "examples",
+        description="The example campaign specs (*.yaml) the create form offers.",
+    )
     migrate_on_start: bool = True
     host: str = "127.0.0.1"
     port: int = 8000

@@ -5,19 +5,31 @@ from __future__ import annotations
 import csv
 import io
 import re
+import time
+from collections.abc import Iterator
 
 import httpx
 import pytest
 from playwright.sync_api import Page, expect
 
 from .conftest import log_in
-from .lab import Lab
+from .lab import Lab, running_lab
 
 pytestmark = pytest.mark.browser
 
 LEARNED = ("X_tot", "K_R")  # k = 2, Lambda = 2: p = 4 trials per iteration
 N_ITER = 2
 LIVE_TIMEOUT_MS = 90_000
+STALE_S = 1.0  # this module's lab flags a real-robot trial waiting longer than this
+
+
+@pytest.fixture(scope="module")
+def lab(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Lab]:
+    """The shared lab, with a short operator_stale_s so that a stale flag can be seen."""
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv("STRIDELAB_OPERATOR_STALE_S", str(STALE_S))
+        with running_lab(tmp_path_factory.mktemp("lab")) as running:
+            yield running
 
 
 def api_get(lab: Lab, path: str) -> object:
@@ -53,6 +65,24 @@ def test_server_validation_messages_appear_at_their_fields(page: Page) -> None:
     expect(row.locator(".field-error")).to_contain_text("eps")
     expect(page.locator('[data-field="eta"] .field-error')).to_have_count(0)
     expect(page).to_have_url(re.compile(r"/campaigns/new$"))
+
+
+def test_the_example_buttons_load_the_examples(page: Page, lab: Lab) -> None:
+    examples = api_get(lab, "/api/examples")
+    assert isinstance(examples, list) and len(examples) >= 2
+    page.get_by_role("link", name="New campaign").first.click()
+    for example in reversed(examples):
+        spec = example["spec"]
+        page.locator('input[name="name"]').fill("typed over")
+        page.locator('input[name="n_iter"]').fill("7")
+        page.get_by_role("button", name=example["name"], exact=True).click()
+        expect(page.locator('input[name="name"]')).to_have_value(spec["name"])
+        expect(page.locator('select[name="algorithm"]')).to_have_value(spec["algorithm"])
+        expect(page.locator('input[name="n_iter"]')).to_have_value(str(spec["n_iter"]))
+        assert float(page.locator('input[name="T_r"]').input_value()) == spec["T_r"]
+        for parameter in spec["parameters"]:
+            row = page.locator(f'tr[data-parameter="{parameter["name"]}"]')
+            expect(row.get_by_role("checkbox")).to_be_checked(checked=parameter["learned"])
 
 
 def create_tiny_pg_campaign(page: Page, name: str) -> int:
@@ -177,3 +207,33 @@ def test_a_viewer_sees_campaigns_but_no_controls(browser_page: Page, lab: Lab) -
         expect(browser_page.get_by_role("button", name=control, exact=True)).to_have_count(0)
     browser_page.goto(f"{lab.url}/campaigns/new")
     expect(browser_page.get_by_text("Creating campaigns needs the scientist role.")).to_be_visible()
+
+
+def test_a_trial_left_awaiting_is_flagged_on_the_list_and_the_campaign(
+    page: Page, lab: Lab
+) -> None:
+    headers = {"Authorization": f"Bearer {lab.api_token()}"}
+    with httpx.Client(base_url=lab.url, headers=headers, timeout=10) as admin:
+        robot = admin.post("/api/robots", json={"name": "Nao-stale"}).json()
+        spec = {
+            "name": "left waiting",
+            "algorithm": "pg",
+            "parameters": [{"name": "X_tot"}],
+            "robot_kind": "real",
+            "robot_name": robot["name"],
+        }
+        campaign = admin.post("/api/campaigns", params={"start": True}, json=spec).json()
+        deadline = time.monotonic() + 10 * STALE_S
+        while not admin.get("/api/operator/stale").json() and time.monotonic() < deadline:
+            time.sleep(0.2)
+        (stale,) = admin.get("/api/operator/stale").json()
+    assert stale["campaign_id"] == campaign["id"]
+    page.reload()
+    flag = page.locator(f'tr[data-campaign-id="{campaign["id"]}"]').get_by_test_id("stale-flag")
+    expect(flag).to_have_text(re.compile(r"^waiting for the operator \d+ s$"))
+    expect(page.get_by_test_id("stale-flag")).to_have_count(1)  # the simulated ones are not
+    page.get_by_role("link", name="left waiting", exact=True).click()
+    banner = page.get_by_test_id("stale-banner")
+    expect(banner).to_contain_text(f"Trial {stale['id']} has been waiting for the operator")
+    expect(banner).to_contain_text("Nao-stale")
+    expect(banner.get_by_role("link", name="Open the operator page")).to_be_visible()

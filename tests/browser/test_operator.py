@@ -4,14 +4,17 @@ tablet-sized page, and after the iteration's p = 2 trials the form shows the nex
 from __future__ import annotations
 
 import json
+import os
+import re
 import secrets
-from collections.abc import Iterator
+import time
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
 import httpx
 import pytest
-from playwright.sync_api import Browser, Page, ViewportSize, expect
+from playwright.sync_api import Browser, ConsoleMessage, Page, ViewportSize, expect
 
 from .conftest import log_in
 from .lab import Lab
@@ -19,6 +22,8 @@ from .lab import Lab
 pytestmark = pytest.mark.browser
 
 TABLET: ViewportSize = {"width": 800, "height": 1200}
+PHONE: ViewportSize = {"width": 420, "height": 900}
+COMMANDED_LABEL = "Commanded gait (kinematic preview, no physics)"
 OPERATOR_PASSWORD = "operator-password"
 
 
@@ -101,3 +106,58 @@ def test_an_operator_scores_an_iteration_and_gets_the_next_one(
         token = {"Authorization": f"Bearer {lab.api_token()}"}
         campaign = client.get(f"/api/campaigns/{made['campaign']['id']}", headers=token).json()
     assert (campaign["experiments"], campaign["iteration"]) == (2, 1)
+
+
+def commanded_preview_loads(page: Page, open_page: Callable[[], None]) -> None:
+    """``open_page`` shows the commanded-gait preview; its file answers 200 and viser loads it."""
+    loaded: list[str] = []
+
+    def log(message: ConsoleMessage) -> None:
+        loaded.append(message.text)
+
+    page.on("console", log)
+    is_playback = re.compile(r"/api/trials/\d+/playback\.viser\?")
+    with page.expect_response(lambda r: bool(is_playback.search(r.url)), timeout=60_000) as answer:
+        open_page()
+    assert answer.value.status == 200, answer.value.status_text
+    preview = page.get_by_role("region", name=COMMANDED_LABEL)
+    expect(preview.get_by_role("heading", name=COMMANDED_LABEL)).to_be_visible()
+    frame = preview.get_by_test_id("commanded-frame").content_frame
+    frame.locator("canvas").first.wait_for(timeout=30_000)
+    deadline = time.monotonic() + 30
+    while not any("File loaded" in text for text in loaded) and time.monotonic() < deadline:
+        page.wait_for_timeout(250)
+    assert any("File loaded" in text for text in loaded), loaded
+    page.remove_listener("console", log)
+
+
+def test_a_phone_sized_operator_form_previews_the_commanded_gait(
+    lab: Lab, browser: Browser, tmp_path: Path
+) -> None:
+    made = prepare(lab)
+    context = browser.new_context(viewport=PHONE, has_touch=True)
+    page = context.new_page()
+    page.set_default_timeout(20_000)
+    log_in(page, lab, made["user"]["username"], OPERATOR_PASSWORD)
+    topbar = page.locator(".topbar")
+    sizes = topbar.evaluate("bar => [bar.scrollWidth, bar.clientWidth, bar.offsetHeight]")
+    assert sizes[0] <= sizes[1] <= PHONE["width"], sizes  # wraps instead of overflowing
+    for name in ("Campaigns", "Compare", "Operator", "Log out"):
+        box = topbar.get_by_role(
+            "link" if name != "Log out" else "button", name=name
+        ).bounding_box()
+        assert box is not None and box["x"] >= 0 and box["x"] + box["width"] <= PHONE["width"]
+
+    page.get_by_role("link", name="Operator").click()
+    robot_link = page.get_by_role("link", name=made["robot"]["name"])
+    commanded_preview_loads(page, robot_link.click)
+    expect(page.get_by_role("region", name="Trial")).to_contain_text("policy 1 of 2")
+    shot_dir = Path(os.environ.get("STRIDELAB_SHOT_DIR", tmp_path))
+    page.screenshot(path=str(shot_dir / "operator-420px.png"), full_page=True)
+
+    trial_id = int(
+        page.get_by_role("region", name="Trial").get_by_role("heading").inner_text().split()[1]
+    )
+    commanded_preview_loads(page, lambda: page.goto(f"{lab.url}/trials/{trial_id}"))
+    expect(page.get_by_test_id("playback-frame")).to_have_count(0)
+    context.close()

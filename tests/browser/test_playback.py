@@ -68,6 +68,15 @@ def orange_pixels(png: bytes) -> int:
     return int(np.count_nonzero((r > 150) & (r - g > 50) & (g - b > 40)))
 
 
+def most_orange_pixels(page: Page, clip: FloatRect, shots: int) -> int:
+    """The most orange pixels in a few screenshots 0.4 s apart (the walk moves on a busy CPU)."""
+    counts = []
+    for _ in range(shots):
+        counts.append(orange_pixels(page.screenshot(clip=clip)))
+        page.wait_for_timeout(400)
+    return max(counts)
+
+
 def test_trial_page_plays_the_walk_in_viser(lab: Lab, webgl_page: Page) -> None:
     trial_id = succeeded_trial(lab)
     page = webgl_page
@@ -98,11 +107,11 @@ def test_trial_page_plays_the_walk_in_viser(lab: Lab, webgl_page: Page) -> None:
         "width": box["width"] * 0.6,
         "height": box["height"] * 0.7,
     }
-    drawn = orange_pixels(page.screenshot(clip=centre))
+    drawn = most_orange_pixels(page, centre, shots=4)
     assert drawn > 100, f"the robot is not drawn ({drawn} orange pixels)"
     # Hide the robot's node in viser's scene tree: its orange parts go with it.
     frame.locator(f'[data-scene-node="{robot}"] svg').nth(1).click()
     page.mouse.move(0, 0)
     page.wait_for_timeout(1000)
-    hidden = orange_pixels(page.screenshot(clip=centre))
+    hidden = most_orange_pixels(page, centre, shots=3)
     assert hidden < drawn / 20, f"{hidden} orange pixels left with the robot hidden"

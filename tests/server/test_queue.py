@@ -47,11 +47,12 @@ def test_two_concurrent_claimers_never_get_the_same_trial(
         ids = [queue.register_worker(session, user.id, f"w{i}", "h").id for i in range(4)]
     got: dict[int, list[int]] = {i: [] for i in ids}
     start = threading.Barrier(len(ids))
+    rounds = 64 // (len(ids) * 3) + 2  # one more round than needed: the last finds the queue empty
 
     def claimer(worker_id: int) -> None:
-        start.wait()
-        while leases := claim(url, policy, worker_id, limit=3):
-            got[worker_id].extend(trial_id for trial_id, _ in leases)
+        for _ in range(rounds):  # every round, all claimers claim at once
+            start.wait()
+            got[worker_id].extend(trial_id for trial_id, _ in claim(url, policy, worker_id, 3))
 
     threads = [threading.Thread(target=claimer, args=(i,)) for i in ids]
     for thread in threads:
@@ -61,7 +62,7 @@ def test_two_concurrent_claimers_never_get_the_same_trial(
     claimed = [t for trials in got.values() for t in trials]
     assert len(claimed) == 64
     assert len(set(claimed)) == 64, "a trial was claimed twice"
-    assert sum(1 for trials in got.values() if trials) >= 2, "the claimers did not interleave"
+    assert all(got.values()), "a claimer got nothing although all claimed together"
     with session_scope(url) as session:
         assert session.scalar(select(func.count()).select_from(TrialAttempt)) == 64
         assert set(session.scalars(select(Trial.attempts))) == {1}

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import io
 import json
 import math
 from pathlib import Path
@@ -161,6 +162,31 @@ def test_recording_holds_the_walk_at_50_hz_and_survives_serialisation() -> None:
     assert len(data) < 200_000
     restored = Recording.from_bytes(data)
     np.testing.assert_allclose(restored.qpos, recording.qpos, atol=1e-5)
+
+
+def test_recordings_stored_in_format_1_still_decode() -> None:
+    recording = run_trial({}, Task(kind="line", duration_s=1.0), seed=0).recording
+    header = {"format_version": 1, "rate_hz": recording.rate_hz, "kind": "simulated"}
+    header |= {"joint_names": list(recording.joint_names), "fall_time_s": None}
+    header |= {"model_name": recording.model_name, "meta": {"seed": 0}}
+    quanta = np.rint(recording.qpos / 1e-5).astype(np.int64)
+    buffer = io.BytesIO()  # the .npz layout that format 1 wrote (deflated, int32 deltas)
+    np.savez_compressed(
+        buffer,
+        header=np.frombuffer(json.dumps(header).encode(), dtype=np.uint8),
+        qpos_deltas=np.diff(quanta, axis=0, prepend=0).astype(np.int32),
+        com_xy_mm=np.rint(recording.com_xy_m * 1e3).astype(np.int32),
+        intended_path_xy_mm=np.rint(recording.intended_path_xy_m * 1e3).astype(np.int32),
+    )
+    restored = Recording.from_bytes(buffer.getvalue())
+    np.testing.assert_allclose(restored.qpos, recording.qpos, atol=1e-5)
+    np.testing.assert_allclose(restored.com_xy_m, recording.com_xy_m, atol=1e-3)
+    assert restored.joint_names == recording.joint_names and restored.meta == {"seed": 0}
+    assert Recording.from_bytes(restored.to_bytes()).n_frames == recording.n_frames
+    with pytest.raises(ValueError, match="unsupported recording format 7"):
+        Recording.from_bytes(
+            recording.to_bytes().replace(b'"format_version": 2', b'"format_version": 7')
+        )
 
 
 def test_commanded_recording_replays_the_targets_along_the_intended_path() -> None:

@@ -81,6 +81,14 @@ export function useDefaultSpec() {
   });
 }
 
+/** The lab's example specs (examples/*.yaml), each complete: the create form's starting points. */
+export function useExamples() {
+  return useQuery({
+    queryKey: ["examples"],
+    queryFn: async () => unwrap(await api.GET("/api/examples")),
+  });
+}
+
 export function useCampaignAction(id: number) {
   const client = useQueryClient();
   return useMutation({

@@ -2,6 +2,7 @@
 import { useState } from "react";
 import { Link, Route, Routes, useParams } from "react-router-dom";
 import { StatusBadge } from "../components/bits";
+import { CommandedPreview } from "../components/CommandedPreview";
 import { Empty, QueryView } from "../components/States";
 import { useOperatorTrial, useRobotQueue, useRobotQueues, type OperatorTrial, type Submission } from "./api";
 import { ParameterSet } from "./ParameterSet";
@@ -117,6 +118,9 @@ function TrialPanel({ trial, waiting, onDone }: { trial: OperatorTrial; waiting:
       </section>
       <ScoreForm trial={trial} mode="score" onDone={onDone} />
       <ParameterSet trial={trial} />
+      <div className="op-wide">
+        <CommandedPreview trialId={trial.id} />
+      </div>
     </div>
   );
 }

@@ -15,6 +15,7 @@ import {
 } from "../components/charts";
 import { Controls } from "../components/Controls";
 import { fmt, fmtDate, fmtPercent } from "../components/format";
+import { StaleBanner, useStaleFlags } from "../components/Stale";
 import { Empty, QueryView } from "../components/States";
 import { TrialTable } from "../components/TrialTable";
 import { experimentsRows, savedFraction } from "../transforms/experiments";
@@ -29,6 +30,7 @@ export function CampaignPage() {
   const id = Number(useParams().campaignId);
   const campaign = useCampaign(id);
   const live = useLive(id);
+  const stale = useStaleFlags();
   return (
     <QueryView query={campaign} what="the campaign">
       {(c) => (
@@ -42,6 +44,7 @@ export function CampaignPage() {
                 {fmtDate(c.created_at)} · <LiveDot state={live} />
               </div>
               {c.status_reason && <div className="notice">{c.status_reason}</div>}
+              <StaleBanner flag={stale.get(c.id)} />
             </div>
             <Controls campaign={c} />
           </div>

@@ -5,11 +5,13 @@ import { useCampaigns, useLive } from "../api/queries";
 import { can, useSession } from "../auth";
 import { LiveDot, Progress, StatusBadge } from "../components/bits";
 import { fmt, fmtDate } from "../components/format";
+import { StaleBadge, useStaleFlags } from "../components/Stale";
 import { Empty, QueryView } from "../components/States";
 
 export function CampaignsPage() {
   const campaigns = useCampaigns();
   const live = useLive(null);
+  const stale = useStaleFlags();
   const { me } = useSession();
   const navigate = useNavigate();
   const [selected, setSelected] = useState<number[]>([]);
@@ -68,7 +70,7 @@ export function CampaignsPage() {
                       <td><Link to={`/campaigns/${c.id}`}>{c.name}</Link></td>
                       <td>{c.algorithm.toUpperCase()}{c.spec.split ? " + split" : ""}</td>
                       <td>{c.robot_kind}</td>
-                      <td><StatusBadge status={c.status} />{c.status_reason && <div className="muted">{c.status_reason}</div>}</td>
+                      <td><StatusBadge status={c.status} />{c.status_reason && <div className="muted">{c.status_reason}</div>}<StaleBadge flag={stale.get(c.id)} /></td>
                       <td data-testid="progress"><Progress done={c.iteration} total={c.n_iter} /></td>
                       <td className="num" data-testid="experiments">{c.experiments}</td>
                       <td className="num" data-testid="best-fitness">{fmt(c.best_fitness)}</td>

@@ -3,7 +3,7 @@ import { useQuery } from "@tanstack/react-query";
 import { useEffect, useState, type FormEvent, type ReactNode } from "react";
 import { Link, useNavigate, useSearchParams } from "react-router-dom";
 import { api, unwrap } from "../api/client";
-import { createCampaign, useDefaultSpec } from "../api/queries";
+import { createCampaign, useDefaultSpec, useExamples } from "../api/queries";
 import type { CampaignSpec } from "../api/types";
 import { can, useSession } from "../auth";
 import { Empty, ErrorState, Loading } from "../components/States";
@@ -60,8 +60,11 @@ function SpecEditor({ initial, branchOf }: { initial: SpecForm; branchOf: number
     setForm((f) => (path === "task.kind" ? withTaskKind(f, String(value)) : { ...f, scalars: { ...f.scalars, [path]: value } }));
   const setParam = (index: number, key: string, value: string | boolean) =>
     setForm((f) => ({ ...f, parameters: f.parameters.map((p, k) => (k === index ? { ...p, [key]: value } : p)) }));
-  const paper = (algorithm: "pg" | "pgpr") =>
-    setForm((f) => ({ ...f, scalars: { ...f.scalars, algorithm, name: `${algorithm.toUpperCase()}, paper section 6.1` } }));
+  const examples = useExamples();
+  const loadExample = (spec: CampaignSpec) => {
+    setErrors({});
+    setForm(formFromSpec(spec));
+  };
 
   async function submit(event: FormEvent) {
     event.preventDefault();
@@ -110,9 +113,14 @@ function SpecEditor({ initial, branchOf }: { initial: SpecForm; branchOf: number
         </div>
         {!branchOf && (
           <div className="toolbar">
-            <span className="muted">Start from the paper:</span>
-            <button type="button" onClick={() => paper("pg")}>PG example</button>
-            <button type="button" onClick={() => paper("pgpr")}>PGPR example</button>
+            <span className="muted">Start from an example:</span>
+            {examples.isPending && <span className="spinner" aria-label="loading the examples" />}
+            {examples.isError && <span className="field-error">The examples cannot be loaded ({examples.error.message}); the defaults stay.</span>}
+            {examples.data?.map((example) => (
+              <button key={example.file} type="button" title={`examples/${example.file}`} onClick={() => loadExample(example.spec)}>
+                {example.name}
+              </button>
+            ))}
           </div>
         )}
       </div>

@@ -5,6 +5,7 @@ import { comparePlaybackUrl, trialPlaybackUrl } from "../api/playback";
 import { useCampaign, useLive, useTrial, useTrials } from "../api/queries";
 import type { Trial } from "../api/types";
 import { StatusBadge } from "../components/bits";
+import { CommandedPreview } from "../components/CommandedPreview";
 import { fmt, fmtDate } from "../components/format";
 import { Empty, QueryView } from "../components/States";
 
@@ -87,7 +88,7 @@ function TrialView({ trial }: { trial: Trial }) {
           </table>
         </div>
       </div>
-      <Playback trial={trial} />
+      {campaign.data?.robot_kind === "real" ? <CommandedPreview trialId={trial.id} /> : campaign.data && <Playback trial={trial} />}
     </section>
   );
 }

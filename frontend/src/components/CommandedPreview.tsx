@@ -1,0 +1,32 @@
+/** A real-robot trial's commanded gait in viser: the open-loop joint targets replayed along the
+ * intended path, so the operator can look before running it on the robot. */
+import { useState } from "react";
+import { trialPlaybackUrl } from "../api/playback";
+
+export const COMMANDED_LABEL = "Commanded gait (kinematic preview, no physics)";
+
+export function CommandedPreview({ trialId }: { trialId: number }) {
+  const [camera, setCamera] = useState<"follow" | "free">("follow");
+  const src = trialPlaybackUrl(trialId, camera);
+  return (
+    <section className="card commanded" id="playback" aria-label={COMMANDED_LABEL}>
+      <div className="page-head">
+        <h2>{COMMANDED_LABEL}</h2>
+        <div className="toolbar">
+          <label>Camera{" "}
+            <select value={camera} onChange={(e) => setCamera(e.target.value as "follow" | "free")}>
+              <option value="follow">follow the robot</option>
+              <option value="free">free</option>
+            </select>
+          </label>
+          <a className="button" href={src} target="_blank" rel="noreferrer">Open full screen</a>
+        </div>
+      </div>
+      <p className="muted">
+        The parameter set's joint targets played open loop along the task's path: no contacts, no falls. What the robot
+        really does is what the operator measures.
+      </p>
+      <iframe className="playback" title={`commanded gait of trial ${trialId}`} src={src} data-testid="commanded-frame" />
+    </section>
+  );
+}
