@@ -142,13 +142,22 @@ class Client:
         return result
 
     def submit_result(
-        self, trial_id: int, lease_id: str, metrics: dict[str, Any], recording: bytes | None
+        self,
+        trial_id: int,
+        lease_id: str,
+        metrics: dict[str, Any],
+        recording: bytes | None,
+        claim_for_worker: int | None = None,
     ) -> dict[str, Any]:
-        body = {
+        """Upload a result; with ``claim_for_worker``, its answer's ``claimed`` holds the
+        worker's next trial (leased in the same transaction), if there is one."""
+        body: dict[str, Any] = {
             "lease_id": lease_id,
             "metrics": metrics,
             "recording_b64": base64.b64encode(recording).decode() if recording else None,
         }
+        if claim_for_worker is not None:
+            body["claim"] = {"worker_id": claim_for_worker, "limit": 1}
         result: dict[str, Any] = self._call(
             "POST", f"/api/queue/trials/{trial_id}/result", json=body
         )

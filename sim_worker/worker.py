@@ -1,9 +1,9 @@
 """`stridelab worker`: claim trials over HTTP, run them, upload metrics and recordings.
 
 The worker needs only the server's URL and a worker token, never the database. Trials run in a
-child process; the worker heartbeats the lease from a thread and uploads a result while the next
-trial runs. On SIGTERM or SIGINT it hands its running trial back (release) and kills the child,
-finishes the upload in flight and exits.
+child process; the worker heartbeats the lease from a thread, and each result's upload also claims
+the next trial (one round trip per trial). On SIGTERM or SIGINT it finishes the upload in flight,
+hands its running or just claimed trial back (release), kills the child and exits.
 A server that is briefly unreachable (restarting) is retried with back-off.
 """
 
@@ -17,8 +17,8 @@ import socket
 import threading
 import time
 from collections.abc import Callable
-from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
+from functools import partial
 from multiprocessing.connection import Connection
 from types import FrameType
 from typing import Any, TypeVar
@@ -152,41 +152,33 @@ class Worker:
         self.stopping.set()
 
     def run(self) -> int:
-        """Work until stopped; returns the number of results the server took.
-
-        Uploads are pipelined: while one trial's result goes to the server (its lease still
-        heartbeating), the next trial already runs.
-        """
+        """Work until stopped; returns the number of results the server took."""
         self.simulator = _Simulator()
         worker_id = self._retrying(
             lambda: self.client.register_worker(self.options.name, socket.gethostname())
         )
         log.info("worker %s registered as %s", self.options.name, worker_id)
-        with ThreadPoolExecutor(1, thread_name_prefix="upload") as uploads:
-            pending: Future[None] | None = None
-            while not self.stopping.is_set() and not self._enough(pending):
+        claimed: list[dict[str, Any]] = []
+        while not self.stopping.is_set() and not self._enough(self.results):
+            if not claimed:
                 claimed = self._retrying(lambda: self.client.claim(worker_id, 1))
-                if not claimed:
-                    if pending is not None:  # its result may queue the next iteration
-                        _wait(pending)
-                        pending = None
-                        continue
-                    if self.options.exit_when_idle:
-                        break
-                    self.stopping.wait(self.options.poll_s)
-                    continue
-                done = self._run(claimed[0])
-                if done is not None:
-                    _wait(pending)
-                    pending = uploads.submit(self._upload, *done)
-            _wait(pending)
+            if not claimed:
+                if self.options.exit_when_idle:
+                    break
+                self.stopping.wait(self.options.poll_s)
+                continue
+            done = self._run(claimed.pop())
+            if done is not None:
+                claimed = self._upload(*done, worker_id)
+        for trial in claimed:  # stopping while the upload claimed it: hand it back unrun
+            self._quietly(partial(self.client.release, int(trial["trial_id"]), trial["lease_id"]))
         self.simulator.stop()
         self.client.close()
         return self.results
 
-    def _enough(self, pending: Future[None] | None) -> bool:
+    def _enough(self, results: int) -> bool:
         limit = self.options.max_trials
-        return limit is not None and self.results + (pending is not None) >= limit
+        return limit is not None and results >= limit
 
     def _run(self, claimed: dict[str, Any]) -> tuple[_Lease, TrialOutcome] | None:
         """Run a claimed trial; its outcome to upload, or None when there is nothing to send."""
@@ -212,38 +204,38 @@ class Worker:
             return None
         return lease, outcome
 
-    def _upload(self, lease: _Lease, outcome: TrialOutcome) -> None:
-        """Send a result (in the upload thread); the lease heartbeats until it is taken."""
+    def _upload(self, lease: _Lease, outcome: TrialOutcome, worker_id: int) -> list[dict[str, Any]]:
+        """Send a result (its lease heartbeats until it is taken) and claim the next trial."""
         try:
             if lease.lost.is_set():  # the server gave the trial to another worker
-                return
+                return []
             metrics = outcome.metrics.model_dump(mode="json")
             recording = outcome.recording.to_bytes()
             trial_id, lease_id = lease.trial_id, lease.lease_id
-            if self._quietly(
-                lambda: self.client.submit_result(trial_id, lease_id, metrics, recording)
-            ):
-                self.results += 1
-                log.info("trial %s: fitness %.4f", trial_id, outcome.metrics.fitness)
+            more = not self.stopping.is_set() and not self._enough(self.results + 1)
+            answer = self._quietly(
+                lambda: self.client.submit_result(
+                    trial_id, lease_id, metrics, recording, worker_id if more else None
+                )
+            )
         finally:
             lease.stop()
+        if answer is None:
+            return []
+        self.results += 1
+        log.info("trial %s: fitness %.4f", trial_id, outcome.metrics.fitness)
+        claimed: list[dict[str, Any]] = answer["claimed"]
+        return claimed
 
-    def _quietly(self, call: Callable[[], object]) -> bool:
+    def _quietly(self, call: Callable[[], T]) -> T | None:
         """Send to the server; a 409 (lease gone, result already taken) is logged, not raised."""
         try:
-            self._retrying(call)
+            return self._retrying(call)
         except ApiError as error:
             if error.status_code != 409:
                 raise
             log.warning("refused by the server: %s", error.detail)
-            return False
-        return True
-
-
-def _wait(pending: Future[None] | None) -> None:
-    """Wait for an upload; its error (not a 409) is raised here."""
-    if pending is not None:
-        pending.result()
+            return None
 
 
 def _safe_run(claimed: dict[str, Any]) -> TrialOutcome | BaseException:

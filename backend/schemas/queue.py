@@ -56,6 +56,15 @@ class ResultRequest(BaseModel):
     recording_b64: str | None = Field(
         default=None, max_length=MAX_RECORDING_B64_CHARS, description="Recording.to_bytes()"
     )
+    claim: ClaimRequest | None = Field(
+        default=None, description="also lease the worker's next trials, in the same transaction"
+    )
+
+
+class ResultOut(LeaseOut):
+    claimed: list[ClaimedTrial] = Field(
+        default_factory=list, description="the next trials, when the result asked to claim them"
+    )
 
 
 class FailureRequest(BaseModel):

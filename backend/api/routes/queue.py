@@ -6,16 +6,18 @@ import base64
 import binascii
 
 from fastapi import APIRouter, HTTPException, status
+from sqlalchemy.orm import Session
 
 from backend.api.deps import QueuePolicyDep, SessionDep, TrialId, WorkerUser
 from backend.db.enums import Role
-from backend.db.models import Trial, Worker
+from backend.db.models import Trial, User, Worker
 from backend.schemas.queue import (
     ClaimedTrial,
     ClaimRequest,
     FailureRequest,
     LeaseOut,
     LeaseRequest,
+    ResultOut,
     ResultRequest,
 )
 from backend.services import queue
@@ -29,11 +31,9 @@ def _lease_out(trial: Trial) -> LeaseOut:
     return LeaseOut(trial_id=trial.id, lease_expires_at=trial.lease_expires_at, status=trial.status)
 
 
-@router.post("/claim")
-def claim(
-    body: ClaimRequest, session: SessionDep, user: WorkerUser, policy: QueuePolicyDep
+def _claim(
+    session: Session, user: User, policy: queue.QueuePolicy, body: ClaimRequest
 ) -> list[ClaimedTrial]:
-    """Lease up to ``limit`` queued simulated trials; an empty list when there are none."""
     worker = session.get(Worker, body.worker_id)
     if worker is None or (worker.user_id != user.id and user.role != Role.admin):
         raise HTTPException(status.HTTP_404_NOT_FOUND, f"worker {body.worker_id} not found")
@@ -57,6 +57,14 @@ def claim(
     ]
 
 
+@router.post("/claim")
+def claim(
+    body: ClaimRequest, session: SessionDep, user: WorkerUser, policy: QueuePolicyDep
+) -> list[ClaimedTrial]:
+    """Lease up to ``limit`` queued simulated trials; an empty list when there are none."""
+    return _claim(session, user, policy, body)
+
+
 @router.post("/trials/{trial_id}/heartbeat")
 def heartbeat(
     trial_id: TrialId,
@@ -71,9 +79,17 @@ def heartbeat(
 
 @router.post("/trials/{trial_id}/result")
 def submit_result(
-    trial_id: TrialId, body: ResultRequest, session: SessionDep, _: WorkerUser
-) -> LeaseOut:
-    """Taken once per (trial, attempt); 409 for a late (expired) or repeated result."""
+    trial_id: TrialId,
+    body: ResultRequest,
+    session: SessionDep,
+    user: WorkerUser,
+    policy: QueuePolicyDep,
+) -> ResultOut:
+    """Taken once per (trial, attempt); 409 for a late (expired) or repeated result.
+
+    With ``claim``, the worker's next trials are leased in the same transaction (one round trip
+    per trial); a refused result claims nothing.
+    """
     recording = None
     if body.recording_b64 is not None:
         try:
@@ -82,7 +98,13 @@ def submit_result(
             raise BodyError(("recording_b64",), "must be base64") from error
     meta = recording_meta(recording) if recording is not None else None
     trial = queue.submit_result(session, trial_id, body.lease_id, body.metrics, recording, meta)
-    return _lease_out(trial)
+    claimed = _claim(session, user, policy, body.claim) if body.claim is not None else []
+    return ResultOut(
+        trial_id=trial.id,
+        lease_expires_at=trial.lease_expires_at,
+        status=trial.status,
+        claimed=claimed,
+    )
 
 
 @router.post("/trials/{trial_id}/failure")
