@@ -6,8 +6,9 @@
 Each seed (campaign seed 2009, 2010, ...) runs every algorithm through the local campaign runner
 (`stridelab campaign run --local`: SQLite queue, worker processes, real MuJoCo walks) and reports
 F_0 (mean fitness of iteration 1's policies, the paper's "fitness at the first iteration"), the
-best fitness, the final parameter set (Table 1), the parameters PGPR froze and when (Table 2), the
-experiments (eqs. 3 and 4) and the measured relevance R^i(j) from PR_start on.
+best fitness (best single walk), the check fitness of the final X (mean F over 8 fixed walk
+seeds), the final parameter set (Table 1), the parameters PGPR froze and when (Table 2), the
+experiments (eqs. 3 and 4) and the measured relevance R^i(j) at every iteration.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from __future__ import annotations
 import argparse
 import json
 import statistics
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -27,9 +29,11 @@ from backend.db.models import Iteration
 from backend.db.session import session_scope
 from backend.schemas.spec import CampaignSpec
 from backend.services.local_run import LocalRun
+from sim_worker.worker import run_claimed
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 FIRST_SEED = 2009
+CHECK_SEEDS = range(1000, 1008)
 
 
 def load_spec(example: str, seed: int, overrides: dict[str, Any]) -> CampaignSpec:
@@ -37,6 +41,12 @@ def load_spec(example: str, seed: int, overrides: dict[str, Any]) -> CampaignSpe
     if "n_iter" in overrides:
         data.pop("N_iter", None)
     return CampaignSpec.model_validate(data)
+
+
+def check_fitness(spec: CampaignSpec, values: dict[str, float]) -> list[float]:
+    """F of ``values`` over CHECK_SEEDS fixed walk seeds (no perturbation): the set's own worth."""
+    trial = {"values": values, "task": spec.task.model_dump(), "weights": spec.weights.model_dump()}
+    return mean_sd([run_claimed({**trial, "seed": s}).metrics.fitness for s in CHECK_SEEDS])
 
 
 def run_campaign(spec: CampaignSpec, workers: int) -> dict[str, Any]:
@@ -57,6 +67,7 @@ def run_campaign(spec: CampaignSpec, workers: int) -> dict[str, Any]:
 def root_result(spec: CampaignSpec, done: dict[str, Any]) -> dict[str, Any]:
     """The root run's figures (the whole campaign without splitting)."""
     reports = [r for key, r in done["reports"] if key == 0]
+    learned = {p.name for p in spec.complete_parameters() if p.learned}
     frozen = [
         {"name": name, "value": r["x_after"][name], "iteration": r["iteration"]}
         for r in reports
@@ -76,7 +87,8 @@ def root_result(spec: CampaignSpec, done: dict[str, Any]) -> dict[str, Any]:
         "mean_by_iteration": [r["mean_fitness"] for r in reports],
         "experiments": reports[-1]["experiments"],
         "iterations": len(reports),
-        "final_values": reports[-1]["x_after"],
+        "final_values": {n: v for n, v in reports[-1]["x_after"].items() if n in learned},
+        "final_check_fitness": check_fitness(spec, reports[-1]["x_after"]),
         "frozen": frozen,
         "relevance_by_iteration": [r["relevance"] for r in reports],
         "relevance_from_PR_start": {
@@ -119,11 +131,44 @@ def aggregate(results: list[dict[str, Any]], pg_experiments: float | None) -> di
     return {
         "F_0": mean_sd([r["F_0"] for r in results]),
         "best_fitness": mean_sd([r["best_fitness"] for r in results]),
+        "final_check_fitness": mean_sd([r["final_check_fitness"][0] for r in results]),
         "experiments": experiments,
         "saved_vs_pg_pct": saved,
         "n_frozen": [len(r["frozen"]) for r in results],
         "final_values": table1,
     }
+
+
+def tables(out: dict[str, Any]) -> str:
+    """Per algorithm: F_0, best, experiments, Table 1 (final values) and Table 2 (freezes)."""
+    lines = []
+    for algorithm, result in out["algorithms"].items():
+        summary = result["summary"]
+        saved = summary["saved_vs_pg_pct"]
+        lines.append(
+            f"{algorithm}: F_0 {summary['F_0'][0]:.3f} ± {summary['F_0'][1]:.3f}, best "
+            f"{summary['best_fitness'][0]:.3f} ± {summary['best_fitness'][1]:.3f}, final X "
+            f"{summary['final_check_fitness'][0]:.3f} ± {summary['final_check_fitness'][1]:.3f}"
+            f" (X^0 {out['initial_check_fitness'][0]:.3f}), experiments "
+            f"{summary['experiments']:.1f}" + ("" if saved is None else f" ({saved:+.1f} % saved)")
+        )
+        lines += [
+            f"  {name:8} {v['mean']:.4f} ± {v['sd']:.4f} ({v['sd_pct'] or 0:.1f} %)"
+            for name, v in summary["final_values"].items()
+        ]
+        for seed in result["seeds"]:
+            frozen = ", ".join(
+                f"{f['name']} = {f['value']:.4f} ({f['iteration']})" for f in seed["frozen"]
+            )
+            lines.append(
+                f"  seed {seed['seed']}: best {seed['best_fitness']:.3f}, "
+                f"N {seed['experiments']}; frozen: {frozen or 'none'}"
+            )
+    lines += [
+        f"split run {r['run']} from iteration {r['first_iteration']}: best {r['best_fitness']:.3f}"
+        for r in out.get("split", [])
+    ]
+    return "\n".join(lines)
 
 
 def main() -> None:
@@ -134,23 +179,35 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--algorithms", default="pg,pgpr", help="comma list of pg, pgpr")
     parser.add_argument("--split", action="store_true", help="also the split mode (6.1.2)")
-    parser.add_argument("--set", action="append", default=[], metavar="FIELD=YAML",
-                        help="override a spec field, e.g. --set T_r=0.02 (calibration)")
+    parser.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="FIELD=YAML",
+        help="override a spec field, e.g. --set T_r=0.02 (calibration)",
+    )
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
-    overrides: dict[str, Any] = {k: yaml.safe_load(v) for k, v in (s.split("=", 1) for s in args.set)}
+    overrides: dict[str, Any] = {
+        k: yaml.safe_load(v) for k, v in (s.split("=", 1) for s in args.set)
+    }
     if args.iterations is not None:
         overrides["n_iter"] = args.iterations
     started = time.perf_counter()
     seeds = range(args.first_seed, args.first_seed + args.seeds)
     out: dict[str, Any] = {"seeds": list(seeds), "overrides": overrides, "algorithms": {}}
     pg_experiments = None
+    spec = load_spec("paper-pg.yaml", args.first_seed, overrides)
+    initial = {p.name: p.initial for p in spec.complete_parameters() if p.initial is not None}
+    out["initial_check_fitness"] = check_fitness(spec, initial)
     for algorithm in args.algorithms.split(","):
         results = []
         for seed in seeds:
             spec = load_spec(f"paper-{algorithm}.yaml", seed, overrides)
             results.append(root_result(spec, run_campaign(spec, args.workers)))
-            print(json.dumps({algorithm: results[-1]}), flush=True) if not args.json else None
+            print(
+                f"{algorithm} seed {seed}: {time.perf_counter() - started:.0f} s", file=sys.stderr
+            )
         summary = aggregate(results, pg_experiments if algorithm != "pg" else None)
         pg_experiments = summary["experiments"] if algorithm == "pg" else pg_experiments
         out["algorithms"][algorithm] = {"summary": summary, "seeds": results}
@@ -158,7 +215,7 @@ def main() -> None:
         spec = load_spec("paper-pgpr.yaml", args.first_seed, {**overrides, "split": True})
         out["split"] = split_result(run_campaign(spec, args.workers))
     out["wall_s"] = time.perf_counter() - started
-    print(json.dumps(out, indent=1 if args.json else None))
+    print(json.dumps(out, indent=1) if args.json else tables(out))
 
 
 if __name__ == "__main__":

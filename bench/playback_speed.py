@@ -11,20 +11,13 @@ recorded from a ViserServer). Each time is the best of --repeats runs on one cor
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import functools
-import json
-import os
-import platform
-import time
-from collections.abc import Callable
 from typing import Any, cast
 from unittest import mock
 
-import numpy as np
-import numpy.typing as npt
 import viser
+from bench_common import best_wall_s, machine, report, timing_arguments
 from viser import _messages as vm
 from viser.infra import WebsockMessageHandler
 
@@ -32,6 +25,7 @@ from sim_worker import playback
 from sim_worker.gait import DEFAULT_PARAMETERS
 from sim_worker.model import load_model
 from sim_worker.playback import CameraMode, PlaybackTrack, build_playback
+from sim_worker.playback_file import Series
 from sim_worker.tasks import Task
 from sim_worker.trial import run_trial
 
@@ -49,15 +43,10 @@ class SerializerWriter(WebsockMessageHandler):
     def add(self, time_s: float, message: vm.Message) -> None:
         self.events.append((time_s, message))
 
-    def add_series(
-        self,
-        times_s: npt.NDArray[np.float64],
-        template: vm.Message,
-        field: str,
-        values: npt.NDArray[np.float64],
-    ) -> None:
-        for time_s, row in zip(times_s.tolist(), values.tolist(), strict=True):
-            message: vm.Message = dataclasses.replace(cast(Any, template), **{field: tuple(row)})
+    def add_series(self, series: Series) -> None:
+        template = cast(Any, series.template)
+        for time_s, row in zip(series.times_s.tolist(), series.values.tolist(), strict=True):
+            message: vm.Message = dataclasses.replace(template, **{series.field: tuple(row)})
             self.events.append((time_s, message))
 
     def to_bytes(self, duration_s: float) -> bytes:
@@ -71,25 +60,13 @@ class SerializerWriter(WebsockMessageHandler):
         return bytes(serializer.serialize())
 
 
-def best_wall_s(run: Callable[[], object], repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        started = time.perf_counter()
-        run()
-        times.append(time.perf_counter() - started)
-    return min(times)
-
-
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--duration", type=float, default=20.0)
-    parser.add_argument("--repeats", type=int, default=10)
-    parser.add_argument("--json", action="store_true", help="print one JSON object")
-    args = parser.parse_args()
+    args = timing_arguments(__doc__, duration_s=20.0, repeats=10)
     task = Task(kind="circle", duration_s=args.duration)
     model = load_model()
     outcome = run_trial(DEFAULT_PARAMETERS, task, seed=1)
-    trial_s = best_wall_s(lambda: run_trial(DEFAULT_PARAMETERS, task, seed=1), args.repeats)
+    trial = functools.partial(run_trial, DEFAULT_PARAMETERS, task, seed=1)
+    trial_s = best_wall_s({"trial": trial}, args.repeats)["trial"]
     tracks = [PlaybackTrack(outcome.recording, "trial 1")]
     result: dict[str, object] = {
         "walk_s": outcome.recording.duration_s,
@@ -102,7 +79,7 @@ def main() -> None:
     for camera in cameras:
         build = functools.partial(build_playback, tracks, model, camera=camera)
         data = build()
-        playback_s = best_wall_s(build, args.repeats)
+        playback_s = best_wall_s({camera: build}, args.repeats)[camera]
         result[f"playback_{camera}_s"] = playback_s
         result[f"playback_{camera}_bytes"] = len(data)
         result[f"playback_{camera}_over_trial_wall"] = playback_s / trial_s
@@ -110,17 +87,10 @@ def main() -> None:
     with mock.patch.object(playback, "PlaybackWriter", SerializerWriter):
         build = functools.partial(build_playback, tracks, model, camera="follow")
         result["baseline_viser_serializer_follow_bytes"] = len(build())
-        result["baseline_viser_serializer_follow_s"] = best_wall_s(build, args.repeats)
-    result |= {
-        "viser": viser.__version__,
-        "cpu": platform.processor() or platform.machine(),
-        "cpus_available": len(os.sched_getaffinity(0)),
-    }
-    if args.json:
-        print(json.dumps(result, indent=2))
-    else:
-        for key, value in result.items():
-            print(f"{key:32} {value}")
+        baseline_s = best_wall_s({"baseline": build}, args.repeats)["baseline"]
+        result["baseline_viser_serializer_follow_s"] = baseline_s
+    result |= {"viser": viser.__version__, **machine()}
+    report(result, args.json)
 
 
 if __name__ == "__main__":

@@ -10,14 +10,8 @@ line walk.
 
 from __future__ import annotations
 
-import argparse
-import json
-import os
-import platform
-import time
-from collections.abc import Callable
-
 import mujoco
+from bench_common import best_wall_s, machine, report, timing_arguments
 from mujoco import rollout
 
 from sim_worker.gait import resolve_parameters
@@ -26,23 +20,8 @@ from sim_worker.tasks import Task
 from sim_worker.trial import STATE_SPEC, control_sequence, initial_state, run_trial
 
 
-def best_wall_s(runs: dict[str, Callable[[], object]], repeats: int) -> dict[str, float]:
-    """The least wall time of each run over ``repeats`` rounds, interleaved against load drift."""
-    best = dict.fromkeys(runs, float("inf"))
-    for _ in range(repeats):
-        for name, run in runs.items():
-            started = time.perf_counter()
-            run()
-            best[name] = min(best[name], time.perf_counter() - started)
-    return best
-
-
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--duration", type=float, default=15.0)
-    parser.add_argument("--repeats", type=int, default=9)
-    parser.add_argument("--json", action="store_true", help="print one JSON object")
-    args = parser.parse_args()
+    args = timing_arguments(__doc__, duration_s=15.0, repeats=9)
     task = Task(kind="line", duration_s=args.duration)
     model = model_with_friction(None)
     params = resolve_parameters({})
@@ -77,14 +56,9 @@ def main() -> None:
         "runner_wall_s": runner_s,
         "fell": outcome.metrics.fell,
         "mujoco": mujoco.__version__,
-        "cpu": platform.processor() or platform.machine(),
-        "cpus_available": len(os.sched_getaffinity(0)),
+        **machine(),
     }
-    if args.json:
-        print(json.dumps(result))
-    else:
-        for key, value in result.items():
-            print(f"{key:>34}: {value}")
+    report(result, args.json)
 
 
 if __name__ == "__main__":

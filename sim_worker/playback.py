@@ -25,7 +25,7 @@ import viser
 from viser import _messages as vm
 
 from sim_worker.model import hinge_joint_names
-from sim_worker.playback_file import PlaybackWriter
+from sim_worker.playback_file import PlaybackWriter, Series
 from sim_worker.playback_mesh import capsule_mesh
 from sim_worker.recording import Recording
 
@@ -341,30 +341,18 @@ class _SceneBuilder:
         positions, quaternions = body_poses_in_parent(self.model, recording.qpos, ids)
         times_s = recording.time_s
         for b, name in enumerate(names):
-            self._add_changes(
-                times_s,
-                vm.SetPositionMessage(name, (0.0, 0.0, 0.0)),
-                "position",
-                np.round(positions[:, b], POSITION_DECIMALS),
-            )
-            self._add_changes(
-                times_s,
-                vm.SetOrientationMessage(name, IDENTITY_WXYZ),
-                "wxyz",
-                np.round(quaternions[:, b], ROTATION_DECIMALS),
-            )
+            place = vm.SetPositionMessage(name, (0.0, 0.0, 0.0))
+            position_m = np.round(positions[:, b], POSITION_DECIMALS)
+            self._add_changes(Series(times_s, place, "position", position_m))
+            turn = vm.SetOrientationMessage(name, IDENTITY_WXYZ)
+            wxyz = np.round(quaternions[:, b], ROTATION_DECIMALS)
+            self._add_changes(Series(times_s, turn, "wxyz", wxyz))
 
-    def _add_changes(
-        self,
-        times_s: npt.NDArray[np.float64],
-        template: vm.Message,
-        field: str,
-        values: npt.NDArray[np.float64],
-    ) -> None:
-        """``values`` rows as ``field`` of ``template``, at the first frame and when they change."""
-        changed = np.ones(len(values), dtype=bool)
-        changed[1:] = np.any(values[1:] != values[:-1], axis=1)
-        self.writer.add_series(times_s[changed], template, field, values[changed])
+    def _add_changes(self, series: Series) -> None:
+        """The rows of ``series`` at the first frame and where they change."""
+        changed = np.ones(len(series.values), dtype=bool)
+        changed[1:] = np.any(series.values[1:] != series.values[:-1], axis=1)
+        self.writer.add_series(series.rows(changed))
 
     def add_floor_and_camera(self, tracks: Sequence[PlaybackTrack], camera: CameraMode) -> None:
         points = np.concatenate(
@@ -413,11 +401,12 @@ class _SceneBuilder:
         )
         times_s = recording.time_s
         look_at = vm.SetCameraLookAtMessage((0.0, 0.0, 0.0))
-        self.writer.add_series(times_s, look_at, "look_at", np.round(targets, POSITION_DECIMALS))
-        camera_at = np.round(targets + offsets, POSITION_DECIMALS)
         self.writer.add_series(
-            times_s, vm.SetCameraPositionMessage((0.0, 0.0, 0.0)), "position", camera_at
+            Series(times_s, look_at, "look_at", np.round(targets, POSITION_DECIMALS))
         )
+        camera = vm.SetCameraPositionMessage((0.0, 0.0, 0.0))
+        camera_at = np.round(targets + offsets, POSITION_DECIMALS)
+        self.writer.add_series(Series(times_s, camera, "position", camera_at))
 
 
 def _moving_average(values: npt.NDArray[np.float64], window: int) -> npt.NDArray[np.float64]:

@@ -12,6 +12,7 @@ against ``StateSerializer``'s, so a viser upgrade that changes the format fails 
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 import msgspec
@@ -22,6 +23,20 @@ import zstandard
 from viser import _messages as vm
 
 ZSTD_LEVEL = 3  # viser writes 12: about 15 % smaller files, but 8 times slower to write
+
+
+@dataclass(frozen=True)
+class Series:
+    """``template`` re-sent at each of ``times_s`` with ``field`` set to the matching row."""
+
+    times_s: npt.NDArray[np.float64]
+    template: vm.Message
+    field: str
+    values: npt.NDArray[np.float64]  # one row per time
+
+    def rows(self, keep: npt.NDArray[np.bool_]) -> Series:
+        """The series at the times where ``keep`` is true."""
+        return Series(self.times_s[keep], self.template, self.field, self.values[keep])
 
 
 class PlaybackWriter:
@@ -37,18 +52,11 @@ class PlaybackWriter:
         self._times_s.append(time_s)
         self._messages.append(message.as_serializable_dict(self._buffers))
 
-    def add_series(
-        self,
-        times_s: npt.NDArray[np.float64],
-        template: vm.Message,
-        field: str,
-        values: npt.NDArray[np.float64],
-    ) -> None:
-        """``template`` re-sent at each of ``times_s`` with ``field`` set to the matching row."""
-        base = template.as_serializable_dict()
-        rows = values.tolist()
-        self._times_s.extend(times_s.tolist())
-        self._messages.extend({**base, field: row} for row in rows)
+    def add_series(self, series: Series) -> None:
+        """Every message of ``series``; the template is serialised once."""
+        base = series.template.as_serializable_dict()
+        self._times_s.extend(series.times_s.tolist())
+        self._messages.extend({**base, series.field: row} for row in series.values.tolist())
 
     def to_bytes(self, duration_s: float) -> bytes:
         """The file; messages in time order (stable for equal times), lasting ``duration_s``."""

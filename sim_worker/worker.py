@@ -1,8 +1,10 @@
 """`stridelab worker`: claim trials over HTTP, run them, upload metrics and recordings.
 
 The worker needs only the server's URL and a worker token, never the database. Trials run in a
-child process; the worker heartbeats the lease from a thread, and each result's upload also claims
-the next trial (one round trip per trial). On SIGTERM or SIGINT it finishes the upload in flight,
+child process; the worker heartbeats the lease from a thread. When a walk ends the worker claims
+the next trial first and uploads the result from a thread while that trial runs; when the queue is
+empty it uploads at once and claims in the same request (the last result of an iteration queues
+the next one). On SIGTERM or SIGINT it finishes the upload in flight,
 hands its running or just claimed trial back (release), kills the child and exits.
 A server that is briefly unreachable (restarting) is retried with back-off.
 """
@@ -17,6 +19,7 @@ import socket
 import threading
 import time
 from collections.abc import Callable
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from functools import partial
 from multiprocessing.connection import Connection
@@ -159,26 +162,38 @@ class Worker:
         )
         log.info("worker %s registered as %s", self.options.name, worker_id)
         claimed: list[dict[str, Any]] = []
-        while not self.stopping.is_set() and not self._enough(self.results):
-            if not claimed:
-                claimed = self._retrying(lambda: self.client.claim(worker_id, 1))
-            if not claimed:
-                if self.options.exit_when_idle:
-                    break
-                self.stopping.wait(self.options.poll_s)
-                continue
-            done = self._run(claimed.pop())
-            if done is not None:
-                claimed = self._upload(*done, worker_id)
-        for trial in claimed:  # stopping while the upload claimed it: hand it back unrun
+        with ThreadPoolExecutor(1, thread_name_prefix="upload") as uploads:
+            pending: Future[list[dict[str, Any]]] | None = None
+            while not self.stopping.is_set() and not self._enough(pending is not None):
+                if not claimed:
+                    claimed = self._retrying(lambda: self.client.claim(worker_id, 1))
+                if not claimed:
+                    if self.options.exit_when_idle:
+                        break
+                    self.stopping.wait(self.options.poll_s)
+                    continue
+                done = self._run(claimed.pop())
+                if done is None:
+                    continue
+                if not self.stopping.is_set() and not self._enough((pending is not None) + 1):
+                    claimed = self._retrying(lambda: self.client.claim(worker_id, 1))
+                _wait(pending)
+                pending = None
+                if claimed:  # the next trial runs while this result uploads
+                    pending = uploads.submit(self._upload, *done, None)
+                else:  # this result may queue the next iteration: claim with it
+                    claimed = self._upload(*done, worker_id)
+            _wait(pending)
+        for trial in claimed:  # stopping with a trial claimed but not started: hand it back
             self._quietly(partial(self.client.release, int(trial["trial_id"]), trial["lease_id"]))
         self.simulator.stop()
         self.client.close()
         return self.results
 
-    def _enough(self, results: int) -> bool:
+    def _enough(self, in_hand: int) -> bool:
+        """Whether the results taken and the ``in_hand`` trials reach ``max_trials``."""
         limit = self.options.max_trials
-        return limit is not None and results >= limit
+        return limit is not None and self.results + in_hand >= limit
 
     def _run(self, claimed: dict[str, Any]) -> tuple[_Lease, TrialOutcome] | None:
         """Run a claimed trial; its outcome to upload, or None when there is nothing to send."""
@@ -204,19 +219,21 @@ class Worker:
             return None
         return lease, outcome
 
-    def _upload(self, lease: _Lease, outcome: TrialOutcome, worker_id: int) -> list[dict[str, Any]]:
-        """Send a result (its lease heartbeats until it is taken) and claim the next trial."""
+    def _upload(
+        self, lease: _Lease, outcome: TrialOutcome, worker_id: int | None
+    ) -> list[dict[str, Any]]:
+        """Send a result (its lease heartbeats until it is taken); with ``worker_id``, claim the
+        worker's next trial in the same request (none when stopping or enough)."""
         try:
             if lease.lost.is_set():  # the server gave the trial to another worker
                 return []
             metrics = outcome.metrics.model_dump(mode="json")
             recording = outcome.recording.to_bytes()
             trial_id, lease_id = lease.trial_id, lease.lease_id
-            more = not self.stopping.is_set() and not self._enough(self.results + 1)
+            if self.stopping.is_set() or self._enough(1):
+                worker_id = None
             answer = self._quietly(
-                lambda: self.client.submit_result(
-                    trial_id, lease_id, metrics, recording, worker_id if more else None
-                )
+                lambda: self.client.submit_result(trial_id, lease_id, metrics, recording, worker_id)
             )
         finally:
             lease.stop()
@@ -236,6 +253,12 @@ class Worker:
                 raise
             log.warning("refused by the server: %s", error.detail)
             return None
+
+
+def _wait(pending: Future[list[dict[str, Any]]] | None) -> None:
+    """Wait for a background upload; its error (not a 409) is raised here."""
+    if pending is not None:
+        pending.result()
 
 
 def _safe_run(claimed: dict[str, Any]) -> TrialOutcome | BaseException:

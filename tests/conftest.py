@@ -11,7 +11,6 @@ from __future__ import annotations
 import os
 import secrets
 import signal
-import socket
 import subprocess
 import time
 from collections.abc import Callable, Iterator
@@ -22,6 +21,7 @@ from typing import Any
 import httpx
 import psycopg
 import pytest
+from browser.lab import free_port, start_process, stop_processes, wait_healthy
 from fastapi.testclient import TestClient
 from sqlalchemy import text
 from sqlalchemy.engine import make_url
@@ -126,13 +126,6 @@ def api(settings: Settings) -> Iterator[TestClient]:
         yield client
 
 
-def free_port() -> int:
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        port: int = probe.getsockname()[1]
-        return port
-
-
 @dataclass
 class LiveLab:
     """A real uvicorn server (subprocess) on ``url`` and the worker processes started on it."""
@@ -163,23 +156,10 @@ class LiveLab:
         }
 
     def start_server(self, timeout_s: float = 30.0) -> None:
-        log = (self.log_dir / f"server-{time.monotonic_ns()}.log").open("wb")
-        self.server = subprocess.Popen(
-            [str(STRIDELAB), "serve", "--host", "127.0.0.1", "--port", str(self.port)],
-            env=self.env(),
-            stdout=log,
-            stderr=subprocess.STDOUT,
-        )
-        deadline = time.monotonic() + timeout_s
-        while time.monotonic() < deadline:
-            if self.server.poll() is not None:
-                raise RuntimeError(f"the server exited with {self.server.returncode}")
-            try:
-                if httpx.get(f"{self.url}/api/health", timeout=1).status_code == 200:
-                    return
-            except httpx.TransportError:
-                time.sleep(0.1)
-        raise TimeoutError("the server did not come up")
+        log = self.log_dir / f"server-{time.monotonic_ns()}.log"
+        serve = [str(STRIDELAB), "serve", "--host", "127.0.0.1", "--port", str(self.port)]
+        self.server = start_process(serve, self.env(), log)
+        wait_healthy(self.url, self.server, log, timeout_s)
 
     def kill_server(self) -> None:
         assert self.server is not None
@@ -189,13 +169,8 @@ class LiveLab:
 
     def start_worker(self, *args: str) -> subprocess.Popen[bytes]:
         name = f"w{len(self.workers)}"
-        log = (self.log_dir / f"worker-{name}.log").open("wb")
-        process = subprocess.Popen(
-            [str(STRIDELAB), "worker", "--server", self.url, "--name", name, *args],
-            env=self.env(),
-            stdout=log,
-            stderr=subprocess.STDOUT,
-        )
+        work = [str(STRIDELAB), "worker", "--server", self.url, "--name", name, *args]
+        process = start_process(work, self.env(), self.log_dir / f"worker-{name}.log")
         self.workers.append(process)
         return process
 
@@ -211,15 +186,7 @@ class LiveLab:
         )
 
     def stop(self) -> None:
-        for process in [*self.workers, *([self.server] if self.server else [])]:
-            if process.poll() is None:
-                process.terminate()
-        for process in [*self.workers, *([self.server] if self.server else [])]:
-            try:
-                process.wait(timeout=15)
-            except subprocess.TimeoutExpired:
-                process.kill()
-                process.wait()
+        stop_processes([*self.workers, *([self.server] if self.server else [])])
 
 
 @pytest.fixture

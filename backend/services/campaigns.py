@@ -27,7 +27,7 @@ from backend.db.types import utcnow
 from backend.engine import Engine, EngineSpec, IterationReport, Policy
 from backend.schemas.spec import CampaignSpec, SpecError
 from backend.services.errors import Conflict
-from backend.services.events import emit
+from backend.services.events import emit, emit_trial
 
 PolicyKey = tuple[int, int, int]  # (run, iteration, policy index)
 
@@ -173,16 +173,7 @@ def record_fitness(session: Session, campaign: Campaign, trial: Trial) -> None:
     campaign.experiments += 1
     if campaign.best_fitness is None or trial.fitness > campaign.best_fitness:
         campaign.best_fitness = trial.fitness
-    emit(
-        session,
-        "trial",
-        campaign.id,
-        trial_id=trial.id,
-        status=trial.status,
-        fitness=trial.fitness,
-        run=trial.run_key,
-        iteration=trial.iteration,
-    )
+    emit_trial(session, trial, fitness=trial.fitness, run=trial.run_key, iteration=trial.iteration)
     advance(session, campaign, engine)
 
 
@@ -203,7 +194,7 @@ def advance(session: Session, campaign: Campaign, engine: Engine) -> list[Iterat
 
 def on_trial_failed(session: Session, campaign: Campaign, trial: Trial, max_proposals: int) -> None:
     """A trial used up its attempts: propose its policy again, or pause when it keeps failing."""
-    emit(session, "trial", campaign.id, trial_id=trial.id, status=trial.status, error=trial.error)
+    emit_trial(session, trial, error=trial.error)
     if campaign.status not in (CampaignStatus.running, CampaignStatus.paused):
         return
     if trial.proposal + 1 >= max_proposals:

@@ -7,11 +7,16 @@ from typing import Any
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
-from backend.db.models import Event
+from backend.db.models import Event, Trial
 
 
 def emit(session: Session, kind: str, campaign_id: int | None, **payload: Any) -> None:
     session.add(Event(kind=kind, campaign_id=campaign_id, payload=payload))
+
+
+def emit_trial(session: Session, trial: Trial, **payload: Any) -> None:
+    """A trial's change: its id and new status, and what else the change carries."""
+    emit(session, "trial", trial.campaign_id, trial_id=trial.id, status=trial.status, **payload)
 
 
 def events_after(

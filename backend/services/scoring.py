@@ -23,7 +23,7 @@ from backend.schemas.operator import Effect, InvalidIn, RealScoring, ScoreIn
 from backend.schemas.spec import CampaignSpec
 from backend.services import campaigns
 from backend.services.errors import BodyError, Conflict
-from backend.services.events import emit
+from backend.services.events import emit_trial
 from sim_worker.tasks import Task
 
 QUEUE_ORDER = (
@@ -156,8 +156,7 @@ def submit_score(
     session: Session, robot_id: int, trial_id: int, operator: User, entry: ScoreIn
 ) -> Submission:
     """Score the robot's next trial; the iteration's last score tells the engine and advances."""
-    campaign, trial = _lock(session, robot_id, trial_id)
-    replay = _replay(session, trial, operator, entry.idempotency_key, _fields(entry))
+    campaign, trial, replay = _lock(session, robot_id, trial_id, operator, entry)
     if replay is not None:
         return replay
     _require_next(session, campaign, trial, operator)
@@ -166,7 +165,7 @@ def submit_score(
     _set_score(trial, entry, fitness)
     trial.status = TrialStatus.scored
     trial.finished_at = utcnow()
-    emit(session, "trial", campaign.id, trial_id=trial.id, status=trial.status, fitness=fitness)
+    emit_trial(session, trial, fitness=fitness)
     closed = _tell_if_complete(session, campaign, trial)
     message = f"trial {trial.id} scored: fitness {fitness:.3f}"
     if closed:
@@ -178,10 +177,7 @@ def invalidate(
     session: Session, robot_id: int, trial_id: int, operator: User, body: InvalidIn
 ) -> Submission:
     """The run did not measure the policy: the trial is invalidated and its policy run again."""
-    campaign, trial = _lock(session, robot_id, trial_id)
-    replay = _replay(
-        session, trial, operator, body.idempotency_key, (None, None, False, body.reason)
-    )
+    campaign, trial, replay = _lock(session, robot_id, trial_id, operator, body)
     if replay is not None:
         return replay
     _require_next(session, campaign, trial, operator)
@@ -199,7 +195,7 @@ def invalidate(
     trial.status = TrialStatus.invalidated
     trial.error = f"invalidated by {operator.username}: {body.reason}"
     trial.finished_at = utcnow()
-    emit(session, "trial", campaign.id, trial_id=trial.id, status=trial.status, error=trial.error)
+    emit_trial(session, trial, error=trial.error)
     campaigns.propose_again(session, campaign, trial)
     message = f"trial {trial.id} invalidated; the same policy is queued again"
     return Submission("invalidated", message, trial, False)
@@ -209,8 +205,7 @@ def correct(
     session: Session, robot_id: int, trial_id: int, operator: User, entry: ScoreIn
 ) -> Submission:
     """Replace a score while its iteration is open; afterwards record it without effect."""
-    campaign, trial = _lock(session, robot_id, trial_id)
-    replay = _replay(session, trial, operator, entry.idempotency_key, _fields(entry))
+    campaign, trial, replay = _lock(session, robot_id, trial_id, operator, entry)
     if replay is not None:
         return replay
     if trial.status not in (TrialStatus.scored, TrialStatus.succeeded):
@@ -227,7 +222,7 @@ def correct(
         )
         return Submission("recorded_only", message, trial, False)
     _set_score(trial, entry, fitness)
-    emit(session, "trial", campaign.id, trial_id=trial.id, status=trial.status, fitness=fitness)
+    emit_trial(session, trial, fitness=fitness)
     return Submission(
         "corrected", f"trial {trial.id} corrected: fitness {fitness:.3f}", trial, False
     )
@@ -242,8 +237,11 @@ def _robot_id(session: Session, trial: Trial) -> int:
     return robot_id
 
 
-def _lock(session: Session, robot_id: int, trial_id: int) -> tuple[Campaign, Trial]:
-    """The trial's campaign (locked first) and the trial, checked to be of this real robot."""
+def _lock(
+    session: Session, robot_id: int, trial_id: int, operator: User, entry: ScoreIn | InvalidIn
+) -> tuple[Campaign, Trial, Submission | None]:
+    """The trial's campaign (locked first) and the trial, checked to be of this real robot, and
+    the earlier answer when ``entry``'s idempotency key was already taken (None for a new key)."""
     robot = session.get(Robot, robot_id)
     if robot is None:
         raise LookupError(f"robot {robot_id} not found")
@@ -259,13 +257,15 @@ def _lock(session: Session, robot_id: int, trial_id: int) -> tuple[Campaign, Tri
         raise ScoringConflict(
             f"trial {trial_id} belongs to robot {owner.name!r}, not {robot.name!r}"
         )
-    return campaign, trial
+    return campaign, trial, _replay(session, trial, operator, entry.idempotency_key, _fields(entry))
 
 
 EntryFields = tuple[float | None, float | None, bool, str]
 
 
-def _fields(entry: ScoreIn) -> EntryFields:
+def _fields(entry: ScoreIn | InvalidIn) -> EntryFields:
+    if isinstance(entry, InvalidIn):
+        return (None, None, False, entry.reason)
     return (entry.distance_m, entry.stability, entry.fell, entry.note)
 
 

@@ -1,5 +1,8 @@
 """A real lab for browser tests and screenshots: `stridelab serve` and simulation workers as
-subprocesses, on a free port, with a fresh SQLite database in a temporary folder."""
+subprocesses, on a free port, with a fresh SQLite database in a temporary folder.
+
+The process helpers here (free port, start with a log, health wait, stop) are also the live lab
+of the server tests (tests/conftest.py); this module needs no pytest (scripts/screenshots.py)."""
 
 from __future__ import annotations
 
@@ -56,7 +59,7 @@ class Lab:
         return token
 
 
-def _free_port() -> int:
+def free_port() -> int:
     with socket.socket() as sock:
         sock.bind(("127.0.0.1", 0))
         port: int = sock.getsockname()[1]
@@ -72,8 +75,10 @@ def _cli(env: dict[str, str], *args: str) -> str:
     return done.stdout
 
 
-def _wait_healthy(url: str, server: subprocess.Popen[bytes], log: Path) -> None:
-    deadline = time.monotonic() + START_TIMEOUT_S
+def wait_healthy(
+    url: str, server: subprocess.Popen[bytes], log: Path, timeout_s: float = START_TIMEOUT_S
+) -> None:
+    deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
         if server.poll() is not None:
             raise RuntimeError(f"the server exited: {log.read_text()[-2000:]}")
@@ -83,23 +88,35 @@ def _wait_healthy(url: str, server: subprocess.Popen[bytes], log: Path) -> None:
         except httpx.HTTPError:
             pass
         time.sleep(0.2)
-    raise RuntimeError(f"the server did not answer within {START_TIMEOUT_S} s")
+    raise RuntimeError(f"the server did not answer within {timeout_s} s")
+
+
+def start_process(args: list[str], env: dict[str, str], log: Path) -> subprocess.Popen[bytes]:
+    """``args`` in the repository's root, stdout and stderr to ``log``."""
+    with log.open("wb") as out:
+        return subprocess.Popen(args, env=env, cwd=REPO, stdout=out, stderr=subprocess.STDOUT)
+
+
+def stop_processes(processes: list[subprocess.Popen[bytes]]) -> None:
+    """SIGTERM to all that still run, then wait for each (15 s) and SIGKILL it if it hangs."""
+    for process in processes:
+        if process.poll() is None:
+            process.send_signal(signal.SIGTERM)
+    for process in processes:
+        try:
+            process.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait(timeout=5)
 
 
 @contextmanager
 def _process(args: list[str], env: dict[str, str], log: Path) -> Iterator[subprocess.Popen[bytes]]:
-    with log.open("wb") as out:
-        process = subprocess.Popen(args, env=env, cwd=REPO, stdout=out, stderr=subprocess.STDOUT)
+    process = start_process(args, env, log)
     try:
         yield process
     finally:
-        if process.poll() is None:
-            process.send_signal(signal.SIGTERM)
-            try:
-                process.wait(timeout=15)
-            except subprocess.TimeoutExpired:
-                process.kill()
-                process.wait(timeout=5)
+        stop_processes([process])
 
 
 @contextmanager
@@ -115,12 +132,12 @@ def running_lab(var_dir: Path, workers: int = 1) -> Iterator[Lab]:
     _cli(env, "migrate")
     _cli(env, "user", "create", ADMIN_USER, "--role", "admin", "--password", ADMIN_PASSWORD)
     token = _cli(env, "token", "create", "--user", "sim-worker", "--new-worker").strip().split()[-1]
-    url = f"http://127.0.0.1:{_free_port()}"
+    url = f"http://127.0.0.1:{free_port()}"
     port = url.rsplit(":", 1)[1]
     with ExitStack() as stack:
         serve = [STRIDELAB, "serve", "--host", "127.0.0.1", "--port", port]
         server = stack.enter_context(_process(serve, env, var_dir / "serve.log"))
-        _wait_healthy(url, server, var_dir / "serve.log")
+        wait_healthy(url, server, var_dir / "serve.log")
         for k in range(workers):
             work = [STRIDELAB, "worker", "--server", url, "--token", token, "--name", f"w{k}"]
             stack.enter_context(_process(work, env, var_dir / f"worker-{k}.log"))

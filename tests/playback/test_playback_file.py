@@ -14,7 +14,7 @@ from viser.infra import WebsockMessageHandler
 
 from sim_worker.model import load_model
 from sim_worker.playback import PlaybackTrack, build_playback
-from sim_worker.playback_file import PlaybackWriter
+from sim_worker.playback_file import PlaybackWriter, Series
 
 from .viser_file import ViserFile, decode_viser_file
 from .walks import body_path, short_commanded_walk, short_walk
@@ -128,9 +128,8 @@ def test_writer_output_matches_visers_own_serializer() -> None:
     positions = np.array([[0.0, 0.0, 0.0], [0.1, 0.2, 0.3], [0.2, 0.4, 0.6]])
     writer = PlaybackWriter()
     writer.add(0.0, mesh)
-    writer.add_series(
-        np.array([0.0, 0.5, 1.0]), vm.SetPositionMessage("/a", (0, 0, 0)), "position", positions
-    )
+    template = vm.SetPositionMessage("/a", (0, 0, 0))
+    writer.add_series(Series(np.array([0.0, 0.5, 1.0]), template, "position", positions))
     sink = _Sink()
     serializer = sink.get_message_serializer(filter=lambda m: True)
     serializer._insert_message(mesh)

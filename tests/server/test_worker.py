@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import signal
-from pathlib import Path
 from typing import Any
 
 import pytest
@@ -23,16 +22,9 @@ SPEC = {
 
 
 @pytest.fixture
-def settings(database_url: str, tmp_path: Path) -> Settings:
+def settings(settings: Settings) -> Settings:
     """Leases shorter than one walk: only heartbeats keep them."""
-    return Settings(
-        database_url=database_url,
-        var_dir=tmp_path / "var",
-        lease_s=LEASE_S,
-        expiry_sweep_s=0.1,
-        events_poll_s=0.1,
-        static_dir=tmp_path / "no-static",
-    )
+    return settings.model_copy(update={"lease_s": LEASE_S, "expiry_sweep_s": 0.1})
 
 
 def attempts_of(api: Any, campaign_id: int) -> list[dict[str, Any]]:

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import asyncio
 import json
-from collections.abc import AsyncIterator
+from collections.abc import AsyncIterator, Callable
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Header, Request
+from fastapi import APIRouter, Depends, Header, Request
 from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import StreamingResponse
 
@@ -64,33 +64,41 @@ def _start_id(session: SessionDep, after: int | None, last_event_id_header: str 
 LastEventId = Annotated[str | None, Header(alias="Last-Event-ID")]
 
 
-@router.get("/events", response_class=StreamingResponse, responses=SSE_DOC)
-def all_events(
+EventStream = Callable[[int | None], StreamingResponse]
+
+
+def _event_stream(
     request: Request,
     session: SessionDep,
     settings: SettingsDep,
     _: Viewer,
     after: QueryIndex = None,
     last_event_id_header: LastEventId = None,
-) -> StreamingResponse:
-    """Every campaign's events (campaign, iteration, trial) from now, or after ``after``."""
+) -> EventStream:
+    """Opens the stream of all events (None) or one campaign's, after the Last-Event-ID
+    header's id, else after ``after``, else from now."""
     start = _start_id(session, after, last_event_id_header)
-    stream = _stream(request, settings.database_url, settings.events_poll_s, start, None)
-    return StreamingResponse(stream, media_type="text/event-stream")
+
+    def open_stream(campaign_id: int | None) -> StreamingResponse:
+        stream = _stream(request, settings.database_url, settings.events_poll_s, start, campaign_id)
+        return StreamingResponse(stream, media_type="text/event-stream")
+
+    return open_stream
+
+
+EventStreamDep = Annotated[EventStream, Depends(_event_stream)]
+
+
+@router.get("/events", response_class=StreamingResponse, responses=SSE_DOC)
+def all_events(open_stream: EventStreamDep) -> StreamingResponse:
+    """Every campaign's events (campaign, iteration, trial) from now, or after ``after``."""
+    return open_stream(None)
 
 
 @router.get("/campaigns/{campaign_id}/events", response_class=StreamingResponse, responses=SSE_DOC)
 def campaign_events(
-    campaign_id: CampaignId,
-    request: Request,
-    session: SessionDep,
-    settings: SettingsDep,
-    _: Viewer,
-    after: QueryIndex = None,
-    last_event_id_header: LastEventId = None,
+    campaign_id: CampaignId, session: SessionDep, open_stream: EventStreamDep
 ) -> StreamingResponse:
     """One campaign's events, from now or after ``after`` (or the Last-Event-ID header)."""
     get_campaign(session, campaign_id)
-    start = _start_id(session, after, last_event_id_header)
-    stream = _stream(request, settings.database_url, settings.events_poll_s, start, campaign_id)
-    return StreamingResponse(stream, media_type="text/event-stream")
+    return open_stream(campaign_id)

@@ -2,17 +2,19 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import dataclass
 from datetime import timedelta
-from typing import Annotated
+from typing import Annotated, TypeVar
 
-from fastapi import APIRouter, Path
+from fastapi import APIRouter, Depends, Path
 from fastapi.responses import JSONResponse
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
 from backend.api.deps import MAX_ID, Operator, SessionDep, SettingsDep, TrialId
 from backend.db.enums import RobotKind, TrialStatus
-from backend.db.models import Campaign, Robot, Trial
+from backend.db.models import Campaign, Robot, Trial, User
 from backend.schemas.campaigns import RobotOut
 from backend.schemas.operator import (
     InvalidIn,
@@ -157,43 +159,47 @@ def read_parameter_file(trial_id: TrialId, session: SessionDep, _: Operator) -> 
     )
 
 
+Body = TypeVar("Body", ScoreIn, InvalidIn)
+Change = Callable[[Session, int, int, User, Body], scoring.Submission]
+
+
+@dataclass(frozen=True)
+class _Entry:
+    """An operator's entry on a robot's trial: the path's ids, the caller, the session."""
+
+    session: Session
+    robot_id: int
+    trial_id: int
+    user: User
+    stale_after: timedelta
+
+    def apply(self, change: Change[Body], body: Body) -> SubmissionOut:
+        done = change(self.session, self.robot_id, self.trial_id, self.user, body)
+        return _submission_out(self.session, self.robot_id, done, self.stale_after)
+
+
+def _entry(
+    robot_id: RobotId, trial_id: TrialId, session: SessionDep, settings: SettingsDep, user: Operator
+) -> _Entry:
+    return _Entry(session, robot_id, trial_id, user, _stale_after(settings))
+
+
+EntryDep = Annotated[_Entry, Depends(_entry)]
+
+
 @router.post("/robots/{robot_id}/trials/{trial_id}/score")
-def score_trial(
-    robot_id: RobotId,
-    trial_id: TrialId,
-    entry: ScoreIn,
-    session: SessionDep,
-    settings: SettingsDep,
-    user: Operator,
-) -> SubmissionOut:
+def score_trial(entry: ScoreIn, on: EntryDep) -> SubmissionOut:
     """Score the robot's next trial; the iteration's last score advances the campaign."""
-    done = scoring.submit_score(session, robot_id, trial_id, user, entry)
-    return _submission_out(session, robot_id, done, _stale_after(settings))
+    return on.apply(scoring.submit_score, entry)
 
 
 @router.post("/robots/{robot_id}/trials/{trial_id}/invalidate")
-def invalidate_trial(
-    robot_id: RobotId,
-    trial_id: TrialId,
-    body: InvalidIn,
-    session: SessionDep,
-    settings: SettingsDep,
-    user: Operator,
-) -> SubmissionOut:
+def invalidate_trial(body: InvalidIn, on: EntryDep) -> SubmissionOut:
     """The run measured nothing (battery died, robot bumped): the same policy runs again."""
-    done = scoring.invalidate(session, robot_id, trial_id, user, body)
-    return _submission_out(session, robot_id, done, _stale_after(settings))
+    return on.apply(scoring.invalidate, body)
 
 
 @router.post("/robots/{robot_id}/trials/{trial_id}/correct")
-def correct_trial(
-    robot_id: RobotId,
-    trial_id: TrialId,
-    entry: ScoreIn,
-    session: SessionDep,
-    settings: SettingsDep,
-    user: Operator,
-) -> SubmissionOut:
+def correct_trial(entry: ScoreIn, on: EntryDep) -> SubmissionOut:
     """Correct a score: replaces it while the iteration is open, else is recorded only."""
-    done = scoring.correct(session, robot_id, trial_id, user, entry)
-    return _submission_out(session, robot_id, done, _stale_after(settings))
+    return on.apply(scoring.correct, entry)
