@@ -25,7 +25,7 @@ from typing import Any
 import yaml
 from sqlalchemy import select
 
-from backend.db.models import Iteration
+from backend.db.models import Iteration, Run
 from backend.db.session import session_scope
 from backend.schemas.spec import CampaignSpec
 from backend.services.local_run import LocalRun
@@ -61,7 +61,9 @@ def run_campaign(spec: CampaignSpec, workers: int) -> dict[str, Any]:
                 .order_by(Iteration.run_key, Iteration.iteration)
             )
             reports = [(row.run_key, row.report) for row in rows if row.report is not None]
-    return {"summary": summary, "reports": reports}
+            runs = session.scalars(select(Run).where(Run.campaign_id == local.campaign_id))
+            names = {run.run_key: run.name for run in runs}
+    return {"summary": summary, "reports": reports, "run_names": names}
 
 
 def root_result(spec: CampaignSpec, done: dict[str, Any]) -> dict[str, Any]:
@@ -104,7 +106,7 @@ def split_result(done: dict[str, Any]) -> list[dict[str, Any]]:
         runs.setdefault(key, []).append(report)
     return [
         {
-            "run": key,
+            "run": done["run_names"][key],
             "first_iteration": reports[0]["iteration"],
             "best_fitness": reports[-1]["best_fitness"],
             "experiments": reports[-1]["experiments"],
