@@ -79,7 +79,11 @@ def test_a_worker_killed_mid_trial_loses_nothing(live_lab: Any, tmp_path: Path) 
         live_lab.start_worker()
         trials = check_counted_once_and_final(api, campaign_id, expected, live_lab.logs())
         attempts = [a for t in trials for a in api.get(f"/api/trials/{t['id']}/attempts").json()]
-    assert [a["outcome"] for a in attempts].count("expired") == 1, attempts
+    expired = [a for a in attempts if a["outcome"] == "expired"]
+    # The killed worker held the lease of the walk it was running, and one more if it was still
+    # uploading the walk before (a worker claims its next trial before it uploads the last).
+    assert 1 <= len(expired) <= 2, attempts
+    assert len({a["worker_id"] for a in expired}) == 1, "only the killed worker's leases expire"
     assert {a["outcome"] for a in attempts} == {"succeeded", "expired"}
 
 

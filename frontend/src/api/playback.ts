@@ -1,5 +1,6 @@
 /** URLs of viser's shipped client playing a trial's (or several trials') .viser file. */
 import { getToken } from "./client";
+import type { Camera } from "../components/CameraSelect";
 
 /** viser's client fetches the file without headers, so the token rides along as a query parameter. */
 function withToken(path: string, query: Record<string, string>): string {
@@ -9,7 +10,7 @@ function withToken(path: string, query: Record<string, string>): string {
   return `${path}?${params.toString()}`;
 }
 
-export function trialPlaybackUrl(trialId: number, camera: "follow" | "free" = "follow"): string {
+export function trialPlaybackUrl(trialId: number, camera: Camera = "follow"): string {
   const file = withToken(`/api/trials/${trialId}/playback.viser`, { camera });
   return `/viser/?playbackPath=${encodeURIComponent(file)}`;
 }

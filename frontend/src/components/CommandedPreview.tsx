@@ -2,23 +2,19 @@
  * intended path, so the operator can look before running it on the robot. */
 import { useState } from "react";
 import { trialPlaybackUrl } from "../api/playback";
+import { CameraSelect, type Camera } from "./CameraSelect";
 
 export const COMMANDED_LABEL = "Commanded gait (kinematic preview, no physics)";
 
 export function CommandedPreview({ trialId }: { trialId: number }) {
-  const [camera, setCamera] = useState<"follow" | "free">("follow");
+  const [camera, setCamera] = useState<Camera>("follow");
   const src = trialPlaybackUrl(trialId, camera);
   return (
     <section className="card commanded" id="playback" aria-label={COMMANDED_LABEL}>
       <div className="page-head">
         <h2>{COMMANDED_LABEL}</h2>
         <div className="toolbar">
-          <label>Camera{" "}
-            <select value={camera} onChange={(e) => setCamera(e.target.value as "follow" | "free")}>
-              <option value="follow">follow the robot</option>
-              <option value="free">free</option>
-            </select>
-          </label>
+          <CameraSelect value={camera} onChange={setCamera} />
           <a className="button" href={src} target="_blank" rel="noreferrer">Open full screen</a>
         </div>
       </div>

@@ -2,6 +2,7 @@
 import { Fragment, useState } from "react";
 import { Link, useParams } from "react-router-dom";
 import { comparePlaybackUrl, trialPlaybackUrl } from "../api/playback";
+import { CameraSelect, type Camera } from "../components/CameraSelect";
 import { useCampaign, useLive, useTrial, useTrials } from "../api/queries";
 import type { Trial } from "../api/types";
 import { StatusBadge } from "../components/bits";
@@ -95,7 +96,7 @@ function TrialView({ trial }: { trial: Trial }) {
 
 function Playback({ trial }: { trial: Trial }) {
   const [compareWith, setCompareWith] = useState<number | null>(null);
-  const [camera, setCamera] = useState<"follow" | "free">("follow");
+  const [camera, setCamera] = useState<Camera>("follow");
   const siblings = useTrials(trial.campaign_id, { run_key: trial.run_key });
   if (trial.status !== "succeeded") {
     return (
@@ -116,12 +117,7 @@ function Playback({ trial }: { trial: Trial }) {
         <h2>3D playback</h2>
         <div className="toolbar">
           {compareWith === null && (
-            <label>Camera{" "}
-              <select value={camera} onChange={(e) => setCamera(e.target.value as "follow" | "free")}>
-                <option value="follow">follow the robot</option>
-                <option value="free">free</option>
-              </select>
-            </label>
+            <CameraSelect value={camera} onChange={setCamera} />
           )}
           <label>Side by side with{" "}
             <select value={compareWith ?? ""} onChange={(e) => setCompareWith(e.target.value ? Number(e.target.value) : null)} aria-label="compare with">
