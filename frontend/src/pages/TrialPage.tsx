@@ -13,7 +13,7 @@ import { Empty, QueryView } from "../components/States";
 const METRICS: [string, string, number][] = [
   ["fitness", "fitness F", 3],
   ["d_re_m", "distance along the path d_re (m)", 3],
-  ["e_m", "mean path error e (m)", 3],
+  ["e_m", "final distance from the path e (m)", 3],
   ["L", "L (eq. 6)", 3],
   ["P", "P (eq. 6)", 3],
   ["turned_rad", "turned (rad)", 3],
