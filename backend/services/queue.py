@@ -52,23 +52,21 @@ def claim(session: Session, policy: QueuePolicy, worker: Worker, limit: int) -> 
     """Lease up to ``limit`` queued simulated trials of running campaigns to ``worker``."""
     now = utcnow()
     worker.last_seen_at = now
-    ids = list(
-        session.scalars(
-            select(Trial.id)
-            .join(Campaign, Campaign.id == Trial.campaign_id)
-            .where(
-                Trial.status == TrialStatus.queued,
-                Campaign.status == CampaignStatus.running,
-                Campaign.robot_kind == RobotKind.simulated,
-            )
-            .order_by(Trial.id)
-            .limit(limit)
-            .with_for_update(skip_locked=True, of=Trial)
+    queued = session.scalars(
+        select(Trial)
+        .join(Campaign, Campaign.id == Trial.campaign_id)
+        .where(
+            Trial.status == TrialStatus.queued,
+            Campaign.status == CampaignStatus.running,
+            Campaign.robot_kind == RobotKind.simulated,
         )
-    )
+        .order_by(Trial.id)
+        .limit(limit)
+        .with_for_update(skip_locked=True, of=Trial)
+    ).all()
     claimed = []
     expires = now + timedelta(seconds=policy.lease_s)
-    for trial in session.scalars(select(Trial).where(Trial.id.in_(ids)).order_by(Trial.id)):
+    for trial in queued:
         lease_id = str(uuid.uuid4())
         trial.status = TrialStatus.leased
         trial.attempts += 1
@@ -138,8 +136,7 @@ def submit_result(
     trial.status = TrialStatus.succeeded
     trial.metrics = dict(metrics)
     trial.fitness = float(fitness)
-    trial.lease_id = None
-    trial.lease_expires_at = None
+    _clear_lease(trial, keep_worker=True)
     trial.finished_at = now
     if recording is not None and recording_meta is not None:
         kind, duration_s, n_frames = recording_meta
@@ -178,9 +175,7 @@ def release(session: Session, trial_id: int, lease_id: str) -> Trial:
     attempt.outcome = AttemptOutcome.released
     attempt.ended_at = utcnow()
     trial.status = TrialStatus.queued
-    trial.lease_id = None
-    trial.lease_expires_at = None
-    trial.worker_id = None
+    _clear_lease(trial)
     return trial
 
 
@@ -211,6 +206,14 @@ def expire_leases(session: Session, policy: QueuePolicy) -> int:
     return count
 
 
+def _clear_lease(trial: Trial, *, keep_worker: bool = False) -> None:
+    """The trial holds no lease any more; a succeeded trial keeps the worker that ran it."""
+    trial.lease_id = None
+    trial.lease_expires_at = None
+    if not keep_worker:
+        trial.worker_id = None
+
+
 def _lock_campaign_of(session: Session, trial_id: int) -> Campaign:
     campaign_id = session.scalar(select(Trial.campaign_id).where(Trial.id == trial_id))
     if campaign_id is None:
@@ -232,9 +235,7 @@ def _end_attempt(
     attempt.ended_at = utcnow()
     trial.failures += 1
     trial.error = error
-    trial.lease_id = None
-    trial.lease_expires_at = None
-    trial.worker_id = None
+    _clear_lease(trial)
     if trial.failures < policy.max_attempts:
         trial.status = TrialStatus.queued
         return
