@@ -17,6 +17,7 @@ from pydantic import ValidationError
 
 import sim_worker.cli
 from backend.core.config import get_settings
+from sim_worker.contract import MAX_CLAIM_WAIT_S
 
 app = typer.Typer(
     help="StrideLab: learn a NAO walking gait with PG and PGPR.", no_args_is_help=True
@@ -250,14 +251,17 @@ def worker(
     ],
     name: Annotated[str | None, typer.Option(help="default: host-pid")] = None,
     max_trials: Annotated[int | None, typer.Option(help="stop after this many results")] = None,
-    exit_when_idle: Annotated[bool, typer.Option(help="stop when the queue is empty")] = False,
+    exit_when_idle: Annotated[
+        bool, typer.Option(help="stop once the queue has stayed empty for --idle-s")
+    ] = False,
+    idle_s: Annotated[float, typer.Option(min=0.0, max=MAX_CLAIM_WAIT_S)] = 2.0,
 ) -> None:
     """Claim trials from SERVER over HTTP, run them, upload the results (until SIGTERM)."""
     from sim_worker.worker import WorkerOptions, default_name
     from sim_worker.worker import main as run_worker
 
-    options = WorkerOptions(server, token, name or default_name(), 1.0, max_trials, exit_when_idle)
-    run_worker(options)
+    idle = idle_s if exit_when_idle else None
+    run_worker(WorkerOptions(server, token, name or default_name(), max_trials, idle_s=idle))
 
 
 # -- campaigns -------------------------------------------------------------------------------------

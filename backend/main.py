@@ -44,6 +44,7 @@ from backend.services import auth as auth_service
 from backend.services import campaigns as campaign_service
 from backend.services import queue as queue_service
 from backend.services.errors import BodyError, Conflict
+from backend.services.queue_wake import start_listener
 
 log = logging.getLogger("stridelab.server")
 
@@ -242,9 +243,12 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     async def lifespan(_: FastAPI) -> AsyncIterator[None]:
         await run_in_threadpool(_startup, settings)
         sweeper = asyncio.create_task(_sweep_forever(settings))
+        listener = start_listener(settings.database_url)
         try:
             yield
         finally:
+            if listener is not None:
+                await run_in_threadpool(listener.stop)
             sweeper.cancel()
             with contextlib.suppress(asyncio.CancelledError):
                 await sweeper

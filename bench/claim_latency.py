@@ -20,7 +20,7 @@ from sqlalchemy.engine import make_url
 
 from backend.db.enums import Role, TrialStatus
 from backend.db.migrate import upgrade
-from backend.db.models import Trial, Worker
+from backend.db.models import Trial
 from backend.db.session import engine_for, session_scope
 from backend.schemas.spec import CampaignSpec
 from backend.services import auth, campaigns, queue
@@ -73,7 +73,7 @@ def claimer(url: str, worker_id: int, start_at: float) -> list[float]:
     while True:
         began = time.perf_counter()
         with session_scope(url) as session:
-            got = queue.claim(session, POLICY, session.get_one(Worker, worker_id), 1)
+            got = queue.claim(session, POLICY, worker_id, 1)
         latencies.append(time.perf_counter() - began)
         if not got:
             return latencies[:-1]

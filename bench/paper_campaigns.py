@@ -29,7 +29,8 @@ from backend.db.models import Iteration, Run
 from backend.db.session import session_scope
 from backend.schemas.spec import CampaignSpec
 from backend.services.local_run import LocalRun
-from sim_worker.worker import run_claimed
+from sim_worker.metrics import FitnessWeights
+from sim_worker.trial import run_trial
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 FIRST_SEED = 2009
@@ -45,8 +46,9 @@ def load_spec(example: str, seed: int, overrides: dict[str, Any]) -> CampaignSpe
 
 def check_fitness(spec: CampaignSpec, values: dict[str, float]) -> list[float]:
     """F of ``values`` over CHECK_SEEDS fixed walk seeds (no perturbation): the set's own worth."""
-    trial = {"values": values, "task": spec.task.model_dump(), "weights": spec.weights.model_dump()}
-    return mean_sd([run_claimed({**trial, "seed": s}).metrics.fitness for s in CHECK_SEEDS])
+    weights = FitnessWeights(**spec.weights.model_dump())
+    walks = [run_trial(values, spec.task, seed=s, weights=weights) for s in CHECK_SEEDS]
+    return mean_sd([walk.metrics.fitness for walk in walks])
 
 
 def run_campaign(spec: CampaignSpec, workers: int) -> dict[str, Any]:

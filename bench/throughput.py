@@ -25,7 +25,9 @@ from backend.db.enums import Role, TokenKind
 from backend.db.migrate import upgrade
 from backend.db.session import session_scope
 from backend.services import auth
-from sim_worker.worker import run_claimed
+from sim_worker.metrics import FitnessWeights
+from sim_worker.tasks import Task
+from sim_worker.trial import run_trial
 
 ROOT = Path(__file__).resolve().parents[1]
 STRIDELAB = ROOT / ".venv" / "bin" / "stridelab"
@@ -93,10 +95,10 @@ def _time(stamp: str) -> datetime:
 
 
 def runner_alone(trials: list[dict[str, Any]], spec: dict[str, Any]) -> float:
+    task, weights = Task.model_validate(spec["task"]), FitnessWeights(**spec["weights"])
     began = time.perf_counter()
     for trial in trials:
-        claimed = {**trial, "task": spec["task"], "weights": spec["weights"]}
-        outcome = run_claimed(claimed)
+        outcome = run_trial(trial["values"], task, seed=trial["seed"], weights=weights)
         assert outcome.metrics.fitness == trial["fitness"], "the same trial must give the same walk"
     return time.perf_counter() - began
 

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from typing import Annotated
 
 import numpy as np
 import numpy.typing as npt
-from pydantic import BaseModel
+from pydantic import BaseModel, ConfigDict, Field
 
 from sim_worker.tasks import Task
 
@@ -16,12 +16,17 @@ FloatArray = npt.NDArray[np.float64]
 TURN_REFERENCE_RADIUS_M = 1.0  # a turn is scored as an arc of this radius (docs/fitness.md)
 
 
-@dataclass(frozen=True)
-class FitnessWeights:
-    """F = lambda_L L + lambda_P P; lambda_L per second, since L is in seconds."""
+MAX_WEIGHT = 1e6  # large enough for any sane scale, small enough to keep F finite
+Weight = Annotated[float, Field(ge=0, le=MAX_WEIGHT, allow_inf_nan=False)]
 
-    lambda_L: float = 0.1
-    lambda_P: float = 1.0
+
+class FitnessWeights(BaseModel):
+    """Eq. (6): F = lambda_L L + lambda_P P (lambda_L per second, since L is in seconds)."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    lambda_L: Weight = 0.1
+    lambda_P: Weight = 1.0
 
 
 DEFAULT_WEIGHTS = FitnessWeights()

@@ -1,12 +1,14 @@
 """`stridelab worker`: claim trials over HTTP, run them, upload metrics and recordings.
 
-The worker needs only the server's URL and a worker token, never the database. Trials run in a
-child process; the worker heartbeats the lease from a thread. When a walk ends the worker claims
-the next trial first and uploads the result from a thread while that trial runs; when the queue is
-empty it uploads at once and claims in the same request (the last result of an iteration queues
-the next one). On SIGTERM or SIGINT it finishes the upload in flight,
-hands its running or just claimed trial back (release), kills the child and exits.
-A server that is briefly unreachable (restarting) is retried with back-off.
+The worker needs only the server's URL and a worker token, never the database, and speaks only
+the queue's contract (sim_worker.contract). Trials run in a child process; the worker heartbeats
+the lease from a thread. When a walk ends the worker claims the next trial first and uploads the
+result from a thread while that trial runs; when the queue is empty it uploads at once and claims
+in the same request (the last result of an iteration queues the next one). A claim that finds
+nothing waits on the server (a long poll, woken when trials are queued), so no worker sleeps
+while there is work. On SIGTERM or SIGINT it finishes the request in flight, hands its running or
+just claimed trial back (release), kills the child and exits. A server that is briefly
+unreachable (restarting) is retried with back-off.
 """
 
 from __future__ import annotations
@@ -24,14 +26,20 @@ from dataclasses import dataclass
 from functools import partial
 from multiprocessing.connection import Connection
 from types import FrameType
-from typing import Any, TypeVar
+from typing import TypeVar
 
 import httpx
 
-from backend.client import ApiError, Client
-from sim_worker.metrics import FitnessWeights
-from sim_worker.tasks import Task
-from sim_worker.trial import TrialOutcome, run_trial
+from sim_worker.contract import (
+    ClaimedTrial,
+    ClaimRequest,
+    ResultAnswer,
+    ResultRequest,
+    result_request,
+    run_claimed,
+)
+from sim_worker.http_api import ApiError
+from sim_worker.queue_client import QueueClient
 
 log = logging.getLogger("stridelab.worker")
 T = TypeVar("T")
@@ -45,15 +53,23 @@ class WorkerOptions:
     server: str
     token: str
     name: str
-    poll_s: float = 1.0
     max_trials: int | None = None  # stop after this many results (tests, benchmarks)
-    exit_when_idle: bool = False  # stop when the queue is empty
+    wait_s: float = 5.0  # how long one claim waits on the server for work (the stop latency)
+    idle_s: float | None = None  # stop once a claim has waited this long and found nothing
+
+
+@dataclass(frozen=True)
+class _Walked:
+    """A trial walked in the child process, ready to upload."""
+
+    fitness: float
+    result: ResultRequest
 
 
 class _Lease:
     """The heartbeat thread of one claimed trial; ``lost`` is set when the server refuses it."""
 
-    def __init__(self, client: Client, trial_id: int, lease_id: str, lease_s: float) -> None:
+    def __init__(self, client: QueueClient, trial_id: int, lease_id: str, lease_s: float) -> None:
         self.client, self.trial_id, self.lease_id = client, trial_id, lease_id
         self.period_s = lease_s / HEARTBEATS_PER_LEASE
         self.lost = threading.Event()
@@ -89,15 +105,15 @@ class _Simulator:
         self.process.start()
         self.connection.recv()  # ready: imported, so the first lease is not spent starting up
 
-    def submit(self, claimed: dict[str, Any]) -> None:
+    def submit(self, claimed: ClaimedTrial) -> None:
         self.connection.send(claimed)
 
     def wait(self, timeout_s: float) -> bool:
         return bool(self.connection.poll(timeout_s))
 
-    def result(self) -> TrialOutcome | BaseException:
+    def result(self) -> _Walked | BaseException:
         try:
-            outcome: TrialOutcome | BaseException = self.connection.recv()
+            outcome: _Walked | BaseException = self.connection.recv()
         except EOFError:
             return RuntimeError(f"the simulation process died ({self.process.exitcode})")
         return outcome
@@ -118,20 +134,10 @@ def _simulate_forever(connection: Connection) -> None:
         connection.send(_safe_run(claimed))
 
 
-def run_claimed(claimed: dict[str, Any]) -> TrialOutcome:
-    """Run one claimed trial exactly as the server described it."""
-    return run_trial(
-        claimed["values"],
-        Task.model_validate(claimed["task"]),
-        seed=int(claimed["seed"]),
-        weights=FitnessWeights(**claimed["weights"]),
-    )
-
-
 class Worker:
     def __init__(self, options: WorkerOptions) -> None:
         self.options = options
-        self.client = Client(options.server, options.token)
+        self.client = QueueClient(options.server, options.token)
         self.stopping = threading.Event()
         self.results = 0
 
@@ -161,31 +167,33 @@ class Worker:
             lambda: self.client.register_worker(self.options.name, socket.gethostname())
         )
         log.info("worker %s registered as %s", self.options.name, worker_id)
-        claimed: list[dict[str, Any]] = []
+        claimed: list[ClaimedTrial] = []
+        idle_s = self.options.wait_s if self.options.idle_s is None else self.options.idle_s
+        idle = ClaimRequest(worker_id=worker_id, wait_s=idle_s)
+        at_once = ClaimRequest(worker_id=worker_id)
         with ThreadPoolExecutor(1, thread_name_prefix="upload") as uploads:
-            pending: Future[list[dict[str, Any]]] | None = None
+            pending: Future[list[ClaimedTrial]] | None = None
             while not self.stopping.is_set() and not self._enough(pending is not None):
                 if not claimed:
-                    claimed = self._retrying(lambda: self.client.claim(worker_id, 1))
+                    claimed = self._retrying(lambda: self.client.claim(idle))
                 if not claimed:
-                    if self.options.exit_when_idle:
+                    if self.options.idle_s is not None:
                         break
-                    self.stopping.wait(self.options.poll_s)
                     continue
                 done = self._run(claimed.pop())
                 if done is None:
                     continue
                 if not self.stopping.is_set() and not self._enough((pending is not None) + 1):
-                    claimed = self._retrying(lambda: self.client.claim(worker_id, 1))
+                    claimed = self._retrying(lambda: self.client.claim(at_once))
                 _wait(pending)
                 pending = None
                 if claimed:  # the next trial runs while this result uploads
                     pending = uploads.submit(self._upload, *done, None)
-                else:  # this result may queue the next iteration: claim with it
-                    claimed = self._upload(*done, worker_id)
+                else:  # this result may queue the next iteration: claim (and wait) with it
+                    claimed = self._upload(*done, idle)
             _wait(pending)
         for trial in claimed:  # stopping with a trial claimed but not started: hand it back
-            self._quietly(partial(self.client.release, int(trial["trial_id"]), trial["lease_id"]))
+            self._quietly(partial(self.client.release, trial.trial_id, trial.lease_id))
         self.simulator.stop()
         self.client.close()
         return self.results
@@ -195,10 +203,10 @@ class Worker:
         limit = self.options.max_trials
         return limit is not None and self.results + in_hand >= limit
 
-    def _run(self, claimed: dict[str, Any]) -> tuple[_Lease, TrialOutcome] | None:
+    def _run(self, claimed: ClaimedTrial) -> tuple[_Lease, _Walked] | None:
         """Run a claimed trial; its outcome to upload, or None when there is nothing to send."""
-        trial_id, lease_id = int(claimed["trial_id"]), str(claimed["lease_id"])
-        lease = _Lease(self.client, trial_id, lease_id, float(claimed["lease_s"]))
+        trial_id, lease_id = claimed.trial_id, claimed.lease_id
+        lease = _Lease(self.client, trial_id, lease_id, claimed.lease_s)
         self.simulator.submit(claimed)
         finished = False
         while not finished and not self.stopping.is_set():
@@ -220,29 +228,27 @@ class Worker:
         return lease, outcome
 
     def _upload(
-        self, lease: _Lease, outcome: TrialOutcome, worker_id: int | None
-    ) -> list[dict[str, Any]]:
-        """Send a result (its lease heartbeats until it is taken); with ``worker_id``, claim the
-        worker's next trial in the same request (none when stopping or enough)."""
+        self, lease: _Lease, walked: _Walked, claim: ClaimRequest | None
+    ) -> list[ClaimedTrial]:
+        """Send a result (its lease heartbeats until it is taken); with ``claim``, claim the
+        worker's next trials in the same request (none when stopping or enough)."""
         try:
             if lease.lost.is_set():  # the server gave the trial to another worker
                 return []
-            metrics = outcome.metrics.model_dump(mode="json")
-            recording = outcome.recording.to_bytes()
-            trial_id, lease_id = lease.trial_id, lease.lease_id
             if self.stopping.is_set() or self._enough(1):
-                worker_id = None
-            answer = self._quietly(
-                lambda: self.client.submit_result(trial_id, lease_id, metrics, recording, worker_id)
+                claim = None
+            result = walked.result.model_copy(update={"claim": claim})
+            trial_id = lease.trial_id
+            answer: ResultAnswer | None = self._quietly(
+                lambda: self.client.submit_result(trial_id, result)
             )
         finally:
             lease.stop()
         if answer is None:
             return []
         self.results += 1
-        log.info("trial %s: fitness %.4f", trial_id, outcome.metrics.fitness)
-        claimed: list[dict[str, Any]] = answer["claimed"]
-        return claimed
+        log.info("trial %s: fitness %.4f", trial_id, walked.fitness)
+        return answer.claimed
 
     def _quietly(self, call: Callable[[], T]) -> T | None:
         """Send to the server; a 409 (lease gone, result already taken) is logged, not raised."""
@@ -255,15 +261,17 @@ class Worker:
             return None
 
 
-def _wait(pending: Future[list[dict[str, Any]]] | None) -> None:
+def _wait(pending: Future[list[ClaimedTrial]] | None) -> None:
     """Wait for a background upload; its error (not a 409) is raised here."""
     if pending is not None:
         pending.result()
 
 
-def _safe_run(claimed: dict[str, Any]) -> TrialOutcome | BaseException:
+def _safe_run(claimed: ClaimedTrial) -> _Walked | BaseException:
+    """Walk the trial and encode its upload here, off the worker's upload thread."""
     try:
-        return run_claimed(claimed)
+        outcome = run_claimed(claimed)
+        return _Walked(outcome.metrics.fitness, result_request(claimed.lease_id, outcome))
     except Exception as error:  # reported to the server as a failed attempt
         return error
 

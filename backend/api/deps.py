@@ -46,9 +46,11 @@ QueuePolicyDep = Annotated[QueuePolicy, Depends(queue_policy)]
 
 @answers(401)
 def current_user(
-    session: SessionDep,
+    settings: SettingsDep,
     credentials: Annotated[HTTPAuthorizationCredentials | None, Depends(_bearer)],
 ) -> User:
+    """The caller (briefly cached: see auth.TokenCache); it holds no session of the request's,
+    so a route that waits (the claim's long poll) holds no database connection."""
     if credentials is None:
         raise HTTPException(
             status.HTTP_401_UNAUTHORIZED,
@@ -56,7 +58,7 @@ def current_user(
             headers={"WWW-Authenticate": "Bearer"},
         )
     try:
-        user, _ = auth.authenticate(session, credentials.credentials)
+        user = auth.TOKENS.user(settings.database_url, credentials.credentials)
     except auth.AuthError as error:
         raise HTTPException(
             status.HTTP_401_UNAUTHORIZED, str(error), headers={"WWW-Authenticate": "Bearer"}

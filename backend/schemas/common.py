@@ -10,21 +10,26 @@ from typing import Annotated
 
 from pydantic import BaseModel, ConfigDict, Field
 
-MAX_ID = 2**63 - 1  # the largest value a BIGINT (and SQLite's INTEGER) holds
-MAX_WEIGHT = 1e6  # fitness weights: large enough for any sane scale, small enough to stay finite
+from sim_worker.contract import LINE_PATTERN, MAX_ID, TEXT_PATTERN, Id, Line, Text
+from sim_worker.metrics import MAX_WEIGHT, Weight
 
-# A database id: 1 .. 2^63 - 1.
-Id = Annotated[int, Field(ge=1, le=MAX_ID)]
+# Ids, lines, text and weights come from the worker contract and the simulator (one definition).
+__all__ = [
+    "LINE_PATTERN",
+    "MAX_ID",
+    "MAX_WEIGHT",
+    "TEXT_PATTERN",
+    "Id",
+    "Index",
+    "Line",
+    "OrmModel",
+    "Text",
+    "Weight",
+]
+
+
 # A count or index stored in a 64-bit column: 0 .. 2^63 - 1.
 Index = Annotated[int, Field(ge=0, le=MAX_ID)]
-# One line of text: no control characters (NUL included).
-LINE_PATTERN = r"^[^\x00-\x1f\x7f]*$"
-Line = Annotated[str, Field(pattern=LINE_PATTERN)]
-# Free text: tabs and line breaks, but no other control characters (NUL included).
-TEXT_PATTERN = r"^[^\x00-\x08\x0b\x0c\x0e-\x1f\x7f]*$"
-Text = Annotated[str, Field(pattern=TEXT_PATTERN)]
-# A fitness weight: finite, 0 .. MAX_WEIGHT.
-Weight = Annotated[float, Field(ge=0, le=MAX_WEIGHT, allow_inf_nan=False)]
 
 
 class OrmModel(BaseModel):

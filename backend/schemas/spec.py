@@ -15,11 +15,11 @@ from pydantic import (
 )
 
 from backend.engine import EngineSpec, EngineSpecError, ParameterSpec
-from backend.schemas.common import LINE_PATTERN, Line, Weight
+from backend.schemas.common import LINE_PATTERN, Line
 from backend.schemas.operator import RealScoring
 from backend.services.errors import BodyError
 from sim_worker.gait import GAIT_PARAMETERS, PARAMETERS_BY_NAME, GaitParameter
-from sim_worker.metrics import FitnessWeights as SimFitnessWeights
+from sim_worker.metrics import FitnessWeights
 from sim_worker.tasks import Task
 
 DEFAULT_EPS_FRACTION = 0.05  # eps_j as a share of the box Delta_j when the spec gives none
@@ -30,7 +30,6 @@ MAX_REWALKS = 32
 MAX_ETA = 1e3  # a step of a thousand boxes (fraction) or metres (absolute) is more than enough
 MAX_PR_START = 10_000
 MAX_T_R = 1e6
-SIM_WEIGHTS = SimFitnessWeights()
 
 
 class SpecError(BodyError):
@@ -95,15 +94,6 @@ class ParameterIn(BaseModel):
 def paper_parameters() -> list[ParameterIn]:
     """Section 6.1: every parameter at its default, ss%, K_S and Y_ft fixed."""
     return [ParameterIn(name=p.name, learned=p.name not in PAPER_FIXED) for p in GAIT_PARAMETERS]
-
-
-class FitnessWeights(BaseModel):
-    """Eq. (6): F = lambda_L L + lambda_P P (lambda_L per second: L is in seconds)."""
-
-    model_config = ConfigDict(extra="forbid")
-
-    lambda_L: Weight = SIM_WEIGHTS.lambda_L
-    lambda_P: Weight = SIM_WEIGHTS.lambda_P
 
 
 class TaskIn(Task):

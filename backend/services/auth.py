@@ -10,14 +10,16 @@ from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from datetime import datetime, timedelta
+from itertools import chain
 
 from argon2 import PasswordHasher
 from argon2.exceptions import InvalidHashError, VerificationError
-from sqlalchemy import delete, select
-from sqlalchemy.orm import Session
+from sqlalchemy import delete, event, select
+from sqlalchemy.orm import Session, UOWTransaction
 
 from backend.db.enums import Role, TokenKind
 from backend.db.models import ApiToken, User
+from backend.db.session import session_scope
 from backend.db.types import utcnow
 
 TOKEN_PREFIX = "sl_"
@@ -224,17 +226,70 @@ def authenticate(session: Session, token: str, scope: str | None = None) -> tupl
 
     A playback link's token is accepted only for its own ``scope`` (one playback file)."""
     row = session.scalar(select(ApiToken).where(ApiToken.token_sha256 == token_digest(token)))
-    now = utcnow()
     if row is None or row.revoked_at is not None:
         raise AuthError("unknown or revoked token")
     if row.kind == TokenKind.playback and (scope is None or row.scope != scope):
         raise AuthError("a playback link's token opens its own playback file only")
-    if row.expires_at is not None and row.expires_at <= now:
-        raise AuthError("token expired")
+    _check_unexpired(row)
     user = session.get(User, row.user_id)
     if user is None or not user.active:
         raise AuthError("user disabled")
     return user, row
+
+
+def _check_unexpired(row: ApiToken) -> None:
+    if row.expires_at is not None and row.expires_at <= utcnow():
+        raise AuthError("token expired")
+
+
+@dataclass
+class TokenCache:
+    """Bearer tokens authenticated in the last ``ttl_s``, so that a request (a worker's claim,
+    say) skips the token and user lookups. A token revoked, or a user changed, through this
+    process clears it at once (at commit); a change made by another process is seen within
+    ``ttl_s``. Keyed on the database and the token's digest; playback links are not cached."""
+
+    ttl_s: float = 2.0
+    max_entries: int = 10_000
+    clock: Callable[[], float] = time.monotonic
+    _entries: dict[tuple[str, str], tuple[float, User, ApiToken]] = field(default_factory=dict)
+    _lock: threading.Lock = field(default_factory=threading.Lock)
+
+    def user(self, database_url: str, token: str) -> User:
+        """The user behind ``token`` (not a playback link's), or AuthError."""
+        key = (database_url, token_digest(token))
+        with self._lock:
+            cached = self._entries.get(key)
+        if cached is not None and self.clock() - cached[0] < self.ttl_s:
+            _check_unexpired(cached[2])
+            return cached[1]
+        with session_scope(database_url) as session:
+            user, row = authenticate(session, token)
+        with self._lock:
+            if len(self._entries) >= self.max_entries:
+                self._entries.clear()
+            self._entries[key] = (self.clock(), user, row)
+        return user
+
+    def clear(self) -> None:
+        with self._lock:
+            self._entries.clear()
+
+
+TOKENS = TokenCache()
+_CLEARS_TOKENS = "clears_tokens"
+
+
+@event.listens_for(Session, "after_flush")
+def _note_credentials(session: Session, _flush: UOWTransaction) -> None:
+    if any(isinstance(row, User | ApiToken) for row in chain(session.dirty, session.deleted)):
+        session.info[_CLEARS_TOKENS] = True
+
+
+@event.listens_for(Session, "after_commit")
+def _clear_tokens(session: Session) -> None:
+    if session.info.pop(_CLEARS_TOKENS, False):
+        TOKENS.clear()
 
 
 def has_role(user: User, required: Role) -> bool:

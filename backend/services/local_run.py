@@ -13,23 +13,23 @@ from sqlalchemy import select
 
 from backend.db.enums import CampaignStatus, IterationStatus, Role
 from backend.db.migrate import upgrade
-from backend.db.models import Campaign, Iteration, Run, Worker
+from backend.db.models import Campaign, Iteration, Run
 from backend.db.session import session_scope
 from backend.schemas.spec import CampaignSpec, rewalk_count
 from backend.services import auth, campaigns, queue
+from sim_worker.contract import ClaimedTrial, run_claimed
+from sim_worker.metrics import TrialMetrics
 
 LOCAL_POLICY = queue.QueuePolicy(lease_s=24 * 3600.0, max_attempts=3, max_proposals=2)
-TrialResult = tuple[dict[str, Any], bytes, tuple[str, float, int]]
+TrialResult = tuple[TrialMetrics, bytes, tuple[str, float, int]]
 
 
-def _simulate(claimed: dict[str, Any]) -> TrialResult:
+def _simulate(claimed: ClaimedTrial) -> TrialResult:
     """In a worker process: run one trial; metrics, recording bytes and its metadata."""
-    from sim_worker.worker import run_claimed
-
     outcome = run_claimed(claimed)
     recording = outcome.recording
     meta = (recording.kind, recording.duration_s, recording.n_frames)
-    return outcome.metrics.model_dump(mode="json"), recording.to_bytes(), meta
+    return outcome.metrics, recording.to_bytes(), meta
 
 
 def iteration_line(row: Iteration, experiments: int) -> dict[str, Any]:
@@ -73,39 +73,26 @@ class LocalWorkers:
         self.campaign_ids = campaign_ids
         self.workers = workers
 
-    def _claim(self, limit: int) -> list[dict[str, Any]]:
+    def _claim(self, limit: int) -> list[ClaimedTrial]:
         with session_scope(self.url) as session:
-            worker = session.get_one(Worker, self.worker_id)
-            claimed = queue.claim(session, LOCAL_POLICY, worker, limit, self.campaign_ids)
-            return [
-                {
-                    "trial_id": c.trial.id,
-                    "lease_id": c.lease_id,
-                    "values": c.trial.values,
-                    "seed": c.trial.seed,
-                    "task": c.campaign.spec["task"],
-                    "weights": c.campaign.spec["weights"],
-                }
-                for c in claimed
-            ]
+            return queue.claim(
+                session, LOCAL_POLICY, self.worker_id, limit, campaign_ids=self.campaign_ids
+            )
 
-    def _finish(self, claimed: dict[str, Any], future: Future[TrialResult]) -> None:
+    def _finish(self, claimed: ClaimedTrial, future: Future[TrialResult]) -> None:
+        trial_id, lease_id = claimed.trial_id, claimed.lease_id
         with session_scope(self.url) as session:
             error = future.exception()
             if error is not None:
-                queue.report_failure(
-                    session, LOCAL_POLICY, claimed["trial_id"], claimed["lease_id"], repr(error)
-                )
+                queue.report_failure(session, LOCAL_POLICY, trial_id, lease_id, repr(error))
                 return
             metrics, recording, meta = future.result()
-            queue.submit_result(
-                session, claimed["trial_id"], claimed["lease_id"], metrics, recording, meta
-            )
+            queue.submit_result(session, trial_id, lease_id, metrics, recording, meta)
 
     def run(self, after_each: Callable[[], None]) -> None:
         """Walk until no trial is left; ``after_each`` runs after every finished trial."""
         with ProcessPoolExecutor(self.workers) as pool:
-            running: dict[Future[TrialResult], dict[str, Any]] = {}
+            running: dict[Future[TrialResult], ClaimedTrial] = {}
             while True:
                 for claimed in self._claim(self.workers - len(running)):
                     running[pool.submit(_simulate, claimed)] = claimed

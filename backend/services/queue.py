@@ -1,20 +1,20 @@
 """The trial queue: claim with a lease, heartbeat, result, failure, release, expiry.
 
-A claim is atomic: ``FOR UPDATE SKIP LOCKED`` on PostgreSQL; on SQLite every transaction starts
-with ``BEGIN IMMEDIATE`` (backend.db.session), so the select-and-update runs alone. Each lease is
-a ``TrialAttempt`` row with its own ``lease_id``; a result is accepted once, for the current,
-unexpired attempt only.
+A claim is one ``UPDATE ... RETURNING`` over a ``FOR UPDATE SKIP LOCKED`` pick on PostgreSQL; on
+SQLite every transaction starts with ``BEGIN IMMEDIATE`` (backend.db.session), so it runs alone.
+Each lease is a ``TrialAttempt`` row with its own ``lease_id``; a result is accepted once, for the
+current, unexpired attempt only.
 """
 
 from __future__ import annotations
 
 import math
-import uuid
+import secrets
 from collections.abc import Collection
 from dataclasses import dataclass
 from datetime import timedelta
 
-from sqlalchemy import select
+from sqlalchemy import String, cast, insert, literal, select, update
 from sqlalchemy.orm import Session
 
 from backend.db.enums import AttemptOutcome, CampaignStatus, RobotKind, TrialStatus
@@ -22,6 +22,9 @@ from backend.db.models import Campaign, Recording, Trial, TrialAttempt, Worker
 from backend.db.types import utcnow
 from backend.services import campaigns
 from backend.services.errors import BodyError, Conflict
+from sim_worker.contract import ClaimedTrial
+from sim_worker.metrics import FitnessWeights, TrialMetrics
+from sim_worker.tasks import Task
 
 
 class LeaseConflict(Conflict):
@@ -35,13 +38,6 @@ class QueuePolicy:
     max_proposals: int
 
 
-@dataclass(frozen=True)
-class Claimed:
-    trial: Trial
-    campaign: Campaign
-    lease_id: str
-
-
 def register_worker(session: Session, user_id: int, name: str, hostname: str) -> Worker:
     worker = Worker(name=name, hostname=hostname, user_id=user_id, trials_done=0)
     session.add(worker)
@@ -52,66 +48,117 @@ def register_worker(session: Session, user_id: int, name: str, hostname: str) ->
 def claim(
     session: Session,
     policy: QueuePolicy,
-    worker: Worker,
+    worker_id: int,
     limit: int,
+    *,
+    owner_id: int | None = None,
     campaign_ids: Collection[int] | None = None,
-) -> list[Claimed]:
+) -> list[ClaimedTrial]:
     """Lease up to ``limit`` queued simulated trials of running campaigns (of ``campaign_ids``
-    only, if given) to ``worker``."""
+    only, if given) to the worker ``worker_id`` (that must belong to ``owner_id``, if given).
+
+    Four statements: the worker's last-seen time (which also finds it), the lease of the oldest
+    queued trials, their attempt rows, and their campaigns' tasks."""
     now = utcnow()
-    worker.last_seen_at = now
-    query = (
-        select(Trial)
+    seen = update(Worker).where(Worker.id == worker_id).values(last_seen_at=now)
+    if owner_id is not None:
+        seen = seen.where(Worker.user_id == owner_id)
+    if session.execute(seen.returning(Worker.id)).first() is None:
+        raise LookupError(f"worker {worker_id} not found")
+    pick = (
+        select(Trial.id)
         .join(Campaign, Campaign.id == Trial.campaign_id)
         .where(
             Trial.status == TrialStatus.queued,
             Campaign.status == CampaignStatus.running,
             Campaign.robot_kind == RobotKind.simulated,
         )
+        .order_by(Trial.id)
+        .limit(limit)
+        .with_for_update(skip_locked=True, of=Trial)
     )
     if campaign_ids is not None:
-        query = query.where(Trial.campaign_id.in_(campaign_ids))
-    queued = session.scalars(
-        query.order_by(Trial.id).limit(limit).with_for_update(skip_locked=True, of=Trial)
-    ).all()
-    claimed = []
+        pick = pick.where(Trial.campaign_id.in_(campaign_ids))
+    # a fresh random prefix per claim and the trial's id: unique, at most 36 characters
+    lease_id = literal(secrets.token_hex(8)) + "-" + cast(Trial.id, String)
     expires = now + timedelta(seconds=policy.lease_s)
-    for trial in queued:
-        lease_id = str(uuid.uuid4())
-        trial.status = TrialStatus.leased
-        trial.attempts += 1
-        trial.lease_id = lease_id
-        trial.worker_id = worker.id
-        trial.lease_expires_at = expires
-        session.add(
-            TrialAttempt(
-                trial_id=trial.id,
-                attempt=trial.attempts,
+    leased = (
+        session.execute(
+            update(Trial)
+            .where(Trial.id.in_(pick.scalar_subquery()))
+            .values(
+                status=TrialStatus.leased,
+                attempts=Trial.attempts + 1,
                 lease_id=lease_id,
-                worker_id=worker.id,
-                outcome=AttemptOutcome.running,
-                started_at=now,
+                worker_id=worker_id,
+                lease_expires_at=expires,
             )
+            .returning(Trial)
+            .execution_options(synchronize_session=False),
         )
-        campaign = session.get(Campaign, trial.campaign_id)
-        assert campaign is not None
-        claimed.append(Claimed(trial, campaign, lease_id))
-    return claimed
+        .scalars()
+        .all()
+    )
+    if not leased:
+        return []
+    session.execute(
+        insert(TrialAttempt),
+        [
+            {
+                "trial_id": trial.id,
+                "attempt": trial.attempts,
+                "lease_id": trial.lease_id,
+                "worker_id": worker_id,
+                "outcome": AttemptOutcome.running,
+                "started_at": now,
+            }
+            for trial in leased
+        ],
+    )
+    specs = session.execute(
+        select(Campaign.id, Campaign.spec).where(
+            Campaign.id.in_({trial.campaign_id for trial in leased})
+        )
+    )
+    work = {
+        campaign_id: (Task.model_validate(spec["task"]), FitnessWeights(**spec["weights"]))
+        for campaign_id, spec in specs
+    }
+    return [
+        ClaimedTrial(
+            trial_id=trial.id,
+            lease_id=str(trial.lease_id),
+            attempt=trial.attempts,
+            lease_expires_at=expires,
+            lease_s=policy.lease_s,
+            campaign_id=trial.campaign_id,
+            run_key=trial.run_key,
+            iteration=trial.iteration,
+            policy_index=trial.policy_index,
+            seed=trial.seed,
+            values=trial.values,
+            task=work[trial.campaign_id][0],
+            weights=work[trial.campaign_id][1],
+        )
+        for trial in sorted(leased, key=lambda t: t.id)
+    ]
 
 
 def _current_attempt(session: Session, trial_id: int, lease_id: str) -> tuple[Trial, TrialAttempt]:
-    """The trial and its attempt for a lease that is still the trial's current, live one."""
-    attempt = session.scalar(
-        select(TrialAttempt).where(
-            TrialAttempt.trial_id == trial_id, TrialAttempt.lease_id == lease_id
-        )
-    )
-    if attempt is None:
+    """The trial (locked) and its attempt for a lease that is still the trial's current, live
+    one: one query."""
+    found = session.execute(
+        select(Trial, TrialAttempt)
+        .join(TrialAttempt, TrialAttempt.trial_id == Trial.id)
+        .where(Trial.id == trial_id, TrialAttempt.lease_id == lease_id)
+        .with_for_update(of=Trial)
+        .execution_options(populate_existing=True)
+    ).first()
+    if found is None:
         raise LeaseConflict(f"lease {lease_id} is not a lease of trial {trial_id}")
+    trial, attempt = found.tuple()
     if attempt.outcome != AttemptOutcome.running:
         raise LeaseConflict(f"attempt {attempt.attempt} of trial {trial_id} is {attempt.outcome}")
-    trial = session.get(Trial, trial_id, with_for_update=True, populate_existing=True)
-    assert trial is not None
     expires = trial.lease_expires_at
     if trial.lease_id != lease_id or expires is None or expires <= utcnow():
         raise LeaseConflict(f"the lease of attempt {attempt.attempt} of trial {trial_id} expired")
@@ -128,14 +175,12 @@ def submit_result(
     session: Session,
     trial_id: int,
     lease_id: str,
-    metrics: dict[str, float | bool | None],
+    metrics: TrialMetrics,
     recording: bytes | None,
     recording_meta: tuple[str, float, int] | None,
 ) -> Trial:
     """Take a result once: store it, tell the engine, advance the campaign (one transaction)."""
-    fitness = metrics.get("fitness")
-    if isinstance(fitness, bool) or not isinstance(fitness, int | float):
-        raise BodyError(("metrics", "fitness"), "must be a number")
+    fitness = metrics.fitness
     if not math.isfinite(fitness):
         raise BodyError(("metrics", "fitness"), "must be finite")
     campaign = _lock_campaign_of(session, trial_id)
@@ -144,8 +189,8 @@ def submit_result(
     attempt.outcome = AttemptOutcome.succeeded
     attempt.ended_at = now
     trial.status = TrialStatus.succeeded
-    trial.metrics = dict(metrics)
-    trial.fitness = float(fitness)
+    trial.metrics = metrics.model_dump()
+    trial.fitness = fitness
     _clear_lease(trial, keep_worker=True)
     trial.finished_at = now
     if recording is not None and recording_meta is not None:
@@ -161,10 +206,11 @@ def submit_result(
             )
         )
     if attempt.worker_id is not None:
-        worker = session.get(Worker, attempt.worker_id)
-        if worker is not None:
-            worker.trials_done += 1
-            worker.last_seen_at = now
+        session.execute(
+            update(Worker)
+            .where(Worker.id == attempt.worker_id)
+            .values(trials_done=Worker.trials_done + 1, last_seen_at=now)
+        )
     campaigns.record_fitness(session, campaign, trial)
     return trial
 
@@ -225,10 +271,17 @@ def _clear_lease(trial: Trial, *, keep_worker: bool = False) -> None:
 
 
 def _lock_campaign_of(session: Session, trial_id: int) -> Campaign:
-    campaign_id = session.scalar(select(Trial.campaign_id).where(Trial.id == trial_id))
-    if campaign_id is None:
+    """The trial's campaign, locked (always before the trial): one query."""
+    campaign = session.scalar(
+        select(Campaign)
+        .join(Trial, Trial.campaign_id == Campaign.id)
+        .where(Trial.id == trial_id)
+        .with_for_update(of=Campaign)
+        .execution_options(populate_existing=True)
+    )
+    if campaign is None:
         raise LookupError(f"trial {trial_id} not found")
-    return campaigns.lock_campaign(session, campaign_id)
+    return campaign
 
 
 def _end_attempt(

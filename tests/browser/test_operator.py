@@ -158,6 +158,10 @@ def test_a_phone_sized_operator_form_previews_the_commanded_gait(
     trial_id = int(
         page.get_by_role("region", name="Trial").get_by_role("heading").inner_text().split()[1]
     )
-    commanded_preview_loads(page, lambda: page.goto(f"{lab.url}/trials/{trial_id}"))
+
+    def open_trial() -> None:
+        page.goto(f"{lab.url}/trials/{trial_id}")
+
+    commanded_preview_loads(page, open_trial)
     expect(page.get_by_test_id("playback-frame")).to_have_count(0)
     context.close()

@@ -12,13 +12,13 @@ from sqlalchemy import select
 
 from backend.core.config import Settings
 from backend.db.enums import CampaignStatus, Role
-from backend.db.models import Campaign, Iteration, Run, Worker
+from backend.db.models import Campaign, Iteration, Run
 from backend.db.session import session_scope
 from backend.schemas.spec import CampaignSpec
 from backend.services import auth, campaigns, queue
 from realrobot.support import Person, next_trial
+from sim_worker.contract import run_claimed
 from sim_worker.gait import resolve_parameters
-from sim_worker.worker import run_claimed
 
 LEARNED = ("X_tot", "Z_sw", "K_R", "Y_ss")
 SIM_SPEC = {
@@ -47,27 +47,15 @@ def run_simulated_campaign(url: str) -> int:
         worker_id = queue.register_worker(session, user.id, "w", "test").id
     while True:
         with session_scope(url) as session:
-            worker = session.get_one(Worker, worker_id)
-            claimed = [
-                (
-                    c.trial.id,
-                    c.lease_id,
-                    {
-                        "values": c.trial.values,
-                        "seed": c.trial.seed,
-                        "task": c.campaign.spec["task"],
-                        "weights": c.campaign.spec["weights"],
-                    },
-                )
-                for c in queue.claim(session, POLICY, worker, 10)
-            ]
+            claimed = queue.claim(session, POLICY, worker_id, 10)
         if not claimed:
             break
-        for trial_id, lease_id, job in claimed:
+        for job in claimed:
             outcome = run_claimed(job)
-            metrics = outcome.metrics.model_dump(mode="json")
             with session_scope(url) as session:
-                queue.submit_result(session, trial_id, lease_id, metrics, None, None)
+                queue.submit_result(
+                    session, job.trial_id, job.lease_id, outcome.metrics, None, None
+                )
     with session_scope(url) as session:
         assert session.get_one(Campaign, campaign_id).status == CampaignStatus.finished
     return campaign_id

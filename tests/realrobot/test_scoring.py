@@ -101,7 +101,7 @@ def test_simulation_workers_never_claim_a_real_trial(
     with session_scope(settings.database_url) as session:
         user = auth.create_user(session, "sim-worker", Role.worker, None)
         worker = queue.register_worker(session, user.id, "w", "host")
-        assert queue.claim(session, policy, worker, 10) == []
+        assert queue.claim(session, policy, worker.id, 10) == []
     _, _, trials, _ = state(settings.database_url, campaign_id)
     assert [status for _, _, status in trials] == ["awaiting_operator"] * 2
 

@@ -10,6 +10,7 @@ from typing import Any, TypeVar
 import yaml
 
 from backend.schemas.spec import CampaignSpec
+from sim_worker.metrics import TrialMetrics
 
 T = TypeVar("T")
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
@@ -49,6 +50,11 @@ def metrics(fitness: float = 1.0, **overrides: Any) -> dict[str, Any]:
         "wall_time_s": 0.5,
     }
     return {**fields, **overrides}
+
+
+def walked(fitness: float = 1.0) -> TrialMetrics:
+    """``metrics(fitness)`` as the queue service takes them."""
+    return TrialMetrics.model_validate(metrics(fitness))
 
 
 def bearer(token: str) -> dict[str, str]:

@@ -81,30 +81,21 @@ def test_trials_come_in_pages_and_a_walk_has_a_path(
 ) -> None:
     from backend.services import queue
     from backend.services.recordings import recording_meta
-    from sim_worker.worker import run_claimed
+    from sim_worker.contract import run_claimed
 
     campaign_id = started_campaign(task=SHORT_TASK)
     policy = queue.QueuePolicy(settings.lease_s, settings.max_attempts, settings.max_proposals)
     with session_scope(settings.database_url) as session:
-        from backend.db.models import Worker
-
-        worker = session.get_one(Worker, worker_id)
-        claim = queue.claim(session, policy, worker, 1)[0]
-        job = {
-            "values": claim.trial.values,
-            "seed": claim.trial.seed,
-            "task": claim.campaign.spec["task"],
-            "weights": claim.campaign.spec["weights"],
-        }
-        trial_id, lease_id = claim.trial.id, claim.lease_id
-    outcome = run_claimed(job)
+        claim = queue.claim(session, policy, worker_id, 1)[0]
+    outcome = run_claimed(claim)
+    trial_id = claim.trial_id
     with session_scope(settings.database_url) as session:
         recording = outcome.recording.to_bytes()
         queue.submit_result(
             session,
-            trial_id,
-            lease_id,
-            outcome.metrics.model_dump(mode="json"),
+            claim.trial_id,
+            claim.lease_id,
+            outcome.metrics,
             recording,
             recording_meta(recording),
         )

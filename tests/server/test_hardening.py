@@ -184,7 +184,12 @@ def test_an_unknown_user_costs_one_password_verification(
     argon2 hash (a dummy one when the user has none)."""
     verified: list[str] = []
     real = auth.verify_password
-    monkeypatch.setattr(auth, "verify_password", lambda h, p: verified.append(h) or real(h, p))
+
+    def counted(password_hash: str, password: str) -> bool:
+        verified.append(password_hash)
+        return real(password_hash, password)
+
+    monkeypatch.setattr(auth, "verify_password", counted)
     with session_scope(settings.database_url) as session:
         auth.create_user(session, "carol", Role.viewer, "carols-password")
         auth.create_user(session, "robot", Role.worker, None)

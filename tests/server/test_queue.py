@@ -12,23 +12,22 @@ from sqlalchemy import func, select
 
 from backend.core.config import Settings
 from backend.db.enums import AttemptOutcome, CampaignStatus, Role, TrialStatus
-from backend.db.models import Campaign, Iteration, Robot, Trial, TrialAttempt, Worker
+from backend.db.models import Campaign, Iteration, Robot, Trial, TrialAttempt
 from backend.db.session import session_scope
 from backend.services import auth, campaigns, queue
-from server.support import small_spec
+from server.support import small_spec, walked
 
 Lease = tuple[int, str]
 
 
 def claim(url: str, policy: queue.QueuePolicy, worker_id: int, limit: int = 1) -> list[Lease]:
     with session_scope(url) as session:
-        worker = session.get_one(Worker, worker_id)
-        return [(c.trial.id, c.lease_id) for c in queue.claim(session, policy, worker, limit)]
+        return [(c.trial_id, c.lease_id) for c in queue.claim(session, policy, worker_id, limit)]
 
 
 def submit(url: str, lease: Lease, fitness: float) -> None:
     with session_scope(url) as session:
-        queue.submit_result(session, lease[0], lease[1], {"fitness": fitness}, None, None)
+        queue.submit_result(session, lease[0], lease[1], walked(fitness), None, None)
 
 
 def campaign_row(url: str, campaign_id: int) -> Campaign:
@@ -180,7 +179,7 @@ def test_the_last_result_closes_the_iteration_and_queues_the_next_in_one_transac
         pass
 
     with pytest.raises(Crash), session_scope(url) as session:  # dies before commit
-        queue.submit_result(session, *leases[3], {"fitness": 3.0}, None, None)
+        queue.submit_result(session, *leases[3], walked(3.0), None, None)
         raise Crash
     with session_scope(url) as session:
         assert session.get_one(Trial, leases[3][0]).status == TrialStatus.leased

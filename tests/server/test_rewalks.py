@@ -13,10 +13,10 @@ from sqlalchemy import select
 
 from backend.core.config import Settings
 from backend.db.enums import CampaignStatus, TrialPurpose, TrialStatus
-from backend.db.models import Campaign, Iteration, Run, Trial, Worker
+from backend.db.models import Campaign, Iteration, Run, Trial
 from backend.db.session import session_scope
 from backend.services import queue
-from server.support import small_spec
+from server.support import small_spec, walked
 
 REWALKS = 3
 TARGET = {"X_tot": 0.06, "Z_sw": 0.03}
@@ -24,7 +24,7 @@ TARGET = {"X_tot": 0.06, "Z_sw": 0.03}
 
 def fitness_of(trial: Trial) -> float:
     """A smooth bowl of the learned parameters, plus a small seed-borne scatter."""
-    bowl = -sum((trial.values[n] - v) ** 2 for n, v in TARGET.items()) * 100.0
+    bowl = -sum((float(trial.values[n]) - v) ** 2 for n, v in TARGET.items()) * 100.0
     return 3.0 + bowl + (trial.seed % 997) * 1e-5
 
 
@@ -34,8 +34,8 @@ def work(url: str, policy: queue.QueuePolicy, worker_id: int, keep: int = 0) -> 
     held: list[tuple[int, str]] = []
     while True:
         with session_scope(url) as session:
-            claimed = queue.claim(session, policy, session.get_one(Worker, worker_id), 50)
-            leases = [(c.trial.id, c.lease_id, c.trial) for c in claimed]
+            claimed = queue.claim(session, policy, worker_id, 50)
+            leases = [(c.trial_id, c.lease_id, session.get_one(Trial, c.trial_id)) for c in claimed]
             if not leases:
                 return [trial_id for trial_id, _ in held]
             for trial_id, lease_id, trial in leases:
@@ -43,7 +43,7 @@ def work(url: str, policy: queue.QueuePolicy, worker_id: int, keep: int = 0) -> 
                 if last and len(held) < keep:
                     held.append((trial_id, lease_id))
                     continue
-                metrics = {"fitness": fitness_of(trial)}
+                metrics = walked(fitness_of(trial))
                 queue.submit_result(session, trial_id, lease_id, metrics, None, None)
 
 
@@ -62,7 +62,7 @@ def test_every_x_is_re_walked_apart_and_the_best_set_is_the_best_re_walked(
         trial = session.get_one(Trial, held[0])
         lease = trial.lease_id
         assert lease is not None
-        queue.submit_result(session, trial.id, lease, {"fitness": fitness_of(trial)}, None, None)
+        queue.submit_result(session, trial.id, lease, walked(fitness_of(trial)), None, None)
     with session_scope(url) as session:
         campaign = session.get_one(Campaign, campaign_id)
         assert campaign.status == CampaignStatus.finished
@@ -82,13 +82,13 @@ def test_every_x_is_re_walked_apart_and_the_best_set_is_the_best_re_walked(
         assert start == {
             n: small_spec().complete_parameters()[i].initial for i, n in enumerate(TARGET)
         }
-        walked: dict[int, tuple[float, float]] = {
+        rewalked: dict[int, tuple[float, float]] = {
             0: (run.x0_fitness or 0.0, run.x0_fitness_sd or 0.0)
         }
         for row in iterations:
             assert row.report is not None and row.x_fitness is not None
-            walked[row.iteration] = (row.x_fitness, row.x_fitness_sd or 0.0)
-        for i, (mean, sd) in walked.items():
+            rewalked[row.iteration] = (row.x_fitness, row.x_fitness_sd or 0.0)
+        for i, (mean, sd) in rewalked.items():
             mine = [t for t in rewalks if t.iteration == i]
             assert sorted(t.policy_index for t in mine) == list(range(REWALKS))
             if i > 0:
@@ -96,8 +96,8 @@ def test_every_x_is_re_walked_apart_and_the_best_set_is_the_best_re_walked(
                 assert report is not None and all(t.values == report["x_after"] for t in mine)
             fitness = [t.fitness or 0.0 for t in mine]
             assert mean == pytest.approx(fmean(fitness)) and sd == pytest.approx(pstdev(fitness))
-        best = max(walked, key=lambda i: walked[i][0])
-        assert campaign.best_x_fitness == walked[best][0] and campaign.best_x_iteration == best
+        best = max(rewalked, key=lambda i: rewalked[i][0])
+        assert campaign.best_x_fitness == rewalked[best][0] and campaign.best_x_iteration == best
         assert campaign.best_x_values == next(t.values for t in rewalks if t.iteration == best)
         assert campaign.best_fitness is not None and campaign.best_fitness >= max(
             t.fitness or 0.0 for t in policies
@@ -111,9 +111,10 @@ def test_a_failed_re_walk_is_walked_again_with_the_same_seed(
     strict = queue.QueuePolicy(lease_s=settings.lease_s, max_attempts=1, max_proposals=3)
     campaign_id = started_campaign(rewalks=1)
     with session_scope(url) as session:
-        claimed = queue.claim(session, strict, session.get_one(Worker, worker_id), 50)
-        rewalk = next(c for c in claimed if c.trial.purpose == TrialPurpose.rewalk)
-        seed, trial_id, lease_id = rewalk.trial.seed, rewalk.trial.id, rewalk.lease_id
+        claimed = queue.claim(session, strict, worker_id, 50)
+        trials = [(session.get_one(Trial, c.trial_id), c.lease_id) for c in claimed]
+        rewalk, lease_id = next((t, x) for t, x in trials if t.purpose == TrialPurpose.rewalk)
+        seed, trial_id = rewalk.seed, rewalk.id
     with session_scope(url) as session:
         queue.report_failure(session, strict, trial_id, lease_id, "boom")
     with session_scope(url) as session:

@@ -1,16 +1,22 @@
-"""The trial queue, for workers: claim, heartbeat, result, failure, release."""
+"""The trial queue, for workers: claim (a long poll), heartbeat, result, failure, release.
+
+The claim and the result manage their own short transactions instead of the request's session,
+so that a claim waiting for work holds no database connection (and, on SQLite, no write lock).
+"""
 
 from __future__ import annotations
 
 import base64
 import binascii
+import time
 
-from fastapi import APIRouter, HTTPException, status
-from sqlalchemy.orm import Session
+from fastapi import APIRouter, Request
+from fastapi.concurrency import run_in_threadpool
 
-from backend.api.deps import QueuePolicyDep, SessionDep, TrialId, WorkerUser
+from backend.api.deps import QueuePolicyDep, SessionDep, SettingsDep, TrialId, WorkerUser
 from backend.db.enums import Role
-from backend.db.models import Trial, User, Worker
+from backend.db.models import Trial, User
+from backend.db.session import session_scope
 from backend.schemas.queue import (
     ClaimedTrial,
     ClaimRequest,
@@ -22,6 +28,7 @@ from backend.schemas.queue import (
 )
 from backend.services import queue
 from backend.services.errors import BodyError
+from backend.services.queue_wake import WAKE
 from backend.services.recordings import recording_meta
 
 router = APIRouter(prefix="/api/queue", tags=["queue"])
@@ -31,38 +38,97 @@ def _lease_out(trial: Trial) -> LeaseOut:
     return LeaseOut(trial_id=trial.id, lease_expires_at=trial.lease_expires_at, status=trial.status)
 
 
-def _claim(
-    session: Session, user: User, policy: queue.QueuePolicy, body: ClaimRequest
+def _owner(user: User) -> int | None:
+    """Whose workers the caller may claim for: its own, or (an admin) any."""
+    return None if user.role == Role.admin else user.id
+
+
+def _claim_now(
+    url: str, policy: queue.QueuePolicy, owner: int | None, body: ClaimRequest
 ) -> list[ClaimedTrial]:
-    worker = session.get(Worker, body.worker_id)
-    if worker is None or (worker.user_id != user.id and user.role != Role.admin):
-        raise HTTPException(status.HTTP_404_NOT_FOUND, f"worker {body.worker_id} not found")
-    return [
-        ClaimedTrial(
-            trial_id=c.trial.id,
-            lease_id=c.lease_id,
-            attempt=c.trial.attempts,
-            lease_expires_at=c.trial.lease_expires_at,
-            lease_s=policy.lease_s,
-            campaign_id=c.campaign.id,
-            run_key=c.trial.run_key,
-            iteration=c.trial.iteration,
-            policy_index=c.trial.policy_index,
-            seed=c.trial.seed,
-            values=c.trial.values,
-            task=c.campaign.spec["task"],
-            weights=c.campaign.spec["weights"],
-        )
-        for c in queue.claim(session, policy, worker, body.limit)
-    ]
+    with session_scope(url) as session:
+        return queue.claim(session, policy, body.worker_id, body.limit, owner_id=owner)
+
+
+async def _claim_waiting(
+    request: Request,
+    url: str,
+    policy: queue.QueuePolicy,
+    owner: int | None,
+    body: ClaimRequest,
+    seen: int | None = None,
+) -> list[ClaimedTrial]:
+    """Claim; while nothing is queued, wait for a wake-up (up to ``body.wait_s``) and claim again.
+    With ``seen`` (a wake-up generation), a claim already came back empty: wait first."""
+    deadline = time.monotonic() + body.wait_s
+    while True:
+        if seen is None:
+            seen = WAKE.generation
+            claimed = await run_in_threadpool(_claim_now, url, policy, owner, body)
+            if claimed:
+                return claimed
+        left_s = deadline - time.monotonic()
+        if left_s <= 0 or await request.is_disconnected():
+            return []
+        await WAKE.wait(seen, left_s)
+        seen = None
 
 
 @router.post("/claim")
-def claim(
-    body: ClaimRequest, session: SessionDep, user: WorkerUser, policy: QueuePolicyDep
+async def claim(
+    body: ClaimRequest,
+    request: Request,
+    settings: SettingsDep,
+    user: WorkerUser,
+    policy: QueuePolicyDep,
 ) -> list[ClaimedTrial]:
-    """Lease up to ``limit`` queued simulated trials; an empty list when there are none."""
-    return _claim(session, user, policy, body)
+    """Lease up to ``limit`` queued simulated trials. When none is queued, wait up to ``wait_s``
+    for one (woken as soon as trials are queued); an empty list when there are still none."""
+    return await _claim_waiting(request, settings.database_url, policy, _owner(user), body)
+
+
+def _take_result(
+    url: str, policy: queue.QueuePolicy, owner: int | None, trial_id: int, body: ResultRequest
+) -> ResultOut:
+    recording = None
+    if body.recording_b64 is not None:
+        try:
+            recording = base64.b64decode(body.recording_b64, validate=True)
+        except (binascii.Error, ValueError) as error:  # padding, or not ASCII
+            raise BodyError(("recording_b64",), "must be base64") from error
+    meta = recording_meta(recording) if recording is not None else None
+    with session_scope(url) as session:
+        trial = queue.submit_result(session, trial_id, body.lease_id, body.metrics, recording, meta)
+        claimed = []
+        if body.claim is not None:
+            claimed = queue.claim(
+                session, policy, body.claim.worker_id, body.claim.limit, owner_id=owner
+            )
+        return ResultOut(**_lease_out(trial).model_dump(), claimed=claimed)
+
+
+@router.post("/trials/{trial_id}/result")
+async def submit_result(
+    trial_id: TrialId,
+    body: ResultRequest,
+    request: Request,
+    settings: SettingsDep,
+    user: WorkerUser,
+    policy: QueuePolicyDep,
+) -> ResultOut:
+    """Taken once per (trial, attempt); 409 for a late (expired) or repeated result.
+
+    With ``claim``, the worker's next trials are leased in the same transaction (one round trip
+    per trial); a refused result claims nothing. If none is queued, the claim then waits up to
+    its ``wait_s`` for one, as POST /claim does.
+    """
+    url, owner = settings.database_url, _owner(user)
+    seen = WAKE.generation
+    taken = await run_in_threadpool(_take_result, url, policy, owner, trial_id, body)
+    if taken.claimed or body.claim is None or body.claim.wait_s <= 0:
+        return taken
+    claimed = await _claim_waiting(request, url, policy, owner, body.claim, seen)
+    return taken.model_copy(update={"claimed": claimed})
 
 
 @router.post("/trials/{trial_id}/heartbeat")
@@ -75,37 +141,6 @@ def heartbeat(
 ) -> LeaseOut:
     """Extend the lease; 409 when it is no longer this lease."""
     return _lease_out(queue.heartbeat(session, policy, trial_id, body.lease_id))
-
-
-@router.post("/trials/{trial_id}/result")
-def submit_result(
-    trial_id: TrialId,
-    body: ResultRequest,
-    session: SessionDep,
-    user: WorkerUser,
-    policy: QueuePolicyDep,
-) -> ResultOut:
-    """Taken once per (trial, attempt); 409 for a late (expired) or repeated result.
-
-    With ``claim``, the worker's next trials are leased in the same transaction (one round trip
-    per trial); a refused result claims nothing.
-    """
-    recording = None
-    if body.recording_b64 is not None:
-        try:
-            recording = base64.b64decode(body.recording_b64, validate=True)
-        except (binascii.Error, ValueError) as error:  # padding, or not ASCII
-            raise BodyError(("recording_b64",), "must be base64") from error
-    meta = recording_meta(recording) if recording is not None else None
-    metrics = body.metrics.model_dump()
-    trial = queue.submit_result(session, trial_id, body.lease_id, metrics, recording, meta)
-    claimed = _claim(session, user, policy, body.claim) if body.claim is not None else []
-    return ResultOut(
-        trial_id=trial.id,
-        lease_expires_at=trial.lease_expires_at,
-        status=trial.status,
-        claimed=claimed,
-    )
 
 
 @router.post("/trials/{trial_id}/failure")
