@@ -4,72 +4,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, field, replace
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
 from backend.engine.gradient import component, normalised
+from backend.engine.protocol import EngineError, IterationReport, Policy, RunInfo
 from backend.engine.spec import EngineSpec
 
 STATE_VERSION = 1
-
-
-class EngineError(Exception):
-    """A call the engine's state does not allow (unknown policy, bad fitness, conflicting tell)."""
-
-
-@dataclass(frozen=True)
-class Policy:
-    """Policy m of iteration i: values of every parameter; sign -1/0/+1 of rho_j per learned one."""
-
-    run_id: int
-    iteration: int
-    index: int
-    values: dict[str, float]
-    perturbation: dict[str, int]
-
-
-@dataclass(frozen=True)
-class RunInfo:
-    """A run of the tree; `iteration` counts its completed iterations (its X is X^iteration)."""
-
-    run_id: int
-    parent_id: int | None
-    name: str
-    forked_at_iteration: int | None
-    frozen: dict[str, float]
-    iteration: int
-    finished: bool
-
-
-@dataclass(frozen=True)
-class IterationReport:
-    """Everything iteration i of a run used and produced (Fig. 5 lines 4-20)."""
-
-    run_id: int
-    iteration: int
-    n_policies: int
-    x_before: dict[str, float]
-    x_after: dict[str, float]
-    mean_fitness: float
-    f_minus: dict[str, float | None]
-    f_zero: dict[str, float | None]
-    f_plus: dict[str, float | None]
-    gradient: dict[str, float]
-    relevance: dict[str, float | None]
-    relevant: list[str]
-    frozen_now: list[str]
-    best_fitness: float
-    best_values: dict[str, float]
-    experiments: int
-    split_into: int | None
-
-    def to_json(self) -> dict[str, Any]:
-        return asdict(self)
-
-    @classmethod
-    def from_json(cls, data: dict[str, Any]) -> IterationReport:
-        return cls(**data)
 
 
 @dataclass
@@ -107,7 +50,9 @@ class _Run:
 
 
 class Engine:
-    """The campaign's runs; create with `Engine.create(spec, seed)` or `Engine.from_json(state)`."""
+    """PG / PGPR as an `Optimizer`: `Engine.create(spec, seed)` or `Engine.restore(state)`."""
+
+    name: ClassVar[str] = "pg-pgpr"
 
     def __init__(self, spec: EngineSpec, seed: int, runs: list[_Run]) -> None:
         self.spec = spec
@@ -311,8 +256,9 @@ class Engine:
 
     # -- state ---------------------------------------------------------------------------------
 
-    def to_json(self) -> dict[str, Any]:
+    def state(self) -> dict[str, Any]:
         return {
+            "optimizer": self.name,
             "version": STATE_VERSION,
             "spec": self.spec.to_json(),
             "seed": self.seed,
@@ -320,11 +266,15 @@ class Engine:
         }
 
     @classmethod
-    def from_json(cls, data: dict[str, Any]) -> Engine:
-        if data.get("version") != STATE_VERSION:
-            raise EngineError(f"unsupported engine state version {data.get('version')!r}")
+    def restore(cls, state: dict[str, Any]) -> Engine:
+        """The engine of `state()`; a state without the "optimizer" key (stored before it
+        existed) is one too."""
+        if state.get("optimizer", cls.name) != cls.name:
+            raise EngineError(f"not a {cls.name} state: {state.get('optimizer')!r}")
+        if state.get("version") != STATE_VERSION:
+            raise EngineError(f"unsupported engine state version {state.get('version')!r}")
         return cls(
-            EngineSpec.from_json(data["spec"]),
-            int(data["seed"]),
-            [_Run.from_json(r) for r in data["runs"]],
+            EngineSpec.from_json(state["spec"]),
+            int(state["seed"]),
+            [_Run.from_json(r) for r in state["runs"]],
         )

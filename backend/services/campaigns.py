@@ -1,5 +1,8 @@
-"""Campaigns: the engine <-> database bridge.
+"""Campaigns: the optimiser <-> database bridge.
 
+The campaign's optimiser (backend.engine's `Optimizer`, the PG/PGPR engine unless its stored state
+names another) is only driven through that protocol. Every finished trial's fitness enters the
+campaign through `record_fitness`, whoever took it (the queue, the operator's scores, recovery).
 Every change to a campaign's learning state happens with its row locked (FOR UPDATE on
 PostgreSQL; SQLite transactions are serialised by BEGIN IMMEDIATE), the campaign row always first,
 so telling a fitness, closing the iteration, recording its report and queueing the next
@@ -26,7 +29,15 @@ from backend.db.enums import (
 )
 from backend.db.models import Campaign, Iteration, Robot, Run, Study, Trial, TrialAttempt
 from backend.db.types import utcnow
-from backend.engine import Engine, EngineSpec, IterationReport, Policy
+from backend.engine import (
+    DEFAULT_OPTIMIZER,
+    EngineSpec,
+    IterationReport,
+    Optimizer,
+    Policy,
+    optimizer_class,
+    restore,
+)
 from backend.schemas.spec import CampaignSpec, SpecError, rewalk_count
 from backend.services.errors import Conflict
 from backend.services.events import emit, emit_trial
@@ -59,9 +70,10 @@ def lock_campaign(session: Session, campaign_id: int) -> Campaign:
     return campaign
 
 
-def load_engine(campaign: Campaign) -> Engine:
+def load_engine(campaign: Campaign) -> Optimizer:
+    """The campaign's optimiser, resumed from its stored state."""
     assert campaign.engine_state is not None
-    return Engine.from_json(campaign.engine_state)
+    return restore(campaign.engine_state)
 
 
 def create_campaign(
@@ -74,9 +86,11 @@ def create_campaign(
     robot_kind: RobotKind,
     robot_id: int | None,
     owner_id: int,
+    optimizer: str = DEFAULT_OPTIMIZER,
 ) -> Campaign:
-    """A draft campaign with its engine's initial state (``engine_spec`` already validated)."""
-    engine = Engine.create(engine_spec, seed)
+    """A draft campaign with the initial state of its optimiser (a registered name; PG/PGPR by
+    default), ``engine_spec`` already validated."""
+    engine = optimizer_class(optimizer).create(engine_spec, seed)
     campaign = Campaign(
         name=name,
         status=CampaignStatus.draft,
@@ -85,7 +99,7 @@ def create_campaign(
         robot_id=robot_id,
         seed=seed,
         spec=spec_json,
-        engine_state=engine.to_json(),
+        engine_state=engine.state(),
         owner_id=owner_id,
         experiments=0,
         iteration=0,
@@ -191,27 +205,25 @@ def cancel(session: Session, campaign: Campaign) -> None:
 
 
 def record_fitness(session: Session, campaign: Campaign, trial: Trial) -> None:
-    """Tell the engine a finished trial's fitness (once), then advance the campaign; a re-walk
-    is recorded apart and never told."""
+    """Take a succeeded trial's fitness into its campaign, the one way in: count it once, tell
+    the optimiser (a re-walk is recorded apart and never told), keep the best single walk,
+    emit the trial's event, advance."""
     assert trial.fitness is not None and not trial.counted
+    assert trial.status == TrialStatus.succeeded
     engine = load_engine(campaign)
+    trial.counted = True
     if trial.purpose == TrialPurpose.rewalk:
         _record_rewalk(session, campaign, trial)
-        emit_trial(
-            session, trial, fitness=trial.fitness, run=trial.run_key, iteration=trial.iteration
-        )
-        _finish_if_done(session, campaign, engine)
-        return
-    engine.tell(trial.run_key, trial.iteration, trial.policy_index, trial.fitness)
-    trial.counted = True
-    campaign.experiments += 1
-    if campaign.best_fitness is None or trial.fitness > campaign.best_fitness:
-        campaign.best_fitness = trial.fitness
+    else:
+        engine.tell(trial.run_key, trial.iteration, trial.policy_index, trial.fitness)
+        campaign.experiments += 1
+        if campaign.best_fitness is None or trial.fitness > campaign.best_fitness:
+            campaign.best_fitness = trial.fitness
     emit_trial(session, trial, fitness=trial.fitness, run=trial.run_key, iteration=trial.iteration)
     advance(session, campaign, engine)
 
 
-def advance(session: Session, campaign: Campaign, engine: Engine) -> list[IterationReport]:
+def advance(session: Session, campaign: Campaign, engine: Optimizer) -> list[IterationReport]:
     """Close complete iterations, store their reports, queue what the engine asks; save state."""
     reports = engine.step()
     _sync_runs(session, campaign, engine)
@@ -223,11 +235,11 @@ def advance(session: Session, campaign: Campaign, engine: Engine) -> list[Iterat
         CampaignStatus.paused,
     ):
         _queue_new_policies(session, campaign, engine.ask())
-    campaign.engine_state = engine.to_json()
+    campaign.engine_state = engine.state()
     return reports
 
 
-def _finish_if_done(session: Session, campaign: Campaign, engine: Engine) -> bool:
+def _finish_if_done(session: Session, campaign: Campaign, engine: Optimizer) -> bool:
     """Finish the campaign once the engine has finished and every re-walk is in."""
     if not engine.finished or campaign.status == CampaignStatus.finished:
         return engine.finished
@@ -272,28 +284,25 @@ def propose_again(session: Session, campaign: Campaign, trial: Trial) -> None:
 
 
 def recover(session: Session) -> int:
-    """Finish any job a crash interrupted: tell uncounted results, close, queue. Idempotent."""
+    """Finish any job a crash interrupted: take each uncounted result in (in the order they
+    finished, as without the crash), then close and queue what is due. Idempotent."""
     active = (CampaignStatus.running, CampaignStatus.paused)
     ids = list(session.scalars(select(Campaign.id).where(Campaign.status.in_(active))))
     for campaign_id in ids:
         campaign = lock_campaign(session, campaign_id)
-        engine = load_engine(campaign)
         pending = session.scalars(
-            select(Trial).where(
+            select(Trial)
+            .where(
                 Trial.campaign_id == campaign_id,
                 Trial.status == TrialStatus.succeeded,
                 Trial.counted.is_(False),
             )
-        )
+            .order_by(Trial.finished_at, Trial.id)
+        ).all()
         for trial in pending:
-            assert trial.fitness is not None
-            if trial.purpose == TrialPurpose.rewalk:
-                _record_rewalk(session, campaign, trial)
-                continue
-            engine.tell(trial.run_key, trial.iteration, trial.policy_index, trial.fitness)
-            trial.counted = True
-            campaign.experiments += 1
-        advance(session, campaign, engine)
+            record_fitness(session, campaign, trial)
+        if not pending:
+            advance(session, campaign, load_engine(campaign))
     return len(ids)
 
 
@@ -340,7 +349,7 @@ def _queue_new_policies(session: Session, campaign: Campaign, policies: list[Pol
         _open_iteration(session, campaign, run_key, iteration, count)
 
 
-def _propose(session: Session, campaign: Campaign, engine: Engine, key: PolicyKey) -> None:
+def _propose(session: Session, campaign: Campaign, engine: Optimizer, key: PolicyKey) -> None:
     """A fresh trial of a policy that already has (failed or invalidated) trials."""
     run_key, iteration, policy_index = key
     policy = next(p for p in engine.ask() if _key(p) == key)
@@ -409,16 +418,15 @@ def _rewalks_without_live_trial(session: Session, campaign_id: int) -> list[Tria
 
 
 def _record_rewalk(session: Session, campaign: Campaign, trial: Trial) -> None:
-    """Count a re-walk; once all of X^i's are in, store their mean and spread (on the run for
-    X^0, on iteration i's row otherwise) and keep the campaign's best re-walked X^i."""
-    trial.counted = True
+    """A counted re-walk: once all of X^i's are counted, store their mean and spread (on the run
+    for X^0, on iteration i's row otherwise) and keep the campaign's best re-walked X^i."""
     done = session.scalars(
         select(Trial.fitness).where(
             Trial.campaign_id == campaign.id,
             Trial.purpose == TrialPurpose.rewalk,
             Trial.run_key == trial.run_key,
             Trial.iteration == trial.iteration,
-            Trial.status == TrialStatus.succeeded,
+            Trial.counted.is_(True),
         )
     ).all()
     fitness = [float(f) for f in done if f is not None]
@@ -543,7 +551,7 @@ def _close_iteration(session: Session, campaign: Campaign, report: IterationRepo
     )
 
 
-def _sync_runs(session: Session, campaign: Campaign, engine: Engine) -> None:
+def _sync_runs(session: Session, campaign: Campaign, engine: Optimizer) -> None:
     rows = {
         run.run_key: run
         for run in session.scalars(select(Run).where(Run.campaign_id == campaign.id))

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from backend.engine import Engine, EngineSpec, IterationReport, ParameterSpec
+from backend.engine import Engine, EngineSpec, IterationReport, Optimizer, ParameterSpec
 
 Fitness = Callable[[dict[str, float]], float]
 
@@ -14,8 +14,8 @@ def box(names: str, initial: float, eps: float = 0.05) -> tuple[ParameterSpec, .
     return tuple(ParameterSpec(n, 0.0, 1.0, initial, eps) for n in names)
 
 
-def drive(engine: Engine, fitness: Fitness) -> list[IterationReport]:
-    """Tell every proposal its fitness and step until every run has finished."""
+def drive(engine: Optimizer, fitness: Fitness) -> list[IterationReport]:
+    """Tell every proposal its fitness and step until every run has finished (any optimiser)."""
     reports: list[IterationReport] = []
     while not engine.finished:
         for p in engine.ask():

@@ -18,6 +18,8 @@ from backend.engine import (
     EngineSpecError,
     IterationReport,
     ParameterSpec,
+    optimizer_class,
+    restore,
 )
 from backend.engine.gradient import component
 
@@ -163,7 +165,7 @@ def test_pgpr_finishes_when_every_parameter_is_frozen() -> None:
 def test_state_and_reports_are_plain_json() -> None:
     engine = Engine.create(spec(split=True), seed=9)
     reports = drive(engine, graded)
-    state = engine.to_json()
+    state = engine.state()
     assert json.loads(json.dumps(state, allow_nan=False)) == state
     for r in reports:
         assert IterationReport.from_json(json.loads(json.dumps(r.to_json(), allow_nan=False))) == r
@@ -187,12 +189,24 @@ def test_a_json_round_trip_at_any_point_resumes_identically(
         engine.tell(p.run_id, p.iteration, p.index, graded(p.values))
         tells += 1
         engine.step()
-    restored = Engine.from_json(json.loads(json.dumps(engine.to_json())))
+    restored = Engine.restore(json.loads(json.dumps(engine.state())))
     assert restored.ask() == engine.ask() and restored.runs == engine.runs
     assert [r.to_json() for r in drive(restored, graded)] == [
         r.to_json() for r in drive(engine, graded)
     ]
-    assert restored.to_json() == engine.to_json()
+    assert restored.state() == engine.state()
+
+
+def test_the_registry_restores_a_state_by_the_optimizer_it_names() -> None:
+    engine = Engine.create(spec(), seed=3)
+    state = engine.state()
+    assert state["optimizer"] == Engine.name and optimizer_class(Engine.name) is Engine
+    unnamed = {k: v for k, v in state.items() if k != "optimizer"}  # stored before the key
+    assert restore(unnamed).ask() == restore(state).ask() == engine.ask()
+    with pytest.raises(EngineError, match="unknown optimizer 'simplex'; known: pg-pgpr"):
+        restore({**state, "optimizer": "simplex"})
+    with pytest.raises(EngineError, match="not a pg-pgpr state"):
+        Engine.restore({**state, "optimizer": "simplex"})
 
 
 # -- the split tree (section 6.1.2) ----------------------------------------------------------
