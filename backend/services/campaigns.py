@@ -240,14 +240,15 @@ def advance(session: Session, campaign: Campaign, engine: Optimizer) -> list[Ite
 
 
 def _finish_if_done(session: Session, campaign: Campaign, engine: Optimizer) -> bool:
-    """Finish the campaign once the engine has finished and every re-walk is in."""
+    """Finish the campaign once the optimiser has finished and every re-walk is counted."""
     if not engine.finished or campaign.status == CampaignStatus.finished:
         return engine.finished
     waiting = session.scalar(
         select(Trial.id).where(
             Trial.campaign_id == campaign.id,
             Trial.purpose == TrialPurpose.rewalk,
-            Trial.status.in_(OPEN_TRIAL_STATUSES),
+            Trial.status.in_((*OPEN_TRIAL_STATUSES, TrialStatus.succeeded)),
+            Trial.counted.is_(False),
         )
     )
     if waiting is None:
