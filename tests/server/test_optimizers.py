@@ -5,6 +5,7 @@ a result's commit and its tell leaves exactly the campaign of no crash."""
 
 from __future__ import annotations
 
+import json
 import secrets
 from collections.abc import Callable
 from typing import Any
@@ -12,10 +13,10 @@ from typing import Any
 import pytest
 from sqlalchemy import select
 
-from backend.db.enums import CampaignStatus, IterationStatus, Role, TrialPurpose
+from backend.db.enums import CampaignStatus, IterationStatus, RobotKind, Role, TrialPurpose
 from backend.db.models import Campaign, Event, Iteration, Run, Trial, Worker
 from backend.db.session import session_scope
-from backend.engine import DEFAULT_OPTIMIZER, OPTIMIZERS
+from backend.engine import DEFAULT_OPTIMIZER, OPTIMIZERS, Engine, EngineError, Optimizer, restore
 from backend.services import auth, campaigns, queue
 from server.random_search import RandomSearch
 from server.support import small_spec
@@ -28,6 +29,32 @@ def bowl(values: dict[str, float]) -> float:
     return 3.0 - sum(((values[n] - v) / 0.01) ** 2 for n, v in TARGET.items())
 
 
+@pytest.mark.parametrize("optimizer", [Engine, RandomSearch])
+def test_an_optimizer_resumes_from_its_stored_state_after_any_tell(
+    optimizer: type[Optimizer], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """What the services rely on, for either optimiser: a state that goes through JSON after
+    every tell resumes as if it never stopped; a repeated tell is a no-op, a changed one fails."""
+    monkeypatch.setitem(OPTIMIZERS, RandomSearch.name, RandomSearch)
+    spec = small_spec(n_iter=3).engine_spec()
+
+    def learn(stored: bool) -> list[dict[str, Any]]:
+        reports, current = [], optimizer.create(spec, 5)
+        while not current.finished:
+            for p in current.ask():
+                current.tell(p.run_id, p.iteration, p.index, bowl(p.values))
+                if stored:
+                    current = restore(json.loads(json.dumps(current.state())))
+                    current.tell(p.run_id, p.iteration, p.index, bowl(p.values))
+                    with pytest.raises(EngineError, match="already told"):
+                        current.tell(p.run_id, p.iteration, p.index, bowl(p.values) + 1.0)
+            reports += [r.to_json() for r in current.step()]
+        return reports
+
+    reports = learn(stored=False)
+    assert len(reports) == 3 and learn(stored=True) == reports
+
+
 def new_campaign(url: str, optimizer: str, **overrides: Any) -> int:
     with session_scope(url) as session:
         user = auth.create_user(session, f"sci-{secrets.token_hex(3)}", Role.scientist, None)
@@ -38,7 +65,7 @@ def new_campaign(url: str, optimizer: str, **overrides: Any) -> int:
             spec_json=spec.model_dump(mode="json"),
             engine_spec=spec.engine_spec(),
             seed=spec.seed,
-            robot_kind=spec.robot_kind,
+            robot_kind=RobotKind(spec.robot_kind),
             robot_id=None,
             owner_id=user.id,
             optimizer=optimizer,
@@ -96,9 +123,10 @@ def test_another_optimizer_runs_a_whole_campaign_through_the_services(
         rows = list(session.scalars(select(Iteration).order_by(Iteration.iteration)))
         assert [r.status for r in rows] == [IterationStatus.closed] * 3
         assert all(r.x_fitness is not None for r in rows), "every X^i was re-walked"
-        final = rows[-1].report
-        assert final is not None and final["best_fitness"] == campaign.best_fitness
-        assert bowl(final["x_after"]) == campaign.best_fitness > bowl(rows[0].report["x_before"])
+        first, final = rows[0].report, rows[-1].report
+        assert first is not None and final is not None
+        assert final["best_fitness"] == campaign.best_fitness == bowl(final["x_after"])
+        assert campaign.best_fitness > bowl(first["x_before"]), "it learned"
         (run,) = session.scalars(select(Run).where(Run.campaign_id == campaign_id))
         assert (run.name, run.iteration, run.finished) == ("random", 3, True)
         assert run.x0_fitness is not None
