@@ -14,12 +14,12 @@ import pytest
 from sqlalchemy import select
 
 from backend.db.enums import CampaignStatus, IterationStatus, RobotKind, Role, TrialPurpose
-from backend.db.models import Campaign, Event, Iteration, Run, Trial, Worker
+from backend.db.models import Campaign, Event, Iteration, Run, Trial
 from backend.db.session import session_scope
 from backend.engine import DEFAULT_OPTIMIZER, OPTIMIZERS, Engine, EngineError, Optimizer, restore
 from backend.services import auth, campaigns, queue
 from server.random_search import RandomSearch
-from server.support import small_spec
+from server.support import small_spec, walked
 
 TARGET = {"X_tot": 0.06, "Z_sw": 0.03}
 
@@ -77,13 +77,12 @@ def new_campaign(url: str, optimizer: str, **overrides: Any) -> int:
 def walk_one(url: str, policy: queue.QueuePolicy, worker_id: int, campaign_id: int) -> Trial | None:
     """Claim the campaign's next queued trial and submit its analytic fitness."""
     with session_scope(url) as session:
-        worker = session.get_one(Worker, worker_id)
-        claimed = queue.claim(session, policy, worker, 1, campaign_ids=[campaign_id])
+        claimed = queue.claim(session, policy, worker_id, 1, campaign_ids=[campaign_id])
         if not claimed:
             return None
         (lease,) = claimed
-        metrics: dict[str, float | bool | None] = {"fitness": bowl(lease.trial.values)}
-        return queue.submit_result(session, lease.trial.id, lease.lease_id, metrics, None, None)
+        metrics = walked(bowl(lease.values))
+        return queue.submit_result(session, lease.trial_id, lease.lease_id, metrics, None, None)
 
 
 def walk_all(
