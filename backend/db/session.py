@@ -52,7 +52,9 @@ def engine_for(url: str) -> Engine:
     return make_engine(url)
 
 
+@lru_cache(maxsize=8)
 def session_factory(url: str) -> sessionmaker[Session]:
+    """One session factory per URL per process (making one costs more than a small query)."""
     return sessionmaker(engine_for(url), expire_on_commit=False)
 
 

@@ -13,8 +13,22 @@ import secrets
 from collections.abc import Collection
 from dataclasses import dataclass
 from datetime import timedelta
+from functools import cache
+from typing import Any, NamedTuple
 
-from sqlalchemy import String, cast, insert, literal, select, update
+from sqlalchemy import (
+    Integer,
+    Select,
+    String,
+    Update,
+    bindparam,
+    cast,
+    exists,
+    insert,
+    select,
+    true,
+    update,
+)
 from sqlalchemy.orm import Session
 
 from backend.db.enums import AttemptOutcome, CampaignStatus, RobotKind, TrialStatus
@@ -55,16 +69,118 @@ def claim(
     campaign_ids: Collection[int] | None = None,
 ) -> list[ClaimedTrial]:
     """Lease up to ``limit`` queued simulated trials of running campaigns (of ``campaign_ids``
-    only, if given) to the worker ``worker_id`` (that must belong to ``owner_id``, if given).
+    only, if given), oldest first, to the worker ``worker_id`` (that must belong to ``owner_id``,
+    if given). LookupError for an unknown worker.
 
-    Four statements: the worker's last-seen time (which also finds it), the lease of the oldest
-    queued trials, their attempt rows, and their campaigns' tasks."""
+    PostgreSQL: one statement (data-modifying CTEs: the worker's last-seen time, the lease, the
+    attempt rows, the campaigns' specs), so a claim is one round trip. SQLite, whose transaction
+    runs alone: the same in four statements. Both are built once and cached."""
     now = utcnow()
-    seen = update(Worker).where(Worker.id == worker_id).values(last_seen_at=now)
-    if owner_id is not None:
-        seen = seen.where(Worker.user_id == owner_id)
-    if session.execute(seen.returning(Worker.id)).first() is None:
-        raise LookupError(f"worker {worker_id} not found")
+    params: dict[str, Any] = {
+        "worker_id": worker_id,
+        "owner_id": owner_id,
+        "limit": limit,
+        "campaign_ids": list(campaign_ids or ()),
+        "now": now,
+        "expires": now + timedelta(seconds=policy.lease_s),
+        # a fresh random prefix per claim, then the trial's id: unique, at most 36 characters
+        "lease_prefix": secrets.token_hex(8) + "-",
+        "outcome": AttemptOutcome.running.value,
+    }
+    dialect = session.get_bind().dialect.name
+    statements = _claim_statements(dialect, owner_id is not None, campaign_ids is not None)
+    rows = statements.run(session, params)
+    work: dict[int, tuple[Task, FitnessWeights]] = {}
+    for row in rows:
+        if row.campaign_id not in work:
+            task = Task.model_validate(row.spec["task"])
+            work[row.campaign_id] = task, FitnessWeights(**row.spec["weights"])
+    return [
+        ClaimedTrial(
+            trial_id=row.id,
+            lease_id=row.lease_id,
+            attempt=row.attempts,
+            lease_expires_at=params["expires"],
+            lease_s=policy.lease_s,
+            campaign_id=row.campaign_id,
+            run_key=row.run_key,
+            iteration=row.iteration,
+            policy_index=row.policy_index,
+            seed=row.seed,
+            values=row.values,
+            task=work[row.campaign_id][0],
+            weights=work[row.campaign_id][1],
+        )
+        for row in sorted(rows)
+    ]
+
+
+class _Leased(NamedTuple):
+    """A leased trial and its campaign's spec."""
+
+    id: int
+    campaign_id: int
+    attempts: int
+    lease_id: str
+    run_key: int
+    iteration: int
+    policy_index: int
+    seed: int
+    values: dict[str, float]
+    spec: dict[str, Any]
+
+
+_LEASED = (
+    Trial.id,
+    Trial.campaign_id,
+    Trial.attempts,
+    Trial.lease_id,
+    Trial.run_key,
+    Trial.iteration,
+    Trial.policy_index,
+    Trial.seed,
+    Trial.values,
+)
+_ATTEMPT_COLUMNS = ["trial_id", "attempt", "lease_id", "worker_id", "outcome", "started_at"]
+
+
+@dataclass(frozen=True)
+class _ClaimStatements:
+    seen: Update  # the worker's last-seen time; RETURNING its id
+    lease: Update  # the lease of the oldest queued trials; RETURNING _LEASED
+    in_one: Select[Any] | None  # PostgreSQL: all of it, and the specs, in one statement
+
+    def run(self, session: Session, params: dict[str, Any]) -> list[_Leased]:
+        if self.in_one is not None:
+            found = session.execute(self.in_one, params).all()
+            if not found:
+                raise LookupError(f"worker {params['worker_id']} not found")
+            return [_Leased(**row._asdict()) for row in found if row.id is not None]
+        if session.execute(self.seen, params).first() is None:
+            raise LookupError(f"worker {params['worker_id']} not found")
+        leased = session.execute(self.lease, params).all()
+        if not leased:
+            return []
+        attempt = (params["worker_id"], params["outcome"], params["now"])
+        rows = [(r.id, r.attempts, r.lease_id, *attempt) for r in leased]
+        session.execute(
+            insert(TrialAttempt), [dict(zip(_ATTEMPT_COLUMNS, row, strict=True)) for row in rows]
+        )
+        ids = {row.campaign_id for row in leased}
+        found_specs = session.execute(
+            select(Campaign.id, Campaign.spec).where(Campaign.id.in_(ids))
+        )
+        specs: dict[int, dict[str, Any]] = {campaign_id: spec for campaign_id, spec in found_specs}
+        return [_Leased(**row._asdict(), spec=specs[row.campaign_id]) for row in leased]
+
+
+@cache
+def _claim_statements(dialect: str, by_owner: bool, by_campaigns: bool) -> _ClaimStatements:
+    """The claim's statements, over bound parameters (see ``claim``)."""
+    seen = update(Worker).where(Worker.id == bindparam("worker_id"))
+    if by_owner:
+        seen = seen.where(Worker.user_id == bindparam("owner_id"))
+    seen = seen.values(last_seen_at=bindparam("now")).returning(Worker.id)
     pick = (
         select(Trial.id)
         .join(Campaign, Campaign.id == Trial.campaign_id)
@@ -74,74 +190,46 @@ def claim(
             Campaign.robot_kind == RobotKind.simulated,
         )
         .order_by(Trial.id)
-        .limit(limit)
+        .limit(bindparam("limit", type_=Integer))
         .with_for_update(skip_locked=True, of=Trial)
     )
-    if campaign_ids is not None:
-        pick = pick.where(Trial.campaign_id.in_(campaign_ids))
-    # a fresh random prefix per claim and the trial's id: unique, at most 36 characters
-    lease_id = literal(secrets.token_hex(8)) + "-" + cast(Trial.id, String)
-    expires = now + timedelta(seconds=policy.lease_s)
-    leased = (
-        session.execute(
-            update(Trial)
-            .where(Trial.id.in_(pick.scalar_subquery()))
-            .values(
-                status=TrialStatus.leased,
-                attempts=Trial.attempts + 1,
-                lease_id=lease_id,
-                worker_id=worker_id,
-                lease_expires_at=expires,
-            )
-            .returning(Trial)
-            .execution_options(synchronize_session=False),
+    if by_campaigns:
+        pick = pick.where(Trial.campaign_id.in_(bindparam("campaign_ids", expanding=True)))
+    lease = (
+        update(Trial)
+        .where(Trial.id.in_(pick.scalar_subquery()))
+        .values(
+            status=TrialStatus.leased,
+            attempts=Trial.attempts + 1,
+            lease_id=bindparam("lease_prefix", type_=String) + cast(Trial.id, String),
+            worker_id=bindparam("worker_id"),
+            lease_expires_at=bindparam("expires"),
         )
-        .scalars()
-        .all()
+        .returning(*_LEASED)
     )
-    if not leased:
-        return []
-    session.execute(
-        insert(TrialAttempt),
-        [
-            {
-                "trial_id": trial.id,
-                "attempt": trial.attempts,
-                "lease_id": trial.lease_id,
-                "worker_id": worker_id,
-                "outcome": AttemptOutcome.running,
-                "started_at": now,
-            }
-            for trial in leased
-        ],
+    if dialect != "postgresql":
+        return _ClaimStatements(seen, lease, None)
+    worker = seen.cte("seen")
+    leased = lease.where(exists(select(worker.c.id))).cte("leased")
+    attempts = insert(TrialAttempt).from_select(
+        _ATTEMPT_COLUMNS,
+        select(
+            leased.c.id,
+            leased.c.attempts,
+            leased.c.lease_id,
+            bindparam("worker_id", type_=TrialAttempt.worker_id.type),
+            bindparam("outcome", type_=TrialAttempt.outcome.type),
+            bindparam("now", type_=TrialAttempt.started_at.type),
+        ),
     )
-    specs = session.execute(
-        select(Campaign.id, Campaign.spec).where(
-            Campaign.id.in_({trial.campaign_id for trial in leased})
-        )
+    in_one = (
+        select(*leased.c, Campaign.spec)
+        .select_from(worker)
+        .outerjoin(leased, true())
+        .outerjoin(Campaign, Campaign.id == leased.c.campaign_id)
+        .add_cte(attempts.cte("attempts"))
     )
-    work = {
-        campaign_id: (Task.model_validate(spec["task"]), FitnessWeights(**spec["weights"]))
-        for campaign_id, spec in specs
-    }
-    return [
-        ClaimedTrial(
-            trial_id=trial.id,
-            lease_id=str(trial.lease_id),
-            attempt=trial.attempts,
-            lease_expires_at=expires,
-            lease_s=policy.lease_s,
-            campaign_id=trial.campaign_id,
-            run_key=trial.run_key,
-            iteration=trial.iteration,
-            policy_index=trial.policy_index,
-            seed=trial.seed,
-            values=trial.values,
-            task=work[trial.campaign_id][0],
-            weights=work[trial.campaign_id][1],
-        )
-        for trial in sorted(leased, key=lambda t: t.id)
-    ]
+    return _ClaimStatements(seen, lease, in_one)
 
 
 def _current_attempt(session: Session, trial_id: int, lease_id: str) -> tuple[Trial, TrialAttempt]:
