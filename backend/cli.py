@@ -207,19 +207,34 @@ def openapi() -> None:
 def serve(
     host: Annotated[str | None, typer.Option(help="bind address")] = None,
     port: Annotated[int | None, typer.Option(help="port")] = None,
+    processes: Annotated[
+        int, typer.Option(min=1, help="server processes on one PostgreSQL database")
+    ] = 1,
 ) -> None:
-    """Run the API server (migrates on start)."""
+    """Run the API server (migrates and recovers on start, once for all its processes)."""
     import uvicorn
 
-    from backend.main import create_app
+    from backend.db.session import is_sqlite
+    from backend.logs import log_config
+    from backend.main import create_app, prepare_database
 
     settings = get_settings()
-    from backend.logs import log_config
-
+    where = {"host": host or settings.host, "port": port or settings.port}
+    if processes == 1:
+        uvicorn.run(create_app(settings), **where, log_config=log_config())
+        return
+    if is_sqlite(settings.database_url):
+        raise fail(
+            "--processes > 1 needs PostgreSQL: SQLite takes one writer at a time, so more "
+            "processes only queue on its lock; set STRIDELAB_DATABASE_URL=postgresql+psycopg://..."
+        )
+    prepare_database(settings)  # once, before the processes start: they skip it
+    os.environ["STRIDELAB_PREPARE_ON_START"] = "false"
     uvicorn.run(
-        create_app(settings),
-        host=host or settings.host,
-        port=port or settings.port,
+        "backend.main:create_app",
+        factory=True,
+        workers=processes,
+        **where,
         log_config=log_config(),
     )
 

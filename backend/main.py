@@ -228,7 +228,8 @@ async def _sweep_forever(settings: Settings) -> None:
             log.exception("the lease sweep failed; it runs again in %s s", settings.expiry_sweep_s)
 
 
-def _startup(settings: Settings) -> None:
+def prepare_database(settings: Settings) -> None:
+    """Migrate (if ``migrate_on_start``) and finish what a crash interrupted (recovery)."""
     if settings.migrate_on_start:
         upgrade(settings.database_url)
     with session_scope(settings.database_url) as session:
@@ -240,7 +241,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
     @asynccontextmanager
     async def lifespan(_: FastAPI) -> AsyncIterator[None]:
-        await run_in_threadpool(_startup, settings)
+        if settings.prepare_on_start:
+            await run_in_threadpool(prepare_database, settings)
         sweeper = asyncio.create_task(_sweep_forever(settings))
         try:
             yield

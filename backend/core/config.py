@@ -52,6 +52,11 @@ class Settings(BaseSettings):
         description="The example campaign specs (*.yaml) the create form offers.",
     )
     migrate_on_start: bool = True
+    prepare_on_start: bool = Field(
+        default=True,
+        description="Migrate and recover at start-up; `serve --processes N` does it once, "
+        "before its processes start, and turns it off in them.",
+    )
     host: str = "127.0.0.1"
     port: int = 8000
 
