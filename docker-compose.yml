@@ -2,6 +2,8 @@
 #   STRIDELAB_WORKER_TOKEN=sl_$(openssl rand -hex 24) docker compose up --scale worker=8
 # `init` migrates, creates the first admin (password printed once, saved in the var volume) and
 # registers the worker token; workers reach the server over HTTP only (no database credentials).
+# The server runs 4 uvicorn processes on the one database (`stridelab serve --processes 4`); each
+# holds a pool of up to 30 connections, hence PostgreSQL's max_connections of 200.
 name: stridelab
 
 x-stridelab-image: &image
@@ -11,6 +13,7 @@ x-stridelab-image: &image
 services:
   db:
     image: postgres:15
+    command: ["postgres", "-c", "max_connections=200"]
     environment:
       POSTGRES_USER: stridelab
       POSTGRES_PASSWORD: stridelab
@@ -37,7 +40,7 @@ services:
 
   server:
     <<: *image
-    command: ["stridelab", "serve", "--host", "0.0.0.0", "--port", "8000"]
+    command: ["stridelab", "serve", "--host", "0.0.0.0", "--port", "8000", "--processes", "4"]
     environment:
       STRIDELAB_DATABASE_URL: postgresql+psycopg://stridelab:stridelab@db:5432/stridelab
       STRIDELAB_VAR_DIR: /var/stridelab

@@ -219,9 +219,9 @@ def serve(
     from backend.main import create_app, prepare_database
 
     settings = get_settings()
-    where = {"host": host or settings.host, "port": port or settings.port}
+    host, port = host or settings.host, port or settings.port
     if processes == 1:
-        uvicorn.run(create_app(settings), **where, log_config=log_config())
+        uvicorn.run(create_app(settings), host=host, port=port, log_config=log_config())
         return
     if is_sqlite(settings.database_url):
         raise fail(
@@ -234,7 +234,8 @@ def serve(
         "backend.main:create_app",
         factory=True,
         workers=processes,
-        **where,
+        host=host,
+        port=port,
         log_config=log_config(),
     )
 

@@ -1,4 +1,5 @@
-"""What the bench scripts share: best-of timing, the machine, and how a result is printed."""
+"""What the bench scripts share: best-of timing, the machine, a throwaway PostgreSQL database,
+bench tokens, and how a result is printed."""
 
 from __future__ import annotations
 
@@ -6,9 +7,20 @@ import argparse
 import json
 import os
 import platform
+import secrets
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from typing import Any
+
+import psycopg
+from sqlalchemy.engine import make_url
+
+from backend.db.enums import Role, TokenKind
+from backend.db.session import engine_for, session_scope
+from backend.services import auth
+
+PG_ADMIN_URL = "postgresql://postgres@127.0.0.1:5432/test"
 
 
 def timing_arguments(doc: str | None, duration_s: float, repeats: int) -> argparse.Namespace:
@@ -45,3 +57,33 @@ def report(result: dict[str, Any], as_json: bool) -> None:
         return
     for key, value in result.items():
         print(f"{key:>40}: {value}")
+
+
+@contextmanager
+def throwaway_pg_database(database_url: str | None) -> Iterator[str]:
+    """``database_url``, or a new PostgreSQL database (at PG_ADMIN_URL's server) dropped after."""
+    if database_url is not None:
+        yield database_url
+        return
+    name = f"stridelab_bench_{secrets.token_hex(4)}"
+    with psycopg.connect(PG_ADMIN_URL, autocommit=True) as connection:
+        connection.execute(f'CREATE DATABASE "{name}"')
+    url = make_url(PG_ADMIN_URL).set(drivername="postgresql+psycopg", database=name)
+    rendered = url.render_as_string(hide_password=False)
+    try:
+        yield rendered
+    finally:
+        engine_for(rendered).dispose()
+        with psycopg.connect(PG_ADMIN_URL, autocommit=True) as connection:
+            connection.execute(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)')
+
+
+def tokens(url: str) -> tuple[str, str]:
+    """API tokens of a new admin ("bench") and a new worker user ("bench-workers")."""
+    with session_scope(url) as session:
+        admin = auth.create_user(session, "bench", Role.admin, None)
+        worker = auth.create_user(session, "bench-workers", Role.worker, None)
+        return (
+            auth.issue_token(session, admin, "bench", TokenKind.api).token,
+            auth.issue_token(session, worker, "bench", TokenKind.api).token,
+        )

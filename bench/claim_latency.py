@@ -14,7 +14,7 @@ import statistics
 import time
 from typing import Any
 
-import psycopg
+from bench_common import throwaway_pg_database
 from sqlalchemy import insert, text
 from sqlalchemy.engine import make_url
 
@@ -26,7 +26,6 @@ from backend.schemas.spec import CampaignSpec
 from backend.services import auth, campaigns, queue
 
 POLICY = queue.QueuePolicy(lease_s=3600.0, max_attempts=3, max_proposals=2)
-PG_ADMIN_URL = "postgresql://postgres@127.0.0.1:5432/test"
 
 
 def fill(url: str, n_trials: int, n_claimers: int) -> list[int]:
@@ -112,20 +111,11 @@ def main() -> None:
     parser.add_argument("--database-url", help="default: a throwaway PostgreSQL database")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
-    name = f"stridelab_bench_{secrets.token_hex(4)}"
-    url = args.database_url
-    if url is None:
-        with psycopg.connect(PG_ADMIN_URL, autocommit=True) as connection:
-            connection.execute(f'CREATE DATABASE "{name}"')
-        url = make_url(PG_ADMIN_URL).set(drivername="postgresql+psycopg", database=name)
-        url = url.render_as_string(hide_password=False)
-    try:
-        result = measure(url, args.trials, args.claimers)
-    finally:
-        if args.database_url is None:
+    with throwaway_pg_database(args.database_url) as url:
+        try:
+            result = measure(url, args.trials, args.claimers)
+        finally:
             engine_for(url).dispose()
-            with psycopg.connect(PG_ADMIN_URL, autocommit=True) as connection:
-                connection.execute(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)')
     print(json.dumps(result) if args.json else "\n".join(f"{k}: {v}" for k, v in result.items()))
 
 

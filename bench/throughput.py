@@ -20,26 +20,14 @@ from typing import Any
 
 import httpx
 import yaml
+from bench_common import tokens
 
-from backend.db.enums import Role, TokenKind
 from backend.db.migrate import upgrade
-from backend.db.session import session_scope
-from backend.services import auth
 from sim_worker.worker import run_claimed
 
 ROOT = Path(__file__).resolve().parents[1]
 STRIDELAB = ROOT / ".venv" / "bin" / "stridelab"
 PORT = 8765
-
-
-def tokens(url: str) -> tuple[str, str]:
-    with session_scope(url) as session:
-        admin = auth.create_user(session, "bench", Role.admin, None)
-        worker = auth.create_user(session, "bench-workers", Role.worker, None)
-        return (
-            auth.issue_token(session, admin, "bench", TokenKind.api).token,
-            auth.issue_token(session, worker, "bench", TokenKind.api).token,
-        )
 
 
 def through_server(folder: Path, spec: dict[str, Any], n_workers: int) -> dict[str, Any]:
