@@ -38,7 +38,7 @@ from backend.api.routes import (
 )
 from backend.core.config import Settings, get_settings
 from backend.db.migrate import upgrade
-from backend.db.session import session_scope
+from backend.db.session import SESSION_SLOTS, session_scope
 from backend.engine import EngineError
 from backend.services import auth as auth_service
 from backend.services import campaigns as campaign_service
@@ -240,7 +240,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     settings = settings or get_settings()
 
     @asynccontextmanager
-    async def lifespan(_: FastAPI) -> AsyncIterator[None]:
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        app.state.session_slots = asyncio.Semaphore(SESSION_SLOTS)  # of this event loop
         if settings.prepare_on_start:
             await run_in_threadpool(prepare_database, settings)
         sweeper = asyncio.create_task(_sweep_forever(settings))
@@ -261,6 +262,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         lifespan=lifespan,
     )
     app.state.settings = settings
+    app.state.session_slots = asyncio.Semaphore(SESSION_SLOTS)
     app.state.login_throttle = auth_service.LoginThrottle(
         settings.login_failures_per_user,
         settings.login_failures_per_client,

@@ -18,6 +18,7 @@ import statistics
 import subprocess
 import tempfile
 import time
+from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -52,6 +53,7 @@ class Tally:
     claims: list[tuple[float, float]] = field(default_factory=list)
     empty_claims: int = 0
     refused: int = 0
+    server_errors: dict[str, int] = field(default_factory=dict)
     cpu_s: float = 0.0
 
 
@@ -73,22 +75,44 @@ def metrics(rng: random.Random) -> dict[str, Any]:
     ).model_dump(mode="json")
 
 
+async def post(api: httpx.AsyncClient, tally: Tally, path: str, body: Any) -> httpx.Response:
+    """POST, retrying a 5xx answer or a dropped connection as the real worker does."""
+    while True:
+        try:
+            answer = await api.post(path, json=body)
+        except httpx.TransportError as error:
+            kind = type(error).__name__
+        else:
+            if answer.status_code < 500:
+                return answer
+            kind = f"HTTP {answer.status_code}"
+        tally.server_errors[kind] = tally.server_errors.get(kind, 0) + 1
+        await asyncio.sleep(0.2)
+
+
+def taken(answer: httpx.Response) -> Any:
+    """The answer's JSON; an unexpected refusal stops the bench with its text."""
+    if answer.status_code >= 400:
+        raise RuntimeError(f"HTTP {answer.status_code} {answer.request.url}: {answer.text}")
+    return answer.json()
+
+
 async def light_worker(
     api: httpx.AsyncClient, tally: Tally, hold_s: float, stop_at: float, extra: dict[str, Any]
 ) -> None:
     """Claim, hold ``hold_s``, post the result with the next claim, until ``stop_at``."""
     rng = random.Random()
-    answer = await api.post("/api/workers", json={"name": "light", "hostname": "bench"})
-    claim = {"worker_id": answer.raise_for_status().json()["id"], "limit": 1, **extra}
+    answer = await post(api, tally, "/api/workers", {"name": "light", "hostname": "bench"})
+    claim = {"worker_id": taken(answer)["id"], "limit": 1, **extra}
     claimed: list[dict[str, Any]] = []
     while True:
         if not claimed:
             if time.time() >= stop_at:
                 return
             began = time.time()
-            answer = await api.post("/api/queue/claim", json=claim)
+            answer = await post(api, tally, "/api/queue/claim", claim)
             tally.claims.append((began, time.time() - began))
-            claimed = answer.raise_for_status().json()
+            claimed = taken(answer)
             if not claimed:
                 tally.empty_claims += 1
                 await asyncio.sleep(0.05 if not extra else 0.0)
@@ -98,17 +122,15 @@ async def light_worker(
         last = time.time() >= stop_at
         body = {"lease_id": trial["lease_id"], "metrics": metrics(rng)}
         began = time.time()
-        answer = await api.post(
-            f"/api/queue/trials/{trial['trial_id']}/result",
-            json=body if last else {**body, "claim": claim},
-        )
+        path = f"/api/queue/trials/{trial['trial_id']}/result"
+        answer = await post(api, tally, path, body if last else {**body, "claim": claim})
         if answer.status_code == 409:
             tally.refused += 1
             continue
         tally.results_at.append(time.time())
         if not last:
             tally.claims.append((began, time.time() - began))
-        claimed = answer.raise_for_status().json()["claimed"]
+        claimed = taken(answer)["claimed"]
         if last:
             return
 
@@ -213,6 +235,7 @@ def measure_round(
         "client_cpu_ms_per_trial": round(1e3 * sum(t.cpu_s for t in tallies) / max(1, results), 3),
         "idle_claims": sum(t.empty_claims for t in tallies),
         "refused_results": sum(t.refused for t in tallies),
+        "server_errors_retried": dict(sum((Counter(t.server_errors) for t in tallies), Counter())),
         "results": results,
         "mean_claim_ms": round(1e3 * statistics.fmean(latencies), 2) if latencies else None,
     }

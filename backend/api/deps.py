@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import AsyncIterator, Callable
 from typing import Annotated
 
 from fastapi import Depends, HTTPException, Path, Query, Request, status
+from fastapi.concurrency import run_in_threadpool
 from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
 from sqlalchemy.orm import Session
 
@@ -26,11 +27,25 @@ def get_settings(request: Request) -> Settings:
     return settings
 
 
-def get_session(request: Request) -> Iterator[Session]:
-    """One transaction per request: committed when the route returns, rolled back if it raises."""
-    factory = session_factory(get_settings(request).database_url)
-    with factory() as session, session.begin():
-        yield session
+async def get_session(request: Request) -> AsyncIterator[Session]:
+    """One transaction per request: committed when the route returns, rolled back if it raises.
+
+    At most ``SESSION_SLOTS`` requests hold a session at once (app.state.session_slots); the
+    others wait here, on the event loop, holding neither a thread nor a connection. Without the
+    bound, more requests than the pool has connections fill every worker thread with waits for a
+    connection while the sessions that hold the connections wait for a thread to commit: a
+    deadlock that the pool's 30 s timeout breaks with 500s (bench/server_capacity.py, W = 128).
+    """
+    async with request.app.state.session_slots:
+        session = session_factory(get_settings(request).database_url)()
+        try:
+            yield session
+            await run_in_threadpool(session.commit)
+        except BaseException:
+            await run_in_threadpool(session.rollback)
+            raise
+        finally:
+            await run_in_threadpool(session.close)
 
 
 SettingsDep = Annotated[Settings, Depends(get_settings)]
