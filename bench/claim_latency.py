@@ -33,7 +33,9 @@ def fill(url: str, n_trials: int, n_claimers: int) -> list[int]:
     upgrade(url)
     with session_scope(url) as session:
         user = auth.create_user(session, f"bench-{secrets.token_hex(3)}", Role.worker, None)
-        spec = CampaignSpec(name="bench", algorithm="pg", n_iter=1)
+        spec = CampaignSpec.model_validate(
+            {"name": "bench", "algorithm": "pg", "n_iter": 1, "rewalks": 0}
+        )
         campaign = campaigns.create_from_spec(session, spec, user.id)
         campaigns.start(session, campaign)
         template = session.query(Trial).filter_by(campaign_id=campaign.id).first()
