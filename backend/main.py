@@ -38,7 +38,7 @@ from backend.api.routes import (
 )
 from backend.core.config import Settings, get_settings
 from backend.db.migrate import upgrade
-from backend.db.session import session_scope
+from backend.db.session import SESSION_SLOTS, session_scope
 from backend.engine import EngineError
 from backend.services import auth as auth_service
 from backend.services import campaigns as campaign_service
@@ -229,7 +229,8 @@ async def _sweep_forever(settings: Settings) -> None:
             log.exception("the lease sweep failed; it runs again in %s s", settings.expiry_sweep_s)
 
 
-def _startup(settings: Settings) -> None:
+def prepare_database(settings: Settings) -> None:
+    """Migrate (if ``migrate_on_start``) and finish what a crash interrupted (recovery)."""
     if settings.migrate_on_start:
         upgrade(settings.database_url)
     with session_scope(settings.database_url) as session:
@@ -240,8 +241,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     settings = settings or get_settings()
 
     @asynccontextmanager
-    async def lifespan(_: FastAPI) -> AsyncIterator[None]:
-        await run_in_threadpool(_startup, settings)
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        app.state.session_slots = asyncio.Semaphore(SESSION_SLOTS)  # of this event loop
+        if settings.prepare_on_start:
+            await run_in_threadpool(prepare_database, settings)
         sweeper = asyncio.create_task(_sweep_forever(settings))
         listener = start_listener(settings.database_url)
         try:
@@ -263,6 +266,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         lifespan=lifespan,
     )
     app.state.settings = settings
+    app.state.session_slots = asyncio.Semaphore(SESSION_SLOTS)
     app.state.login_throttle = auth_service.LoginThrottle(
         settings.login_failures_per_user,
         settings.login_failures_per_client,

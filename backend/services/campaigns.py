@@ -288,8 +288,10 @@ def recover(session: Session) -> int:
     """Finish any job a crash interrupted: take each uncounted result in (in the order they
     finished, as without the crash), then close and queue what is due. Idempotent."""
     active = (CampaignStatus.running, CampaignStatus.paused)
-    ids = list(session.scalars(select(Campaign.id).where(Campaign.status.in_(active))))
-    for campaign_id in ids:
+    ids = session.scalars(
+        select(Campaign.id).where(Campaign.status.in_(active)).order_by(Campaign.id)
+    ).all()
+    for campaign_id in ids:  # locked in id order, as every multi-campaign job does (no deadlock)
         campaign = lock_campaign(session, campaign_id)
         pending = session.scalars(
             select(Trial)
