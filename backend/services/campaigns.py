@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import hashlib
 from collections import defaultdict
+from dataclasses import dataclass
 from statistics import fmean, pstdev
 
 from sqlalchemy import select, update
@@ -35,6 +36,7 @@ from backend.engine import (
     IterationReport,
     Optimizer,
     Policy,
+    RunInfo,
     optimizer_class,
     restore,
 )
@@ -211,6 +213,7 @@ def record_fitness(session: Session, campaign: Campaign, trial: Trial) -> None:
     assert trial.fitness is not None and not trial.counted
     assert trial.status == TrialStatus.succeeded
     engine = load_engine(campaign)
+    before = _Asked.of(engine)
     trial.counted = True
     if trial.purpose == TrialPurpose.rewalk:
         _record_rewalk(session, campaign, trial)
@@ -220,19 +223,39 @@ def record_fitness(session: Session, campaign: Campaign, trial: Trial) -> None:
         if campaign.best_fitness is None or trial.fitness > campaign.best_fitness:
             campaign.best_fitness = trial.fitness
     emit_trial(session, trial, fitness=trial.fitness, run=trial.run_key, iteration=trial.iteration)
-    advance(session, campaign, engine)
+    advance(session, campaign, engine, before)
 
 
-def advance(session: Session, campaign: Campaign, engine: Optimizer) -> list[IterationReport]:
-    """Close complete iterations, store their reports, queue what the engine asks; save state."""
+@dataclass(frozen=True)
+class _Asked:
+    """What the database mirrors of an optimiser: its runs and the policies it asks for."""
+
+    runs: tuple[RunInfo, ...]
+    policies: frozenset[PolicyKey]
+
+    @classmethod
+    def of(cls, engine: Optimizer) -> _Asked:
+        return cls(tuple(engine.runs), frozenset(_key(p) for p in engine.ask()))
+
+
+def advance(
+    session: Session, campaign: Campaign, engine: Optimizer, before: _Asked | None = None
+) -> list[IterationReport]:
+    """Close complete iterations, store their reports, queue what the engine asks; save state.
+
+    With ``before`` (the runs and asked policies already in the database), a step that closes
+    nothing and changes neither skips the runs' sync and the queueing (most results)."""
     reports = engine.step()
-    _sync_runs(session, campaign, engine)
+    changed = before is None or bool(reports) or _Asked.of(engine) != before
+    if changed:
+        _sync_runs(session, campaign, engine)
     for report in reports:
         _close_iteration(session, campaign, report)
         _queue_rewalks(session, campaign, report.run_id, report.iteration, report.x_after)
-    if not _finish_if_done(session, campaign, engine) and campaign.status in (
-        CampaignStatus.running,
-        CampaignStatus.paused,
+    if (
+        not _finish_if_done(session, campaign, engine)
+        and changed
+        and campaign.status in (CampaignStatus.running, CampaignStatus.paused)
     ):
         _queue_new_policies(session, campaign, engine.ask())
     campaign.engine_state = engine.state()
