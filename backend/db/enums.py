@@ -1,4 +1,5 @@
-"""The states and roles stored in the database (as strings)."""
+"""The states, kinds and roles stored in the database: each column holds its enum's values only
+(``backend.db.types.checked_enum``), and the API publishes each as a named enum."""
 
 from __future__ import annotations
 
@@ -81,3 +82,10 @@ class TokenKind(StrEnum):
     session = "session"  # from POST /api/auth/login, expires
     api = "api"  # for scripts and workers, until revoked
     playback = "playback"  # one playback file's link (``scope``), minutes; never a bearer token
+
+
+class RecordingKind(StrEnum):
+    """``sim_worker.recording.RecordingKind``'s values (sim_worker never imports backend)."""
+
+    simulated = "simulated"  # a simulated walk
+    commanded = "commanded"  # a kinematic replay of the open-loop targets (no physics)

@@ -25,10 +25,14 @@ from backend.db.enums import (
     AttemptOutcome,
     CampaignStatus,
     IterationStatus,
+    RecordingKind,
+    RobotKind,
+    Role,
+    TokenKind,
     TrialPurpose,
     TrialStatus,
 )
-from backend.db.types import BigKey, UTCDateTime, utcnow
+from backend.db.types import BigKey, UTCDateTime, checked_enum, utcnow
 
 NAMING = {
     "ix": "ix_%(column_0_label)s",
@@ -51,7 +55,7 @@ class User(Base):
     id: Mapped[int] = mapped_column(primary_key=True)
     username: Mapped[str] = mapped_column(String(64), unique=True)
     password_hash: Mapped[str | None] = mapped_column(String(255))  # None: token-only (workers)
-    role: Mapped[str] = mapped_column(String(16))
+    role: Mapped[Role] = mapped_column(checked_enum(Role, 16))
     active: Mapped[bool] = mapped_column(Boolean, default=True)
     created_at: Mapped[datetime] = mapped_column(default=utcnow)
 
@@ -63,7 +67,7 @@ class ApiToken(Base):
     id: Mapped[int] = mapped_column(primary_key=True)
     user_id: Mapped[int] = mapped_column(ForeignKey("users.id", ondelete="CASCADE"), index=True)
     name: Mapped[str] = mapped_column(String(64))
-    kind: Mapped[str] = mapped_column(String(16))
+    kind: Mapped[TokenKind] = mapped_column(checked_enum(TokenKind, 16))
     token_sha256: Mapped[str] = mapped_column(String(64), unique=True)
     prefix: Mapped[str] = mapped_column(String(12))  # shown in listings to tell tokens apart
     created_at: Mapped[datetime] = mapped_column(default=utcnow)
@@ -99,10 +103,12 @@ class Campaign(Base):
     __tablename__ = "campaigns"
     id: Mapped[int] = mapped_column(primary_key=True)
     name: Mapped[str] = mapped_column(String(200))
-    status: Mapped[str] = mapped_column(String(16), default=CampaignStatus.draft, index=True)
+    status: Mapped[CampaignStatus] = mapped_column(
+        checked_enum(CampaignStatus, 16), default=CampaignStatus.draft, index=True
+    )
     status_reason: Mapped[str | None] = mapped_column(Text)  # why the server paused it
     algorithm: Mapped[str] = mapped_column(String(8))
-    robot_kind: Mapped[str] = mapped_column(String(16))
+    robot_kind: Mapped[RobotKind] = mapped_column(checked_enum(RobotKind, 16))
     robot_id: Mapped[int | None] = mapped_column(ForeignKey("robots.id"), index=True)
     seed: Mapped[int] = mapped_column(BigInteger)
     spec: Mapped[JsonDict]
@@ -155,7 +161,9 @@ class Iteration(Base):
     campaign_id: Mapped[int] = mapped_column(ForeignKey("campaigns.id", ondelete="CASCADE"))
     run_key: Mapped[int] = mapped_column(Integer)
     iteration: Mapped[int] = mapped_column(Integer)
-    status: Mapped[str] = mapped_column(String(16), default=IterationStatus.open)
+    status: Mapped[IterationStatus] = mapped_column(
+        checked_enum(IterationStatus, 16), default=IterationStatus.open
+    )
     n_policies: Mapped[int] = mapped_column(Integer)
     mean_fitness: Mapped[float | None] = mapped_column(Float)
     best_fitness: Mapped[float | None] = mapped_column(Float)
@@ -193,10 +201,12 @@ class Trial(Base):
     run_key: Mapped[int] = mapped_column(Integer)
     iteration: Mapped[int] = mapped_column(Integer)
     # policy: policy_index is m of {}_mX^i; rewalk: the re-walk's index k, iteration i for X^i
-    purpose: Mapped[str] = mapped_column(String(8), default=TrialPurpose.policy)
+    purpose: Mapped[TrialPurpose] = mapped_column(
+        checked_enum(TrialPurpose, 8), default=TrialPurpose.policy
+    )
     policy_index: Mapped[int] = mapped_column(Integer)
     proposal: Mapped[int] = mapped_column(Integer, default=0)  # fresh trials of the same policy
-    status: Mapped[str] = mapped_column(String(24))
+    status: Mapped[TrialStatus] = mapped_column(checked_enum(TrialStatus, 24))
     values: Mapped[JsonDict]  # the full parameter set to run
     perturbation: Mapped[JsonDict]  # per learned parameter: -1, 0 or +1 (times eps)
     seed: Mapped[int] = mapped_column(BigInteger)
@@ -226,7 +236,9 @@ class TrialAttempt(Base):
     attempt: Mapped[int] = mapped_column(Integer)
     lease_id: Mapped[str] = mapped_column(String(36), unique=True)
     worker_id: Mapped[int | None] = mapped_column(ForeignKey("workers.id"), index=True)
-    outcome: Mapped[str] = mapped_column(String(16), default=AttemptOutcome.running)
+    outcome: Mapped[AttemptOutcome] = mapped_column(
+        checked_enum(AttemptOutcome, 16), default=AttemptOutcome.running
+    )
     error: Mapped[str | None] = mapped_column(Text)
     started_at: Mapped[datetime] = mapped_column(default=utcnow)
     ended_at: Mapped[datetime | None]
@@ -238,7 +250,7 @@ class Recording(Base):
     __tablename__ = "recordings"
     id: Mapped[int] = mapped_column(primary_key=True)
     trial_id: Mapped[int] = mapped_column(ForeignKey("trials.id", ondelete="CASCADE"), unique=True)
-    kind: Mapped[str] = mapped_column(String(16))
+    kind: Mapped[RecordingKind] = mapped_column(checked_enum(RecordingKind, 16))
     data: Mapped[bytes] = mapped_column(LargeBinary)
     size_bytes: Mapped[int] = mapped_column(Integer)
     duration_s: Mapped[float] = mapped_column(Float)

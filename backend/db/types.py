@@ -1,11 +1,14 @@
-"""Column types shared by the models: timezone-aware UTC timestamps on SQLite and PostgreSQL."""
+"""Column types shared by the models: timezone-aware UTC timestamps and checked enums, on SQLite
+and PostgreSQL."""
 
 from __future__ import annotations
 
+import re
 from datetime import UTC, datetime
+from enum import StrEnum
 from typing import Any
 
-from sqlalchemy import BigInteger, DateTime, Integer
+from sqlalchemy import BigInteger, DateTime, Enum, Integer
 from sqlalchemy.engine import Dialect
 from sqlalchemy.types import TypeDecorator
 
@@ -36,3 +39,20 @@ class UTCDateTime(TypeDecorator[datetime]):
             return None
         assert isinstance(value, datetime)
         return value.replace(tzinfo=UTC) if value.tzinfo is None else value.astimezone(UTC)
+
+
+def checked_enum(enum: type[StrEnum], length: int) -> Enum:
+    """A StrEnum stored as its values in a VARCHAR(length) that a CHECK constraint holds to them.
+
+    Not a native PostgreSQL ENUM: the same column and constraint on SQLite and PostgreSQL, and a
+    new value is a plain migration (the constraint redrawn), not an ALTER TYPE. The constraint is
+    named after the enum (``ck_trials_trial_status``)."""
+    return Enum(
+        enum,
+        name=re.sub(r"(?<!^)(?=[A-Z])", "_", enum.__name__).lower(),
+        native_enum=False,
+        create_constraint=True,
+        length=length,
+        validate_strings=True,
+        values_callable=lambda members: [m.value for m in members],
+    )

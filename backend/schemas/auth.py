@@ -7,9 +7,9 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from backend.db.enums import Role, TokenKind
 from backend.schemas.common import Line, OrmModel
 
-RoleName = Literal["admin", "scientist", "operator", "viewer", "worker"]
 MIN_PASSWORD_CHARS = 8  # the one rule, for the API and the CLI
 MAX_PASSWORD_CHARS = 256
 
@@ -23,7 +23,7 @@ class LoginRequest(BaseModel):
 class UserOut(OrmModel):
     id: int
     username: str
-    role: RoleName
+    role: Role
     active: bool
     created_at: datetime
 
@@ -41,14 +41,14 @@ class UserCreate(BaseModel):
     password: Line | None = Field(
         default=None, min_length=MIN_PASSWORD_CHARS, max_length=MAX_PASSWORD_CHARS
     )
-    role: RoleName
+    role: Role
 
 
 class UserPatch(BaseModel):
     """An admin changes a user's role or disables (re-enables) the account."""
 
     model_config = ConfigDict(extra="forbid")
-    role: RoleName | None = None
+    role: Role | None = None
     active: bool | None = None
 
 
@@ -60,7 +60,7 @@ class TokenCreate(BaseModel):
     for_new_user: str | None = Field(
         default=None, min_length=1, max_length=64, pattern=r"^[A-Za-z0-9_.@-]+$"
     )
-    role: RoleName | None = Field(default=None, description="role of for_new_user")
+    role: Role | None = Field(default=None, description="role of for_new_user")
 
 
 class TokenOut(OrmModel):
@@ -70,7 +70,7 @@ class TokenOut(OrmModel):
     user_id: int
     username: str | None = Field(default=None, description="the owner's user name")
     name: str
-    kind: str
+    kind: TokenKind
     prefix: str
     created_at: datetime
     expires_at: datetime | None

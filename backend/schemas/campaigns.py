@@ -3,23 +3,37 @@
 from __future__ import annotations
 
 from datetime import datetime
-from typing import Any, Literal
+from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, computed_field
 
+from backend.db.enums import (
+    AttemptOutcome,
+    CampaignStatus,
+    IterationStatus,
+    RecordingKind,
+    RobotKind,
+    TrialPurpose,
+    TrialStatus,
+)
+from backend.engine import IterationReport
 from backend.schemas.common import Line, OrmModel, Text
+from backend.schemas.metrics import TrialMetricsOut
+from backend.schemas.spec import CampaignSpec
 
 
 class CampaignOut(OrmModel):
     id: int
     name: str
-    status: Literal["draft", "running", "paused", "finished", "cancelled"]
+    status: CampaignStatus
     status_reason: str | None
     algorithm: Literal["pg", "pgpr"]
-    robot_kind: Literal["simulated", "real"]
+    robot_kind: RobotKind
     robot_id: int | None
     seed: int
-    spec: dict[str, Any]
+    spec: CampaignSpec = Field(
+        description="as created; fields added since are at their defaults in older campaigns"
+    )
     owner_id: int
     study_id: int | None = None
     experiments: int = Field(description="trials counted so far")
@@ -35,6 +49,10 @@ class CampaignOut(OrmModel):
     created_at: datetime
     started_at: datetime | None
     finished_at: datetime | None
+
+    @computed_field(description="walks of each X^i on held-out seeds: the spec's, or the default")
+    def rewalks(self) -> int:
+        return self.spec.rewalk_count
 
 
 class CampaignAction(BaseModel):
@@ -61,12 +79,12 @@ class IterationOut(OrmModel):
     id: int
     run_key: int
     iteration: int
-    status: Literal["open", "closed"]
+    status: IterationStatus
     n_policies: int
     mean_fitness: float | None
     best_fitness: float | None
     experiments: int | None = Field(description="cumulative, at close")
-    report: dict[str, Any] | None = Field(description="the engine's IterationReport")
+    report: IterationReport | None = Field(description="the engine's report, once closed")
     opened_at: datetime
     closed_at: datetime | None
     x_fitness: float | None = Field(
@@ -82,7 +100,7 @@ class TrialOut(OrmModel):
     iteration: int
     policy_index: int
     proposal: int
-    status: str
+    status: TrialStatus
     values: dict[str, float]
     perturbation: dict[str, int]
     seed: int
@@ -90,12 +108,15 @@ class TrialOut(OrmModel):
     failures: int
     worker_id: int | None
     lease_expires_at: datetime | None
-    metrics: dict[str, Any] | None
+    metrics: TrialMetricsOut | None = Field(
+        description="a simulated walk's, or a real trial's applied score"
+    )
     fitness: float | None
     error: str | None
     counted: bool
-    purpose: Literal["policy", "rewalk"] = Field(
-        default="policy", description="policy: told to the engine; rewalk: X^i itself, apart"
+    purpose: TrialPurpose = Field(
+        default=TrialPurpose.policy,
+        description="policy: told to the engine; rewalk: X^i itself, apart",
     )
     created_at: datetime
     finished_at: datetime | None
@@ -128,7 +149,7 @@ class RobotOut(OrmModel):
 class AttemptOut(OrmModel):
     attempt: int
     worker_id: int | None
-    outcome: Literal["running", "succeeded", "expired", "failed", "released"]
+    outcome: AttemptOutcome
     error: str | None
     started_at: datetime
     ended_at: datetime | None
@@ -138,7 +159,7 @@ class TrialPathOut(BaseModel):
     """A walk seen from above (metres, the world's x and y): what the 2D plot draws."""
 
     trial_id: int
-    kind: str = Field(description="the recording's kind (a simulated walk or a commanded gait)")
+    kind: RecordingKind = Field(description="a simulated walk, or the commanded gait replayed")
     com_xy_m: list[tuple[float, float]] = Field(description="the centre of mass, frame by frame")
     intended_path_xy_m: list[tuple[float, float]] = Field(description="the task's path")
     e_m: float | None = Field(description="the trial's final distance from the path (metrics)")

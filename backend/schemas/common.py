@@ -28,4 +28,8 @@ Weight = Annotated[float, Field(ge=0, le=MAX_WEIGHT, allow_inf_nan=False)]
 
 
 class OrmModel(BaseModel):
-    model_config = ConfigDict(from_attributes=True)
+    """A response read from ORM rows; every field is always sent (required in the OpenAPI)."""
+
+    model_config = ConfigDict(
+        from_attributes=True, json_schema_serialization_defaults_required=True
+    )

@@ -1,14 +1,16 @@
-"""Operator scoring of real-robot trials: the campaign's real-fitness spec, entries and answers."""
+"""Operator scoring of real-robot trials: entries, the trials as the operator sees them, answers."""
 
 from __future__ import annotations
 
 from datetime import datetime
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, Strict, ValidationInfo, field_validator
+from pydantic import BaseModel, ConfigDict, Field, Strict
 
+from backend.db.enums import CampaignStatus, TrialStatus
 from backend.schemas.campaigns import RobotOut
-from backend.schemas.common import MAX_WEIGHT, OrmModel, Text, Weight
+from backend.schemas.common import OrmModel, Text
+from backend.schemas.spec import RealScoring
 
 # A JSON number only: "1.5" (a string) or true are refused, NaN and infinities too.
 Number = Annotated[float, Strict(), Field(allow_inf_nan=False)]
@@ -22,41 +24,6 @@ IdempotencyKey = Annotated[
         "scores once",
     ),
 ]
-
-
-# Bounded so that every term of the real fitness stays finite (|F| <= 3e12).
-StabilityBound = Annotated[float, Field(ge=-MAX_WEIGHT, le=MAX_WEIGHT, allow_inf_nan=False)]
-
-
-class RealScoring(BaseModel):
-    """A real trial's fitness: ``distance_weight_per_m * distance_m + stability_weight *
-    stability - fall_penalty * fell``, the stability judged on [stability_min, stability_max]."""
-
-    model_config = ConfigDict(extra="forbid")
-
-    stability_min: StabilityBound = 0.0
-    stability_max: StabilityBound = Field(default=10.0, validate_default=True)
-    stability_step: float | None = Field(
-        default=None,
-        gt=0,
-        le=1e6,
-        allow_inf_nan=False,
-        description="the scale's step (0.5: 7 or 7.5, not 7.3); null: any value on the scale",
-    )
-    distance_weight_per_m: Weight = 10.0
-    stability_weight: Weight = 5.0
-    fall_penalty: Weight = 10.0
-    max_distance_m: float = Field(
-        default=10.0, gt=0, le=1000, allow_inf_nan=False, description="larger is refused"
-    )
-
-    @field_validator("stability_max")
-    @classmethod
-    def _scale(cls, stability_max: float, info: ValidationInfo) -> float:
-        stability_min = info.data.get("stability_min")
-        if stability_min is not None and stability_max <= stability_min:
-            raise ValueError("must be greater than stability_min")
-        return stability_max
 
 
 class ScoreIn(BaseModel):
@@ -113,7 +80,7 @@ class OperatorTrialOut(BaseModel):
     position: int = Field(description="1-based place of this policy in its iteration")
     n_policies: int
     proposal: int = Field(description="0, then 1, 2... for runs repeated after an invalid one")
-    status: str
+    status: TrialStatus
     parameters: dict[str, float]
     task: dict[str, Any]
     task_text: str
@@ -144,7 +111,7 @@ class RobotCampaignOut(BaseModel):
 
     id: int
     name: str
-    status: Literal["draft", "running", "paused", "finished", "cancelled"]
+    status: CampaignStatus
     status_reason: str | None
     iteration: int
     n_iter: int

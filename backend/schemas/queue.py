@@ -7,6 +7,7 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from backend.db.enums import TrialStatus
 from backend.schemas.common import Id, Line, Text
 from sim_worker.metrics import TrialMetrics
 
@@ -49,7 +50,7 @@ class LeaseRequest(BaseModel):
 class LeaseOut(BaseModel):
     trial_id: int
     lease_expires_at: datetime | None
-    status: str
+    status: TrialStatus
 
 
 class WorkerMetrics(TrialMetrics):

@@ -7,8 +7,7 @@ from typing import Annotated, Literal
 from pydantic import BaseModel, ConfigDict, Field
 
 from backend.schemas.common import Id, Index, Line
-from backend.schemas.operator import RealScoring
-from backend.schemas.spec import MAX_ETA, TaskIn
+from backend.schemas.spec import MAX_ETA, RealScoring, TaskIn
 
 
 def _straight_walk() -> TaskIn:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Literal, Self
+from typing import Annotated, Literal, Self
 
 from pydantic import (
     AliasChoices,
@@ -10,13 +10,13 @@ from pydantic import (
     ConfigDict,
     Field,
     ValidationInfo,
+    WithJsonSchema,
     field_validator,
     model_validator,
 )
 
 from backend.engine import EngineSpec, EngineSpecError, ParameterSpec
-from backend.schemas.common import LINE_PATTERN, Line, Weight
-from backend.schemas.operator import RealScoring
+from backend.schemas.common import LINE_PATTERN, MAX_WEIGHT, Line, Weight
 from backend.services.errors import BodyError
 from sim_worker.gait import GAIT_PARAMETERS, PARAMETERS_BY_NAME, GaitParameter
 from sim_worker.metrics import FitnessWeights as SimFitnessWeights
@@ -45,16 +45,20 @@ def gait_parameter(name: str) -> GaitParameter | None:
     return PARAMETERS_BY_NAME.get(name)
 
 
+# Left out (null) for the default; always a number once validated, so always one in a response.
+Filled = Annotated[float | None, WithJsonSchema({"type": "number"}, mode="serialization")]
+
+
 class ParameterIn(BaseModel):
     """One parameter; bounds and initial value default to the gait table, eps to 5% of the box."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", json_schema_serialization_defaults_required=True)
 
     name: Line = Field(max_length=64, description="a gait parameter, or <name>_left / <name>_right")
-    lower: float | None = Field(default=None, allow_inf_nan=False)
-    upper: float | None = Field(default=None, allow_inf_nan=False)
-    initial: float | None = Field(default=None, allow_inf_nan=False)
-    eps: float | None = Field(default=None, allow_inf_nan=False, description="absolute")
+    lower: Filled = Field(default=None, allow_inf_nan=False)
+    upper: Filled = Field(default=None, allow_inf_nan=False)
+    initial: Filled = Field(default=None, allow_inf_nan=False)
+    eps: Filled = Field(default=None, allow_inf_nan=False, description="absolute")
     learned: bool = True
 
     @field_validator("name")
@@ -97,10 +101,45 @@ def paper_parameters() -> list[ParameterIn]:
     return [ParameterIn(name=p.name, learned=p.name not in PAPER_FIXED) for p in GAIT_PARAMETERS]
 
 
+# Bounded so that every term of the real fitness stays finite (|F| <= 3e12).
+StabilityBound = Annotated[float, Field(ge=-MAX_WEIGHT, le=MAX_WEIGHT, allow_inf_nan=False)]
+
+
+class RealScoring(BaseModel):
+    """A real trial's fitness: ``distance_weight_per_m * distance_m + stability_weight *
+    stability - fall_penalty * fell``, the stability judged on [stability_min, stability_max]."""
+
+    model_config = ConfigDict(extra="forbid", json_schema_serialization_defaults_required=True)
+
+    stability_min: StabilityBound = 0.0
+    stability_max: StabilityBound = Field(default=10.0, validate_default=True)
+    stability_step: float | None = Field(
+        default=None,
+        gt=0,
+        le=1e6,
+        allow_inf_nan=False,
+        description="the scale's step (0.5: 7 or 7.5, not 7.3); null: any value on the scale",
+    )
+    distance_weight_per_m: Weight = 10.0
+    stability_weight: Weight = 5.0
+    fall_penalty: Weight = 10.0
+    max_distance_m: float = Field(
+        default=10.0, gt=0, le=1000, allow_inf_nan=False, description="larger is refused"
+    )
+
+    @field_validator("stability_max")
+    @classmethod
+    def _scale(cls, stability_max: float, info: ValidationInfo) -> float:
+        stability_min = info.data.get("stability_min")
+        if stability_min is not None and stability_max <= stability_min:
+            raise ValueError("must be greater than stability_min")
+        return stability_max
+
+
 class FitnessWeights(BaseModel):
     """Eq. (6): F = lambda_L L + lambda_P P (lambda_L per second: L is in seconds)."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", json_schema_serialization_defaults_required=True)
 
     lambda_L: Weight = SIM_WEIGHTS.lambda_L
     lambda_P: Weight = SIM_WEIGHTS.lambda_P
@@ -109,14 +148,16 @@ class FitnessWeights(BaseModel):
 class TaskIn(Task):
     """The simulator's Task, with every number finite (NaN is not refused by a comparison)."""
 
-    model_config = ConfigDict(allow_inf_nan=False)
+    model_config = ConfigDict(allow_inf_nan=False, json_schema_serialization_defaults_required=True)
 
 
 class CampaignSpec(BaseModel):
     """Everything a campaign needs. Parameters left out of ``parameters`` stay fixed at their
     default; leaving out ``parameters`` altogether gives the paper's section 6.1 set-up."""
 
-    model_config = ConfigDict(extra="forbid", populate_by_name=True)
+    model_config = ConfigDict(
+        extra="forbid", populate_by_name=True, json_schema_serialization_defaults_required=True
+    )
 
     name: str = Field(min_length=1, max_length=200, pattern=LINE_PATTERN)
     algorithm: Literal["pg", "pgpr"]

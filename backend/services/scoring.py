@@ -19,7 +19,9 @@ from sqlalchemy.orm import Session
 from backend.db.enums import CampaignStatus, RobotKind, TrialStatus
 from backend.db.models import Campaign, Iteration, Robot, Trial, TrialScore, User
 from backend.db.types import utcnow
-from backend.schemas.operator import Effect, InvalidIn, RealScoring, ScoreIn
+from backend.schemas.metrics import RealTrialMetrics
+from backend.schemas.operator import Effect, InvalidIn, ScoreIn
+from backend.schemas.spec import RealScoring
 from backend.services import campaigns
 from backend.services.errors import BodyError, Conflict
 from backend.services.events import emit_trial
@@ -402,18 +404,18 @@ def _add_score(
 
 def _set_score(trial: Trial, score: TrialScore, operator: User) -> None:
     """The trial's fitness and metrics: the entry's raw values, who entered it and when."""
-    assert score.fitness is not None
+    assert None not in (score.fitness, score.distance_m, score.stability)
     trial.fitness = score.fitness
-    trial.metrics = {
-        "distance_m": score.distance_m,
-        "stability": score.stability,
-        "fell": score.fell,
-        "fitness": score.fitness,
-        "operator": operator.username,
-        "note": score.note,
-        "scored_at": score.created_at.isoformat(),
-        "score_id": score.id,
-    }
+    trial.metrics = RealTrialMetrics(
+        distance_m=score.distance_m,
+        stability=score.stability,
+        fell=score.fell,
+        fitness=score.fitness,
+        operator=operator.username,
+        note=score.note,
+        scored_at=score.created_at,
+        score_id=score.id,
+    ).model_dump(mode="json")
 
 
 def _tell_if_complete(session: Session, campaign: Campaign, trial: Trial) -> bool:

@@ -4,8 +4,6 @@ import { createContext, useContext, useEffect, useState, type ReactNode } from "
 import { api, getToken, setToken, unwrap } from "./api/client";
 import type { Me } from "./api/types";
 
-export type Role = "admin" | "scientist" | "operator" | "viewer" | "worker";
-
 /** Who may do what in the dashboard; the server checks the same rules on every write. */
 /** Where a role lands after log-in: an operator on the operator page, everyone else on the list. */
 export function homeOf(role: string | undefined): string {

@@ -16,7 +16,8 @@ from backend.db.enums import CampaignStatus, Role, TrialStatus
 from backend.db.models import Campaign, Iteration, Trial, TrialScore
 from backend.db.session import session_scope
 from backend.main import create_app
-from backend.schemas.operator import RealScoring, ScoreIn
+from backend.schemas.operator import ScoreIn
+from backend.schemas.spec import RealScoring
 from backend.services import auth, queue, scoring
 from realrobot.support import LINE_TASK, Person, entry, next_trial, post
 

@@ -1,35 +1,18 @@
-/** API payloads -> the transforms' domain shapes (the one place that reads the engine's report). */
+/** API payloads -> the transforms' domain shapes (every API type comes from the generated schema). */
 import type { IterationSummary, ParameterBox, RunSummary, TrialPoint } from "../transforms/types";
-import type { Campaign, Iteration, Run, Trial } from "./types";
+import type { Campaign, Iteration, RealMetrics, Run, SimMetrics, Trial } from "./types";
 
 type Numbers = Record<string, number>;
 
-/** The fields of the engine's IterationReport that the dashboard reads (report is free JSON). */
-export interface IterationReport {
-  x_before: Numbers;
-  x_after: Numbers;
-  f_minus: Record<string, number | null>;
-  f_zero: Record<string, number | null>;
-  f_plus: Record<string, number | null>;
-  gradient: Numbers;
-  relevance: Record<string, number | null>;
-  relevant: string[];
-  frozen_now: string[];
-  split_into: number | null;
-}
-
-export function reportOf(iteration: Iteration): IterationReport | null {
-  return (iteration.report as IterationReport | null | undefined) ?? null;
-}
-
-function definedNumbers(values: Record<string, number | null> | undefined): Numbers {
+/** R^i(j) of the parameters that have an estimate (the report's null: not estimated yet). */
+function definedNumbers(values: Record<string, number | null>): Numbers {
   const out: Numbers = {};
-  for (const [name, value] of Object.entries(values ?? {})) if (value !== null) out[name] = value;
+  for (const [name, value] of Object.entries(values)) if (value !== null) out[name] = value;
   return out;
 }
 
 export function iterationSummary(iteration: Iteration): IterationSummary {
-  const report = reportOf(iteration);
+  const report = iteration.report;
   return {
     iteration: iteration.iteration,
     meanFitness: iteration.mean_fitness,
@@ -37,11 +20,11 @@ export function iterationSummary(iteration: Iteration): IterationSummary {
     experiments: iteration.n_policies,
     params: report?.x_before ?? {},
     paramsAfter: report?.x_after ?? {},
-    relevance: definedNumbers(report?.relevance),
+    relevance: report ? definedNumbers(report.relevance) : {},
     relevant: report?.relevant ?? [],
     frozenNow: report?.frozen_now ?? [],
-    xFitness: iteration.x_fitness ?? null,
-    xFitnessSd: iteration.x_fitness_sd ?? null,
+    xFitness: iteration.x_fitness,
+    xFitnessSd: iteration.x_fitness_sd,
   };
 }
 
@@ -56,28 +39,25 @@ export function runSummaries(runs: readonly Run[], iterations: readonly Iteratio
     label: run.name,
     splitIteration: run.forked_at_iteration,
     frozen: run.frozen,
-    x0Fitness: run.x0_fitness ?? null,
-    x0FitnessSd: run.x0_fitness_sd ?? null,
+    x0Fitness: run.x0_fitness,
+    x0FitnessSd: run.x0_fitness_sd,
     iterations: iterations.filter((it) => it.run_key === run.run_key).map(iterationSummary),
   }));
 }
 
-interface SpecParameter {
-  name: string;
-  lower: number;
-  upper: number;
-  learned: boolean;
-}
-
 /** The parameter boxes of a campaign's stored spec. */
 export function parameterBoxes(campaign: Campaign): ParameterBox[] {
-  const parameters = (campaign.spec.parameters as SpecParameter[] | undefined) ?? [];
-  return parameters.map(({ name, lower, upper, learned }) => ({ name, lower, upper, learned }));
+  return campaign.spec.parameters.map(({ name, lower, upper, learned }) => ({ name, lower, upper, learned }));
 }
 
-export function specNumber(campaign: Campaign, key: string, fallback: number): number {
-  const value = campaign.spec[key];
-  return typeof value === "number" ? value : fallback;
+/** A simulated walk's metrics; null before a result, and for a real trial. */
+export function simMetrics(trial: Trial): SimMetrics | null {
+  return trial.metrics && "d_re_m" in trial.metrics ? trial.metrics : null;
+}
+
+/** A real trial's applied entry; null before one, and for a simulated trial. */
+export function realMetrics(trial: Trial): RealMetrics | null {
+  return trial.metrics && "operator" in trial.metrics ? trial.metrics : null;
 }
 
 /** A policy trial as a scatter point (a fall is the simulator's `fell`, or the operator's). */

@@ -4,7 +4,7 @@ import { useEffect, useState } from "react";
 import { api, unwrap } from "./client";
 import type { paths } from "./schema";
 import { followEvents, type LiveState } from "./live";
-import type { CampaignSpec } from "./types";
+import type { CampaignSpecIn } from "./types";
 
 const REFRESH_MS = 400;
 
@@ -167,7 +167,7 @@ export function useCampaignAction(id: number) {
   });
 }
 
-export async function createCampaign(spec: CampaignSpec, start: boolean, studyId: number | null = null) {
+export async function createCampaign(spec: CampaignSpecIn, start: boolean, studyId: number | null = null) {
   const query = studyId === null ? { start } : { start, study_id: studyId };
   return api.POST("/api/campaigns", { body: spec, params: { query } });
 }

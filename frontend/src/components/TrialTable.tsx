@@ -1,25 +1,16 @@
 /** Trials with their status and fitness, and the columns that fit the campaign: a simulated walk's
  * metrics and playback, or a real trial's operator entry (distance, stability, fell, who, when). */
 import { Link } from "react-router-dom";
+import { realMetrics, simMetrics } from "../api/adapters";
 import type { Campaign, Trial } from "../api/types";
 import { StatusBadge } from "./bits";
 import { fmt, fmtDate } from "./format";
-
-const metric = (trial: Trial, key: string): number | null => {
-  const value = trial.metrics?.[key];
-  return typeof value === "number" ? value : null;
-};
-
-const text = (trial: Trial, key: string): string | null => {
-  const value = trial.metrics?.[key];
-  return typeof value === "string" && value !== "" ? value : null;
-};
 
 /** "yes (at 3.2 s)" when the simulator timed the fall, "yes" when it did not, "no", or "–" before a result. */
 export function fellText(trial: Trial): string {
   if (!trial.metrics) return "–";
   if (!trial.metrics.fell) return "no";
-  const at = metric(trial, "fall_time_s");
+  const at = simMetrics(trial)?.fall_time_s ?? null;
   return at === null ? "yes" : `yes (${fmt(at, 1)} s)`;
 }
 
@@ -69,7 +60,10 @@ export function TrialTable({
           </tr>
         </thead>
         <tbody>
-          {trials.map((t) => (
+          {trials.map((t) => {
+            const sim = simMetrics(t);
+            const entry = realMetrics(t);
+            return (
             <tr key={t.id} data-purpose={t.purpose}
               className={[best !== undefined && t.fitness !== null && t.fitness === best && t.purpose !== "rewalk" ? "highlight" : "", t.purpose === "rewalk" ? "rewalk" : ""].join(" ").trim()}>
               <td><Link to={`/trials/${t.id}`}>#{t.id}</Link></td>
@@ -81,25 +75,26 @@ export function TrialTable({
               <td className="num">{fmt(t.fitness)}</td>
               {real ? (
                 <>
-                  <td className="num">{fmt(metric(t, "distance_m"), 2)}</td>
-                  <td className="num">{metric(t, "stability") ?? "–"}</td>
+                  <td className="num">{fmt(entry?.distance_m, 2)}</td>
+                  <td className="num">{entry?.stability ?? "–"}</td>
                   <td>{fellText(t)}</td>
-                  <td>{text(t, "operator") ?? "–"}</td>
-                  <td>{fmtDate(text(t, "scored_at"))}</td>
-                  <td className="wrap">{text(t, "note") ?? ""}</td>
+                  <td>{entry?.operator || "–"}</td>
+                  <td>{fmtDate(entry?.scored_at)}</td>
+                  <td className="wrap">{entry?.note ?? ""}</td>
                 </>
               ) : (
                 <>
-                  <td className="num">{fmt(metric(t, "d_re_m"))}</td>
-                  <td className="num">{fmt(metric(t, "e_m"))}</td>
-                  <td className="num">{fmt(metric(t, "L"))}</td>
-                  <td className="num">{fmt(metric(t, "P"))}</td>
+                  <td className="num">{fmt(sim?.d_re_m)}</td>
+                  <td className="num">{fmt(sim?.e_m)}</td>
+                  <td className="num">{fmt(sim?.L)}</td>
+                  <td className="num">{fmt(sim?.P)}</td>
                   <td>{fellText(t)}</td>
                   <td>{t.status === "succeeded" ? <Link to={`/trials/${t.id}#playback`}>▶ 3D</Link> : "–"}</td>
                 </>
               )}
             </tr>
-          ))}
+            );
+          })}
         </tbody>
       </table>
     </div>

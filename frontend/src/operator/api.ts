@@ -10,7 +10,7 @@ export type RobotQueue = Schemas["RobotQueueOut"];
 export type Submission = Schemas["SubmissionOut"];
 export type ScoreEntry = Schemas["ScoreIn"];
 export type InvalidEntry = Schemas["InvalidIn"];
-export type Scoring = Schemas["RealScoring"];
+export type Scoring = Schemas["RealScoring-Output"];
 export type RobotCampaign = Schemas["RobotCampaignOut"];
 
 /** Another operator (or a robot-side script) may move the queue: poll it. */

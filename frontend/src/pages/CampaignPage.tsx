@@ -1,7 +1,7 @@
 /** One campaign: its learning, parameters, relevance, run tree, experiments, iterations and trials. */
 import { useState } from "react";
 import { Link, useParams } from "react-router-dom";
-import { parameterBoxes, runSummaries, specNumber, trialPoint } from "../api/adapters";
+import { parameterBoxes, runSummaries, trialPoint } from "../api/adapters";
 import { useCampaign, useCampaigns, useLearning, useLearningOf, useLive, usePagedTrials, usePolicyTrials, useTrials } from "../api/queries";
 import type { Campaign, Iteration, Run } from "../api/types";
 import { LiveDot, Progress, StatusBadge } from "../components/bits";
@@ -52,14 +52,9 @@ export function CampaignPage() {
   );
 }
 
-/** The spec's re-walks per X^i, as the server reads it (default 4 simulated, 0 real). */
-function rewalksOf(campaign: Campaign): number {
-  return specNumber(campaign, "rewalks", campaign.robot_kind === "simulated" ? 4 : 0);
-}
-
 function Stats({ campaign, run }: { campaign: Campaign; run: RunSummary | undefined }) {
   const k = parameterBoxes(campaign).filter((b) => b.learned).length;
-  const Lambda = specNumber(campaign, "Lambda", 2);
+  const Lambda = campaign.spec.Lambda;
   const first = run?.iterations[0];
   const bestX = campaign.best_x_fitness ?? null;
   const bestRun = summaryLabel(campaign.best_x_run);
@@ -73,7 +68,7 @@ function Stats({ campaign, run }: { campaign: Campaign; run: RunSummary | undefi
         <div className="value" data-testid="campaign-best-x">{fmt(bestX)}</div>
         <div className="muted">
           {bestX === null
-            ? rewalksOf(campaign) === 0 ? "no re-walks (a real robot)" : "once X⁰'s re-walks are in"
+            ? campaign.rewalks === 0 ? "no re-walks (a real robot)" : "once X⁰'s re-walks are in"
             : <>X<sup>{campaign.best_x_iteration}</sup>{bestRun}</>}
         </div>
         {campaign.best_x_values && (
@@ -144,7 +139,7 @@ function RunCharts({ campaign, run, runs }: { campaign: Campaign; run: RunSummar
   const boxes = parameterBoxes(campaign);
   const learned = boxes.filter((b) => b.learned).map((b) => b.name);
   const frozen = [...frozenParameters(run.iterations), ...branchFreezes(run, runs)].sort((a, b) => a.iteration - b.iteration);
-  const experiments = experimentsRows(run.iterations, specNumber(campaign, "Lambda", 2), learned.length);
+  const experiments = experimentsRows(run.iterations, campaign.spec.Lambda, learned.length);
   const saved = savedFraction(experiments);
   return (
     <>
@@ -153,7 +148,7 @@ function RunCharts({ campaign, run, runs }: { campaign: Campaign; run: RunSummar
         <ExperimentsChart rows={experiments} usedName={`used by ${run.label}`} />
       </div>
       <ParameterPathMultiples rows={parameterPaths(boxes, run.iterations)} names={learned} />
-      <RelevanceMultiples rows={relevanceRows(run.iterations)} names={learned} threshold={specNumber(campaign, "T_r", 0)} frozen={frozen} />
+      <RelevanceMultiples rows={relevanceRows(run.iterations)} names={learned} threshold={campaign.spec.T_r} frozen={frozen} />
       <section className="card">
         <h2>Frozen parameters (Table 2)</h2>
         {frozen.length === 0 ? (
@@ -181,7 +176,7 @@ function RunCharts({ campaign, run, runs }: { campaign: Campaign; run: RunSummar
 function CampaignCurve({ campaign, run }: { campaign: Campaign; run: RunSummary }) {
   const trials = usePolicyTrials(campaign.id, run.id);
   const { walked, fell } = trialScatter((trials.data ?? []).map(trialPoint), run.id);
-  return <RewalkCurveChart points={rewalkCurve(run)} walked={walked} fell={fell} rewalks={rewalksOf(campaign)} />;
+  return <RewalkCurveChart points={rewalkCurve(run)} walked={walked} fell={fell} rewalks={campaign.rewalks} />;
 }
 
 /** Fig. 8's repeated sessions: campaigns of this set-up with other seeds, as mean ± std bands. */
@@ -260,7 +255,7 @@ function IterationsSection({ campaign, iterations }: { campaign: Campaign; itera
                 <td className="num">{fmt(it.mean_fitness)}</td>
                 <td className="num">{fmt(it.best_fitness)}</td>
                 <td className="num">{it.experiments ?? "–"}</td>
-                <td>{((it.report?.frozen_now as string[] | undefined) ?? []).join(", ") || "–"}</td>
+                <td>{it.report?.frozen_now.join(", ") || "–"}</td>
                 <td><Link to={`/campaigns/${campaign.id}/runs/${it.run_key}/iterations/${it.iteration}`}>gradient &amp; trials →</Link></td>
               </tr>
             ))}

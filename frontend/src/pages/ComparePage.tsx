@@ -1,8 +1,8 @@
 /** Campaigns side by side: their settings and results, and their curves overlaid. */
 import { Link, useSearchParams } from "react-router-dom";
-import { parameterBoxes, runSummaries, specNumber } from "../api/adapters";
+import { parameterBoxes, runSummaries } from "../api/adapters";
 import { useCampaigns, useLearningOf, useLive } from "../api/queries";
-import type { Campaign } from "../api/types";
+import type { Campaign, CampaignSpec } from "../api/types";
 import { LiveDot, StatusBadge } from "../components/bits";
 import { OverlayChart } from "../components/charts";
 import { RewalkOverlayChart, SessionsChart } from "../components/learningCharts";
@@ -12,7 +12,7 @@ import { experimentsRows } from "../transforms/experiments";
 import { learningCurve, overlay, type CurvePoint } from "../transforms/learningCurve";
 import { overlayRewalks, rewalkCurve, sessionsBand, type XPoint } from "../transforms/rewalkCurve";
 
-const SETTINGS: [string, string][] = [["eta", "η"], ["Lambda", "Λ"], ["T_r", "T_r"], ["PR_start", "PR_start"], ["forgetting", "λ"]];
+const SETTINGS: [keyof Pick<CampaignSpec, "eta" | "Lambda" | "T_r" | "PR_start" | "forgetting">, string][] = [["eta", "η"], ["Lambda", "Λ"], ["T_r", "T_r"], ["PR_start", "PR_start"], ["forgetting", "λ"]];
 
 export function ComparePage() {
   const [search, setSearch] = useSearchParams();
@@ -76,7 +76,7 @@ function Comparison({ campaigns }: { campaigns: Campaign[] }) {
       name: seriesName(campaign, campaigns),
       curve: learningCurve(runs[0]?.iterations ?? []),
       x: runs[0] ? rewalkCurve(runs[0]) : [],
-      experiments: experimentsRows(runs.flatMap((r) => r.iterations), specNumber(campaign, "Lambda", 2), learned),
+      experiments: experimentsRows(runs.flatMap((r) => r.iterations), campaign.spec.Lambda, learned),
     };
   });
   const names = series.map((s) => s.name);
@@ -107,7 +107,7 @@ function Comparison({ campaigns }: { campaigns: Campaign[] }) {
                 <td className="num">{fmt(x[0]?.x)}</td>
                 <td className="num" data-testid="compare-best-x">{fmt(c.best_x_fitness)}</td>
                 <td className="num">{fmt(c.best_fitness)}</td>
-                {SETTINGS.map(([key]) => <td key={key} className="num">{specNumber(c, key, Number.NaN)}</td>)}
+                {SETTINGS.map(([key]) => <td key={key} className="num">{c.spec[key]}</td>)}
                 <td className="num">{c.seed}</td>
               </tr>
             ))}

@@ -1,6 +1,5 @@
 /** One iteration: its gradient table (the three average fitnesses per parameter) and its trials. */
 import { Link, useParams } from "react-router-dom";
-import { reportOf } from "../api/adapters";
 import { useCampaign, useLearning, useLive, useTrials } from "../api/queries";
 import type { Iteration } from "../api/types";
 import { StatusBadge } from "../components/bits";
@@ -57,7 +56,7 @@ const favouredClass = (row: ReturnType<typeof gradientRows>[number], group: "min
   row.favoured === group ? "num best-group" : "num";
 
 function GradientSection({ iteration, runName }: { iteration: Iteration; runName: string }) {
-  const report = reportOf(iteration);
+  const report = iteration.report;
   return (
     <section className="card">
       <h2>Gradient estimate</h2>

@@ -4,7 +4,7 @@ import { useEffect, useState, type FormEvent, type ReactNode } from "react";
 import { Link, useNavigate, useSearchParams } from "react-router-dom";
 import { api, unwrap } from "../api/client";
 import { createCampaign, useDefaultSpec, useExamples } from "../api/queries";
-import type { CampaignSpec } from "../api/types";
+import type { CampaignSpec, CampaignSpecIn } from "../api/types";
 import { can, useSession } from "../auth";
 import { ParameterName } from "../components/ParameterName";
 import { Empty, ErrorState, Loading } from "../components/States";
@@ -88,7 +88,7 @@ function SpecEditor({ initial, branchOf, studyId }: { initial: SpecForm; branchO
     setBusy(true);
     setErrors({});
     try {
-      const result = await createCampaign(specFromForm(form) as CampaignSpec, startNow, studyId);
+      const result = await createCampaign(specFromForm(form) as CampaignSpecIn, startNow, studyId);
       if (result.data) {
         navigate(`/campaigns/${result.data.id}`);
         return;

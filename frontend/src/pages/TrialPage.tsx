@@ -5,7 +5,8 @@ import { Link, useParams } from "react-router-dom";
 import { openPlayback, usePlaybackUrl } from "../api/playback";
 import { CameraSelect, type Camera } from "../components/CameraSelect";
 import { keys, useCampaign, useLive, useTrial, useTrials, useTrialScores } from "../api/queries";
-import type { Trial } from "../api/types";
+import { realMetrics, simMetrics } from "../api/adapters";
+import type { SimMetrics, Trial } from "../api/types";
 import { can, useSession } from "../auth";
 import { StatusBadge } from "../components/bits";
 import { CommandedPreview } from "../components/CommandedPreview";
@@ -21,7 +22,7 @@ import { ParameterName } from "../components/ParameterName";
 /** Two walks side by side this far apart (m): their labels above the start points do not overlap. */
 const SIDE_BY_SIDE_M = 1.2;
 
-const METRICS: [string, string, number][] = [
+const METRICS: [keyof SimMetrics, string, number][] = [
   ["fitness", "fitness F", 3],
   ["d_re_m", "distance along the path d_re (m)", 3],
   ["e_m", "final distance from the path e (m)", 3],
@@ -46,7 +47,7 @@ export function TrialPage() {
 function TrialView({ trial }: { trial: Trial }) {
   const campaign = useCampaign(trial.campaign_id);
   useLive(trial.campaign_id);
-  const metrics = trial.metrics ?? {};
+  const metrics = simMetrics(trial);
   const real = campaign.data?.robot_kind === "real";
   return (
     <section className="page">
@@ -75,15 +76,18 @@ function TrialView({ trial }: { trial: Trial }) {
         ) : (
         <div className="card">
           <h2>Metrics</h2>
-          {trial.metrics ? (
+          {metrics ? (
             <dl className="kv" data-testid="trial-metrics">
               <dt>fell</dt><dd>{fellText(trial)}</dd>
-              {METRICS.filter(([key]) => typeof metrics[key] === "number").map(([key, label, digits]) => (
-                <Fragment key={key}>
-                  <dt>{label}</dt>
-                  <dd>{fmt(metrics[key] as number, digits)}</dd>
-                </Fragment>
-              ))}
+              {METRICS.map(([key, label, digits]) => {
+                const value = metrics[key];
+                return typeof value === "number" && (
+                  <Fragment key={key}>
+                    <dt>{label}</dt>
+                    <dd>{fmt(value, digits)}</dd>
+                  </Fragment>
+                );
+              })}
             </dl>
           ) : (
             <p className="muted">No result yet: the trial is {trial.status.replace("_", " ")}.</p>
@@ -174,21 +178,19 @@ function RealEntry({ trial }: { trial: Trial }) {
   const [correcting, setCorrecting] = useState(false);
   const [message, setMessage] = useState<string | null>(null);
   const client = useQueryClient();
-  const m = trial.metrics ?? {};
-  const num = (key: string) => (typeof m[key] === "number" ? (m[key] as number) : null);
-  const str = (key: string) => (typeof m[key] === "string" ? (m[key] as string) : null);
+  const entry = realMetrics(trial);
   return (
     <div className="card" aria-label="Operator's entry">
       <h2>Operator's entry</h2>
-      {trial.metrics ? (
+      {entry ? (
         <dl className="kv" data-testid="trial-metrics">
-          <dt>distance walked</dt><dd data-testid="entry-distance">{fmt(num("distance_m"), 2)} m</dd>
-          <dt>stability</dt><dd>{num("stability") ?? "–"}</dd>
+          <dt>distance walked</dt><dd data-testid="entry-distance">{fmt(entry.distance_m, 2)} m</dd>
+          <dt>stability</dt><dd>{entry.stability}</dd>
           <dt>fell</dt><dd>{fellText(trial)}</dd>
           <dt>fitness F</dt><dd>{fmt(trial.fitness, 3)}</dd>
-          <dt>entered by</dt><dd>{str("operator") ?? "–"}</dd>
-          <dt>when</dt><dd>{fmtDate(str("scored_at"))}</dd>
-          <dt>note</dt><dd>{str("note") || "–"}</dd>
+          <dt>entered by</dt><dd>{entry.operator || "–"}</dd>
+          <dt>when</dt><dd>{fmtDate(entry.scored_at)}</dd>
+          <dt>note</dt><dd>{entry.note || "–"}</dd>
         </dl>
       ) : (
         <p className="muted">

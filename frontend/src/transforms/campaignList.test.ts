@@ -1,14 +1,13 @@
 import { describe, expect, it } from "vitest";
 import { filterCampaigns, filterFromParams, NO_FILTER, paramsFromFilter, type ListedCampaign } from "./campaignList";
 
-const c = (id: number, name: string, status: string, algorithm: string, best: number | null): ListedCampaign => ({
+const c = (id: number, name: string, status: ListedCampaign["status"], algorithm: ListedCampaign["algorithm"], best: number | null): ListedCampaign => ({
   id,
   name,
   status,
   algorithm,
-  robot_kind: "simulated",
   best_fitness: best,
-  created_at: "2026-12-15T10:00:00Z",
+  best_x_fitness: null,
 });
 const list = [c(1, "PG, paper", "finished", "pg", 0.5), c(2, "PGPR, paper", "running", "pgpr", 0.7), c(3, "PG, paper", "paused", "pg", null)];
 

@@ -1,16 +1,8 @@
 /** The campaign list's filters, search and sort (pure, so the URL can hold them). */
+import type { Campaign } from "../api/types";
 
-export interface ListedCampaign {
-  id: number;
-  name: string;
-  status: string;
-  algorithm: string;
-  robot_kind: string;
-  best_fitness: number | null;
-  /** The best re-walked X^i's F; absent or null without re-walks (a real robot) or before them. */
-  best_x_fitness?: number | null;
-  created_at: string;
-}
+/** What the list reads of a campaign; best_x_fitness is null without re-walks (a real robot). */
+export type ListedCampaign = Pick<Campaign, "id" | "name" | "status" | "algorithm" | "best_fitness" | "best_x_fitness">;
 
 /** What "best" sorts by: the best set's re-walked F, else (no re-walks) the best single walk. */
 export function bestOf(campaign: ListedCampaign): number | null {

@@ -1,12 +1,9 @@
 /** The operator's entry, checked as the server checks it and said in words before it is sent. */
+import type { RealScoring, ValidationItem } from "../api/types";
 import { formatRecorded, onStep, parseDecimal } from "./decimal";
 
-export interface Scale {
-  stability_min: number;
-  stability_max: number;
-  stability_step?: number | null;
-  max_distance_m: number;
-}
+/** What the checks read of the campaign's real-robot scoring. */
+export type Scale = Pick<RealScoring, "stability_min" | "stability_max" | "stability_step" | "max_distance_m">;
 
 export interface EntryText {
   distance: string;
@@ -76,10 +73,6 @@ const LABELS: Record<string, string> = {
   idempotency_key: "Entry key",
 };
 
-interface Item {
-  loc?: readonly unknown[];
-  msg?: string;
-}
 
 /**
  * A server refusal (422 ``detail``) in words, one message per item: the field is the last
@@ -88,7 +81,7 @@ interface Item {
 export function explainDetail(detail: unknown, scale?: Scale): string {
   if (typeof detail === "string") return detail;
   if (!Array.isArray(detail)) return "The server refused the entry.";
-  return (detail as Item[])
+  return (detail as Partial<ValidationItem>[])
     .map((item) => {
       let msg = (item.msg ?? "refused").replace(/^(Value|Assertion) error, /, "");
       const last = item.loc?.[item.loc.length - 1];

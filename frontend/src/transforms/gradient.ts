@@ -1,4 +1,5 @@
 /** An iteration's gradient table: per parameter the three group averages (Fig. 5 lines 8-13). */
+import type { IterationReport } from "../api/types";
 
 export interface GradientRow {
   name: string;
@@ -18,17 +19,10 @@ export interface GradientRow {
   frozen: boolean;
 }
 
-interface GradientReport {
-  x_before: Record<string, number>;
-  x_after: Record<string, number>;
-  f_minus: Record<string, number | null>;
-  f_zero: Record<string, number | null>;
-  f_plus: Record<string, number | null>;
-  gradient: Record<string, number>;
-  relevance: Record<string, number | null>;
-  relevant: string[];
-  frozen_now: string[];
-}
+type GradientReport = Pick<
+  IterationReport,
+  "x_before" | "x_after" | "f_minus" | "f_zero" | "f_plus" | "gradient" | "relevance" | "relevant" | "frozen_now"
+>;
 
 function favoured(minus: number | null, zero: number | null, plus: number | null): GradientRow["favoured"] {
   const groups = [["minus", minus], ["zero", zero], ["plus", plus]] as const;

@@ -1,12 +1,8 @@
 /** Trials left waiting for the operator past the lab's limit, as flags per campaign. */
+import type { OperatorTrial } from "../operator/api";
 
 /** The fields of GET /api/operator/stale's trials that a flag needs. */
-export interface StaleTrial {
-  id: number;
-  campaign_id: number;
-  robot_name: string;
-  waiting_since: string;
-}
+export type StaleTrial = Pick<OperatorTrial, "id" | "campaign_id" | "robot_name" | "waiting_since">;
 
 export interface StaleFlag {
   trialId: number;

@@ -1,9 +1,5 @@
 /** The server's 422 answer -> one message per form field, keyed by the field's dotted path. */
-
-interface ValidationItem {
-  loc: readonly (string | number)[];
-  msg: string;
-}
+import type { ValidationItem } from "../api/types";
 
 /** The key of the form-wide message (errors that name no field). */
 export const FORM = "";
