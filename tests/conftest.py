@@ -94,6 +94,24 @@ def database_url(request: pytest.FixtureRequest, tmp_path: Path) -> str:
     return _emptied(request.getfixturevalue("pg_database"))
 
 
+@pytest.fixture(params=["sqlite", "postgresql"])
+def blank_database_url(request: pytest.FixtureRequest, tmp_path: Path) -> Iterator[str]:
+    """An empty, unmigrated database (for migration tests), on SQLite and on PostgreSQL."""
+    if request.param == "sqlite":
+        yield f"sqlite:///{tmp_path / 'blank.db'}"
+        return
+    name = f"stridelab_blank_{secrets.token_hex(4)}"
+    with _pg_connect() as connection:
+        connection.execute(f'CREATE DATABASE "{name}"')
+    url = _sqlalchemy_pg_url(name)
+    try:
+        yield url
+    finally:
+        engine_for(url).dispose()
+        with _pg_connect() as connection:
+            connection.execute(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)')
+
+
 @pytest.fixture
 def settings(database_url: str, tmp_path: Path) -> Settings:
     """Settings for tests: short leases, quick sweeps, no dashboard."""

@@ -7,8 +7,13 @@ from collections.abc import Callable
 from typing import Any
 
 from fastapi.testclient import TestClient
+from sqlalchemy import select
 
-from backend.db.enums import Role
+from backend.core.config import Settings
+from backend.db.enums import Role, TrialStatus
+from backend.db.models import Campaign, Trial
+from backend.db.session import session_scope
+from backend.schemas.spec import DEFAULT_REWALKS
 from server.support import SHORT_TASK, bearer, metrics
 from sim_worker.tasks import Task
 from sim_worker.trial import run_trial
@@ -91,3 +96,33 @@ def test_results_recordings_and_exports_over_http(
     header, *rows = csv_lines.splitlines()
     assert header.startswith("trial_id,run_key,iteration") and "metric_d_re_m" in header
     assert len(rows) == 4 and "X_tot" in header.split(",")
+
+
+def test_campaigns_and_walks_stored_by_older_versions_are_still_served(
+    api: TestClient, settings: Settings, make_token: Callable[[Role], str]
+) -> None:
+    """A spec stored before ``rewalks``, ``task.noise``, ``task.command_radius_m`` and
+    ``real.stability_step`` existed, and a walk before ``mean_path_error_m`` was measured: both
+    are served typed, the missing fields at the values the lab reads them as."""
+    headers = bearer(make_token(Role.scientist))
+    made = api.post("/api/campaigns", params={"start": "true"}, json=SPEC, headers=headers).json()
+    old_metrics = {k: v for k, v in metrics(0.7).items() if k != "mean_path_error_m"}
+    with session_scope(settings.database_url) as session:
+        campaign = session.get_one(Campaign, made["id"])
+        old_spec = {k: v for k, v in campaign.spec.items() if k != "rewalks"}
+        old_spec["task"] = dict(SHORT_TASK)
+        old_spec["real"] = {k: v for k, v in campaign.spec["real"].items() if k != "stability_step"}
+        campaign.spec = old_spec
+        trial = session.scalars(select(Trial).where(Trial.campaign_id == campaign.id)).first()
+        assert trial is not None
+        trial.status, trial.metrics, trial.fitness = TrialStatus.succeeded, old_metrics, 0.7
+    served = api.get(f"/api/campaigns/{made['id']}", headers=headers)
+    assert served.status_code == 200, served.text
+    spec = served.json()["spec"]
+    assert spec["task"]["noise"] == "sim" and spec["task"]["command_radius_m"] is None
+    assert spec["rewalks"] is None and served.json()["rewalks"] == DEFAULT_REWALKS
+    assert spec["real"]["stability_step"] is None
+    assert spec["parameters"][0]["lower"] == made["spec"]["parameters"][0]["lower"]
+    trials = api.get(f"/api/campaigns/{made['id']}/trials", headers=headers).json()
+    walked = next(t for t in trials if t["status"] == "succeeded")
+    assert walked["metrics"] == {**old_metrics, "mean_path_error_m": None}

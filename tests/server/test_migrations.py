@@ -1,13 +1,20 @@
-"""The Alembic migrations build exactly the schema the models describe."""
+"""The Alembic migrations build exactly the schema the models describe, constraints included."""
 
 from __future__ import annotations
 
+import pytest
+from alembic import command
 from alembic.autogenerate import compare_metadata
 from alembic.migration import MigrationContext
-from sqlalchemy import inspect
+from sqlalchemy import Enum, inspect, text
+from sqlalchemy.exc import IntegrityError
 
+from backend.db.enums import Role
+from backend.db.migrate import alembic_config
 from backend.db.models import Base
-from backend.db.session import engine_for
+from backend.db.session import engine_for, session_scope
+from backend.services import auth, campaigns
+from server.support import small_spec
 
 
 def test_migrations_match_the_models(database_url: str) -> None:
@@ -17,3 +24,65 @@ def test_migrations_match_the_models(database_url: str) -> None:
         tables = set(inspect(connection).get_table_names())
     assert set(Base.metadata.tables) <= tables
     assert "alembic_version" in tables
+
+
+def test_every_enum_column_refuses_a_value_outside_its_enum(database_url: str) -> None:
+    """The CHECK constraints are in the migrated database itself: raw SQL cannot store a status,
+    kind, role, outcome or purpose the enum does not have (nor could another client)."""
+    enum_columns = [
+        (table.name, column.name)
+        for table in Base.metadata.sorted_tables
+        for column in table.columns
+        if isinstance(column.type, Enum)
+    ]
+    assert ("trials", "status") in enum_columns and len(enum_columns) == 9
+    with engine_for(database_url).connect() as connection:
+        checks = {
+            (table, check["name"])
+            for table, _ in enum_columns
+            for check in inspect(connection).get_check_constraints(table)
+        }
+    assert {
+        (t, f"ck_{t}_{c}") for t, c in [("users", "role"), ("trials", "trial_status")]
+    } <= checks
+    assert len(checks) == len(enum_columns)
+    with session_scope(database_url) as session:
+        user = auth.create_user(session, "owner", Role.scientist, None)
+        campaign = campaigns.create_from_spec(session, small_spec(), user.id)
+        campaigns.start(session, campaign)
+        campaign_id = campaign.id
+    refused = [
+        "UPDATE users SET role = 'root'",
+        f"UPDATE campaigns SET status = 'archived' WHERE id = {campaign_id}",
+        "UPDATE trials SET status = 'lost'",
+        "UPDATE trials SET purpose = 'warmup'",
+        "UPDATE iterations SET status = 'ajar'",
+    ]
+    for statement in refused:
+        with pytest.raises(IntegrityError), engine_for(database_url).begin() as connection:
+            connection.execute(text(statement))
+    with engine_for(database_url).begin() as connection:
+        connection.execute(text(f"UPDATE campaigns SET status = 'paused' WHERE id = {campaign_id}"))
+
+
+def test_the_enum_migration_keeps_the_rows_a_database_holds(blank_database_url: str) -> None:
+    """0006 on a database with rows: the rows stay, then the constraints hold; and it goes back."""
+    config = alembic_config(blank_database_url)
+    command.upgrade(config, "0005")
+    engine = engine_for(blank_database_url)
+    with engine.begin() as connection:
+        connection.execute(
+            text(
+                "INSERT INTO users (username, role, active, created_at) "
+                "VALUES ('old', 'operator', true, CURRENT_TIMESTAMP)"
+            )
+        )
+    command.upgrade(config, "head")
+    with engine.connect() as connection:
+        assert connection.execute(text("SELECT role FROM users")).scalar_one() == "operator"
+    with pytest.raises(IntegrityError), engine.begin() as connection:
+        connection.execute(text("UPDATE users SET role = 'root'"))
+    command.downgrade(config, "0005")
+    with engine.begin() as connection:
+        connection.execute(text("UPDATE users SET role = 'root'"))
+    engine.dispose()
