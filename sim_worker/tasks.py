@@ -29,7 +29,9 @@ NoiseLevel = Literal["none", "sim", "real"]
 class Task(BaseModel):
     """What one trial asks of the robot; the robot starts at the origin facing +x."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(
+        frozen=True, extra="forbid", json_schema_serialization_defaults_required=True
+    )
 
     kind: Literal["circle", "line", "turn"]
     duration_s: float = Field(default=20.0, gt=0.0, le=120.0)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from datetime import datetime
-from typing import Annotated, Any, Literal
+from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, Strict
 
@@ -11,6 +11,7 @@ from backend.db.enums import CampaignStatus, TrialStatus
 from backend.schemas.campaigns import RobotOut
 from backend.schemas.common import OrmModel, Text
 from backend.schemas.spec import RealScoring
+from sim_worker.tasks import Task
 
 # A JSON number only: "1.5" (a string) or true are refused, NaN and infinities too.
 Number = Annotated[float, Strict(), Field(allow_inf_nan=False)]
@@ -82,7 +83,7 @@ class OperatorTrialOut(BaseModel):
     proposal: int = Field(description="0, then 1, 2... for runs repeated after an invalid one")
     status: TrialStatus
     parameters: dict[str, float]
-    task: dict[str, Any]
+    task: Task
     task_text: str
     scoring: RealScoring
     fitness: float | None
@@ -138,7 +139,7 @@ class ParameterFile(BaseModel):
     trial_id: int
     campaign_id: int
     robot: str
-    task: dict[str, Any]
+    task: Task
     parameters: dict[str, float] = Field(
         description="every gait parameter; <name>_left/_right where the campaign split one"
     )

@@ -15,6 +15,7 @@ from pydantic import (
     model_validator,
 )
 
+from backend.db.enums import RobotKind
 from backend.engine import EngineSpec, EngineSpecError, ParameterSpec
 from backend.schemas.common import LINE_PATTERN, MAX_WEIGHT, Line, Weight
 from backend.services.errors import BodyError
@@ -148,7 +149,7 @@ class FitnessWeights(BaseModel):
 class TaskIn(Task):
     """The simulator's Task, with every number finite (NaN is not refused by a comparison)."""
 
-    model_config = ConfigDict(allow_inf_nan=False, json_schema_serialization_defaults_required=True)
+    model_config = ConfigDict(allow_inf_nan=False)
 
 
 class CampaignSpec(BaseModel):
@@ -176,7 +177,7 @@ class CampaignSpec(BaseModel):
     task: TaskIn = Field(default_factory=lambda: TaskIn(kind="circle", duration_s=20.0))
     weights: FitnessWeights = Field(default_factory=FitnessWeights)
     seed: int = Field(default=1, ge=0, lt=MAX_SEED)
-    robot_kind: Literal["simulated", "real"] = "simulated"
+    robot_kind: RobotKind = RobotKind.simulated
     robot_name: Line | None = Field(
         default=None, max_length=64, validate_default=True, description="required for a real robot"
     )

@@ -54,7 +54,7 @@ def trial_out(session: Session, trial: Trial, stale_after: timedelta) -> Operato
         proposal=trial.proposal,
         status=trial.status,
         parameters=dict(trial.values),
-        task=task.model_dump(mode="json"),
+        task=task,
         task_text=scoring.describe_task(task),
         scoring=scoring.scoring_of(campaign),
         fitness=trial.fitness,
@@ -162,7 +162,7 @@ def read_parameter_file(trial_id: TrialId, session: SessionDep, _: Operator) -> 
         trial_id=trial.id,
         campaign_id=campaign.id,
         robot=robot.name,
-        task=dict(campaign.spec["task"]),
+        task=scoring.task_of(campaign),
         parameters=dict(trial.values),
     )
     return JSONResponse(

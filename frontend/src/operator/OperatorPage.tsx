@@ -174,7 +174,7 @@ function TrialPanel({ trial, waiting, onDone }: { trial: OperatorTrial; waiting:
           </p>
         )}
         <p className="op-task">{trial.task_text}</p>
-        <Timer durationS={Number(trial.task.duration_s ?? 20)} />
+        <Timer durationS={trial.task.duration_s} />
       </section>
       <ScoreForm trial={trial} mode="score" onDone={onDone} />
       <ParameterSet trial={trial} />
