@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import pytest
 from alembic import command
 from alembic.autogenerate import compare_metadata
@@ -9,7 +11,7 @@ from alembic.migration import MigrationContext
 from sqlalchemy import Enum, inspect, text
 from sqlalchemy.exc import IntegrityError
 
-from backend.db.enums import Role
+from backend.db.enums import Role, TrialStatus
 from backend.db.migrate import alembic_config
 from backend.db.models import Base
 from backend.db.session import engine_for, session_scope
@@ -29,23 +31,21 @@ def test_migrations_match_the_models(database_url: str) -> None:
 def test_every_enum_column_refuses_a_value_outside_its_enum(database_url: str) -> None:
     """The CHECK constraints are in the migrated database itself: raw SQL cannot store a status,
     kind, role, outcome or purpose the enum does not have (nor could another client)."""
-    enum_columns = [
-        (table.name, column.name)
-        for table in Base.metadata.sorted_tables
-        for column in table.columns
-        if isinstance(column.type, Enum)
-    ]
-    assert ("trials", "status") in enum_columns and len(enum_columns) == 9
+    enum_tables = set()
+    allowed: dict[str, set[str]] = {}  # constraint name -> the values the model's enum has
+    for table in Base.metadata.sorted_tables:
+        for column in table.columns:
+            if isinstance(column.type, Enum):
+                enum_tables.add(table.name)
+                allowed[f"ck_{table.name}_{column.type.name}"] = set(column.type.enums)
+    assert len(allowed) == 9 and allowed["ck_trials_trial_status"] == set(TrialStatus)
     with engine_for(database_url).connect() as connection:
-        checks = {
-            (table, check["name"])
-            for table, _ in enum_columns
+        stored = {
+            check["name"]: set(re.findall(r"'([^']*)'", check["sqltext"]))
+            for table in enum_tables
             for check in inspect(connection).get_check_constraints(table)
         }
-    assert {
-        (t, f"ck_{t}_{c}") for t, c in [("users", "role"), ("trials", "trial_status")]
-    } <= checks
-    assert len(checks) == len(enum_columns)
+    assert stored == allowed
     with session_scope(database_url) as session:
         user = auth.create_user(session, "owner", Role.scientist, None)
         campaign = campaigns.create_from_spec(session, small_spec(), user.id)
