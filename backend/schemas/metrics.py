@@ -10,7 +10,8 @@ from sim_worker.metrics import TrialMetrics
 
 
 class SimTrialMetrics(TrialMetrics):
-    """What a worker measured: sim_worker's TrialMetrics."""
+    """What a worker measured: sim_worker's TrialMetrics (a walk stored before
+    ``mean_path_error_m`` was measured has it null)."""
 
     model_config = ConfigDict(json_schema_serialization_defaults_required=True)
 

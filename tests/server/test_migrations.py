@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+from typing import get_args
 
 import pytest
 from alembic import command
@@ -17,6 +18,7 @@ from backend.db.models import Base
 from backend.db.session import engine_for, session_scope
 from backend.services import auth, campaigns
 from server.support import small_spec
+from sim_worker.recording import RecordingKind as SimRecordingKind
 
 
 def test_migrations_match_the_models(database_url: str) -> None:
@@ -39,6 +41,7 @@ def test_every_enum_column_refuses_a_value_outside_its_enum(database_url: str) -
                 enum_tables.add(table.name)
                 allowed[f"ck_{table.name}_{column.type.name}"] = set(column.type.enums)
     assert len(allowed) == 9 and allowed["ck_trials_trial_status"] == set(TrialStatus)
+    assert allowed["ck_recordings_recording_kind"] == set(get_args(SimRecordingKind))
     with engine_for(database_url).connect() as connection:
         stored = {
             check["name"]: set(re.findall(r"'([^']*)'", check["sqltext"]))
