@@ -64,7 +64,7 @@ def test_openapi_is_printed_without_a_database(tmp_path: Path) -> None:
     env = {**os.environ, "STRIDELAB_DATABASE_URL": f"sqlite:///{tmp_path / 'never.db'}"}
     schema = json.loads(stridelab("openapi", env=env))
     assert "/api/campaigns" in schema["paths"] and "/api/queue/claim" in schema["paths"]
-    assert "CampaignSpec" in schema["components"]["schemas"]
+    assert {"CampaignSpec-Input", "CampaignSpec-Output"} <= set(schema["components"]["schemas"])
     assert not (tmp_path / "never.db").exists()
 
 
