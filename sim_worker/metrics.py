@@ -23,7 +23,9 @@ Weight = Annotated[float, Field(ge=0, le=MAX_WEIGHT, allow_inf_nan=False)]
 class FitnessWeights(BaseModel):
     """Eq. (6): F = lambda_L L + lambda_P P (lambda_L per second, since L is in seconds)."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(
+        frozen=True, extra="forbid", json_schema_serialization_defaults_required=True
+    )
 
     lambda_L: Weight = 0.1
     lambda_P: Weight = 1.0

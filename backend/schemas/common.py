@@ -33,4 +33,8 @@ Index = Annotated[int, Field(ge=0, le=MAX_ID)]
 
 
 class OrmModel(BaseModel):
-    model_config = ConfigDict(from_attributes=True)
+    """A response read from ORM rows; every field is always sent (required in the OpenAPI)."""
+
+    model_config = ConfigDict(
+        from_attributes=True, json_schema_serialization_defaults_required=True
+    )

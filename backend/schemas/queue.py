@@ -3,6 +3,7 @@ the server's answers."""
 
 from __future__ import annotations
 
+from backend.db.enums import TrialStatus
 from sim_worker.contract import (
     ClaimedTrial,
     ClaimRequest,
@@ -29,7 +30,7 @@ __all__ = [
 
 
 class LeaseOut(LeaseAnswer):
-    status: str
+    status: TrialStatus
 
 
 class ResultOut(ResultAnswer, LeaseOut):
