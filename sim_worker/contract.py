@@ -98,7 +98,8 @@ class ResultRequest(BaseModel):
         description="Recording.to_bytes(), base64",
     )
     claim: ClaimRequest | None = Field(
-        default=None, description="also lease the worker's next trials, in the same transaction"
+        default=None,
+        description="also lease the worker's next trials, in the same request (after the result)",
     )
 
 

@@ -30,7 +30,7 @@ class QueueClient(HttpApi):
 
     def submit_result(self, trial_id: int, result: ResultRequest) -> ResultAnswer:
         """Upload a result; with ``result.claim``, the answer's ``claimed`` holds the worker's
-        next trials (leased in the same transaction), if there are any."""
+        next trials (leased right after the result is taken), if there are any."""
         path = f"/api/queue/trials/{trial_id}/result"
         return ResultAnswer.model_validate(self._call("POST", path, json=result.model_dump()))
 

@@ -59,6 +59,15 @@ def register_worker(session: Session, user_id: int, name: str, hostname: str) ->
     return worker
 
 
+def check_worker(session: Session, worker_id: int, owner_id: int | None) -> None:
+    """LookupError unless the worker exists (and belongs to ``owner_id``, if given)."""
+    query = select(Worker.id).where(Worker.id == worker_id)
+    if owner_id is not None:
+        query = query.where(Worker.user_id == owner_id)
+    if session.scalar(query) is None:
+        raise LookupError(f"worker {worker_id} not found")
+
+
 def claim(
     session: Session,
     policy: QueuePolicy,

@@ -1,4 +1,4 @@
-"""A result that also claims the worker's next trial: one transaction, refused as a whole."""
+"""A result that also claims the worker's next trial: one request, refused as a whole."""
 
 from __future__ import annotations
 

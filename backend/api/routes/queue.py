@@ -56,22 +56,16 @@ async def _claim_waiting(
     policy: queue.QueuePolicy,
     owner: int | None,
     body: ClaimRequest,
-    seen: int | None = None,
 ) -> list[ClaimedTrial]:
-    """Claim; while nothing is queued, wait for a wake-up (up to ``body.wait_s``) and claim again.
-    With ``seen`` (a wake-up generation), a claim already came back empty: wait first."""
+    """Claim; while nothing is queued, wait for a wake-up (up to ``body.wait_s``), claim again."""
     deadline = time.monotonic() + body.wait_s
     while True:
-        if seen is None:
-            seen = WAKE.generation
-            claimed = await run_in_threadpool(_claim_now, url, policy, owner, body)
-            if claimed:
-                return claimed
+        seen = WAKE.generation
+        claimed = await run_in_threadpool(_claim_now, url, policy, owner, body)
         left_s = deadline - time.monotonic()
-        if left_s <= 0 or await request.is_disconnected():
-            return []
+        if claimed or left_s <= 0 or await request.is_disconnected():
+            return claimed
         await WAKE.wait(seen, left_s)
-        seen = None
 
 
 @router.post("/claim")
@@ -87,9 +81,7 @@ async def claim(
     return await _claim_waiting(request, settings.database_url, policy, _owner(user), body)
 
 
-def _take_result(
-    url: str, policy: queue.QueuePolicy, owner: int | None, trial_id: int, body: ResultRequest
-) -> ResultOut:
+def _take_result(url: str, owner: int | None, trial_id: int, body: ResultRequest) -> LeaseOut:
     recording = None
     if body.recording_b64 is not None:
         try:
@@ -98,13 +90,10 @@ def _take_result(
             raise BodyError(("recording_b64",), "must be base64") from error
     meta = recording_meta(recording) if recording is not None else None
     with session_scope(url) as session:
+        if body.claim is not None:  # an unknown worker refuses the whole request, result too
+            queue.check_worker(session, body.claim.worker_id, owner)
         trial = queue.submit_result(session, trial_id, body.lease_id, body.metrics, recording, meta)
-        claimed = []
-        if body.claim is not None:
-            claimed = queue.claim(
-                session, policy, body.claim.worker_id, body.claim.limit, owner_id=owner
-            )
-        return ResultOut(**_lease_out(trial).model_dump(), claimed=claimed)
+        return _lease_out(trial)
 
 
 @router.post("/trials/{trial_id}/result")
@@ -118,17 +107,17 @@ async def submit_result(
 ) -> ResultOut:
     """Taken once per (trial, attempt); 409 for a late (expired) or repeated result.
 
-    With ``claim``, the worker's next trials are leased in the same transaction (one round trip
-    per trial); a refused result claims nothing. If none is queued, the claim then waits up to
+    With ``claim``, the worker's next trials are leased in the same request, right after the
+    result is committed (so the campaign's row lock is not held through the claim): one round
+    trip per trial. A refused result claims nothing. When none is queued, the claim waits up to
     its ``wait_s`` for one, as POST /claim does.
     """
     url, owner = settings.database_url, _owner(user)
-    seen = WAKE.generation
-    taken = await run_in_threadpool(_take_result, url, policy, owner, trial_id, body)
-    if taken.claimed or body.claim is None or body.claim.wait_s <= 0:
-        return taken
-    claimed = await _claim_waiting(request, url, policy, owner, body.claim, seen)
-    return taken.model_copy(update={"claimed": claimed})
+    taken = await run_in_threadpool(_take_result, url, owner, trial_id, body)
+    claimed = []
+    if body.claim is not None:
+        claimed = await _claim_waiting(request, url, policy, owner, body.claim)
+    return ResultOut(**taken.model_dump(), claimed=claimed)
 
 
 @router.post("/trials/{trial_id}/heartbeat")
