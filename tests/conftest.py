@@ -23,6 +23,7 @@ import psycopg
 import pytest
 from browser.lab import free_port, start_process, stop_processes, wait_healthy
 from fastapi.testclient import TestClient
+from server.support import lab_tokens
 from sqlalchemy import text
 from sqlalchemy.engine import make_url
 
@@ -211,11 +212,7 @@ class LiveLab:
 def live_lab(settings: Settings, tmp_path: Path) -> Iterator[LiveLab]:
     """A running server with an admin token and a worker token; start workers with
     ``live_lab.start_worker()``. Everything is stopped at the end of the test."""
-    with session_scope(settings.database_url) as session:
-        admin = auth.create_user(session, "admin", Role.admin, "admin-password")
-        admin_token = auth.issue_token(session, admin, "test", TokenKind.api).token
-        worker = auth.create_user(session, "workers", Role.worker, None)
-        worker_token = auth.issue_token(session, worker, "test", TokenKind.api).token
+    admin_token, worker_token = lab_tokens(settings.database_url, "admin-password")
     (tmp_path / "logs").mkdir()
     lab = LiveLab(settings, free_port(), admin_token, worker_token, tmp_path / "logs")
     lab.start_server()

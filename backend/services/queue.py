@@ -18,6 +18,7 @@ from typing import Any, NamedTuple
 
 from sqlalchemy import (
     Integer,
+    Row,
     Select,
     String,
     Update,
@@ -82,7 +83,7 @@ def claim(
     if given). LookupError for an unknown worker.
 
     PostgreSQL: one statement (data-modifying CTEs: the worker's last-seen time, the lease, the
-    attempt rows, the campaigns' specs), so a claim is one round trip. SQLite, whose transaction
+    attempt rows, the campaigns' tasks), so a claim is one round trip. SQLite, whose transaction
     runs alone: the same in four statements. Both are built once and cached."""
     now = utcnow()
     params: dict[str, Any] = {
@@ -102,8 +103,8 @@ def claim(
     work: dict[int, tuple[Task, FitnessWeights]] = {}
     for row in rows:
         if row.campaign_id not in work:
-            task = Task.model_validate(row.spec["task"])
-            work[row.campaign_id] = task, FitnessWeights(**row.spec["weights"])
+            task = Task.model_validate(row.work[0])
+            work[row.campaign_id] = task, FitnessWeights(**row.work[1])
     return [
         ClaimedTrial(
             trial_id=row.id,
@@ -125,7 +126,7 @@ def claim(
 
 
 class _Leased(NamedTuple):
-    """A leased trial and its campaign's spec."""
+    """A leased trial and its campaign's task and weights (as stored in its spec)."""
 
     id: int
     campaign_id: int
@@ -136,7 +137,7 @@ class _Leased(NamedTuple):
     policy_index: int
     seed: int
     values: dict[str, float]
-    spec: dict[str, Any]
+    work: tuple[dict[str, Any], dict[str, Any]]
 
 
 _LEASED = (
@@ -150,6 +151,7 @@ _LEASED = (
     Trial.seed,
     Trial.values,
 )
+_WORK = (Campaign.spec["task"].label("task"), Campaign.spec["weights"].label("weights"))
 _ATTEMPT_COLUMNS = ["trial_id", "attempt", "lease_id", "worker_id", "outcome", "started_at"]
 
 
@@ -157,14 +159,14 @@ _ATTEMPT_COLUMNS = ["trial_id", "attempt", "lease_id", "worker_id", "outcome", "
 class _ClaimStatements:
     seen: Update  # the worker's last-seen time; RETURNING its id
     lease: Update  # the lease of the oldest queued trials; RETURNING _LEASED
-    in_one: Select[Any] | None  # PostgreSQL: all of it, and the specs, in one statement
+    in_one: Select[Any] | None  # PostgreSQL: all of it, and the tasks, in one statement
 
     def run(self, session: Session, params: dict[str, Any]) -> list[_Leased]:
         if self.in_one is not None:
             found = session.execute(self.in_one, params).all()
             if not found:
                 raise LookupError(f"worker {params['worker_id']} not found")
-            return [_Leased(**row._asdict()) for row in found if row.id is not None]
+            return [_leased(row, (row.task, row.weights)) for row in found if row.id is not None]
         if session.execute(self.seen, params).first() is None:
             raise LookupError(f"worker {params['worker_id']} not found")
         leased = session.execute(self.lease, params).all()
@@ -176,11 +178,16 @@ class _ClaimStatements:
             insert(TrialAttempt), [dict(zip(_ATTEMPT_COLUMNS, row, strict=True)) for row in rows]
         )
         ids = {row.campaign_id for row in leased}
-        found_specs = session.execute(
-            select(Campaign.id, Campaign.spec).where(Campaign.id.in_(ids))
-        )
-        specs: dict[int, dict[str, Any]] = {campaign_id: spec for campaign_id, spec in found_specs}
-        return [_Leased(**row._asdict(), spec=specs[row.campaign_id]) for row in leased]
+        query = select(Campaign.id, *_WORK).where(Campaign.id.in_(ids))
+        work = {
+            campaign_id: (task, weights) for campaign_id, task, weights in session.execute(query)
+        }
+        return [_leased(row, work[row.campaign_id]) for row in leased]
+
+
+def _leased(row: Row[Any], work: tuple[dict[str, Any], dict[str, Any]]) -> _Leased:
+    """A row whose first columns are _LEASED's, with its campaign's task and weights."""
+    return _Leased._make([*row[: len(_LEASED)], work])
 
 
 @cache
@@ -232,7 +239,7 @@ def _claim_statements(dialect: str, by_owner: bool, by_campaigns: bool) -> _Clai
         ),
     )
     in_one = (
-        select(*leased.c, Campaign.spec)
+        select(*leased.c, *_WORK)
         .select_from(worker)
         .outerjoin(leased, true())
         .outerjoin(Campaign, Campaign.id == leased.c.campaign_id)

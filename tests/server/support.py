@@ -9,7 +9,10 @@ from typing import Any, TypeVar
 
 import yaml
 
+from backend.db.enums import Role, TokenKind
+from backend.db.session import session_scope
 from backend.schemas.spec import CampaignSpec
+from backend.services import auth
 from sim_worker.metrics import TrialMetrics
 
 T = TypeVar("T")
@@ -55,6 +58,17 @@ def metrics(fitness: float = 1.0, **overrides: Any) -> dict[str, Any]:
 def walked(fitness: float = 1.0) -> TrialMetrics:
     """``metrics(fitness)`` as the queue service takes them."""
     return TrialMetrics.model_validate(metrics(fitness))
+
+
+def lab_tokens(url: str, admin_password: str | None = None) -> tuple[str, str]:
+    """API tokens of a new admin ("admin") and a new worker user ("workers")."""
+    with session_scope(url) as session:
+        admin = auth.create_user(session, "admin", Role.admin, admin_password)
+        worker = auth.create_user(session, "workers", Role.worker, None)
+        return (
+            auth.issue_token(session, admin, "test", TokenKind.api).token,
+            auth.issue_token(session, worker, "test", TokenKind.api).token,
+        )
 
 
 def bearer(token: str) -> dict[str, str]:

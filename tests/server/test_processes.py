@@ -5,58 +5,26 @@ SQLite the option is refused with a message that says why."""
 from __future__ import annotations
 
 import os
-import secrets
 import subprocess
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import httpx
-import psycopg
 import pytest
 from browser.lab import free_port, start_process, stop_processes, wait_healthy
-from sqlalchemy.engine import make_url
 
-from backend.db.enums import Role, TokenKind
-from backend.db.session import engine_for, session_scope
-from backend.services import auth
-from server.support import bearer, small_spec, wait_for
+from server.support import bearer, lab_tokens, small_spec, wait_for
 
 ROOT = Path(__file__).resolve().parents[2]
 STRIDELAB = ROOT / ".venv" / "bin" / "stridelab"
 PG_ADMIN_URL = os.environ.get("STRIDELAB_TEST_PG_URL", "postgresql://postgres@127.0.0.1:5432/test")
 
 
-@pytest.fixture
-def unmigrated_pg_url() -> Iterator[str]:
-    """A new, empty PostgreSQL database (no tables: the server must migrate it), dropped after."""
-    name = f"stridelab_test_fresh_{secrets.token_hex(4)}"
-    with psycopg.connect(PG_ADMIN_URL, autocommit=True) as connection:
-        connection.execute(f'CREATE DATABASE "{name}"')
-    url = make_url(PG_ADMIN_URL).set(drivername="postgresql+psycopg", database=name)
-    rendered = url.render_as_string(hide_password=False)
-    try:
-        yield rendered
-    finally:
-        engine_for(rendered).dispose()
-        with psycopg.connect(PG_ADMIN_URL, autocommit=True) as connection:
-            connection.execute(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)')
-
-
-def tokens(url: str) -> tuple[str, str]:
-    """An admin's and a worker's API tokens."""
-    with session_scope(url) as session:
-        admin = auth.create_user(session, "admin", Role.admin, None)
-        worker = auth.create_user(session, "workers", Role.worker, None)
-        return (
-            auth.issue_token(session, admin, "test", TokenKind.api).token,
-            auth.issue_token(session, worker, "test", TokenKind.api).token,
-        )
-
-
+@pytest.mark.parametrize("blank_database_url", ["postgresql"], indirect=True)
 def test_two_server_processes_on_a_fresh_database_run_a_campaign(
-    unmigrated_pg_url: str, tmp_path: Path
+    blank_database_url: str, tmp_path: Path
 ) -> None:
+    unmigrated_pg_url = blank_database_url  # no tables: the server must migrate it
     env = {
         **os.environ,
         "STRIDELAB_DATABASE_URL": unmigrated_pg_url,
@@ -75,7 +43,7 @@ def test_two_server_processes_on_a_fresh_database_run_a_campaign(
         # Both processes started on the database their parent migrated (two concurrent
         # migrations of an empty database would fail in one of them).
         wait_for(lambda: log.read_text().count("Application startup complete") == 2, 30, "2")
-        admin_token, worker_token = tokens(unmigrated_pg_url)
+        admin_token, worker_token = lab_tokens(unmigrated_pg_url)
         api = httpx.Client(base_url=url, headers=bearer(admin_token), timeout=30)
         spec = small_spec().model_dump(mode="json")
         campaign_ids = [
