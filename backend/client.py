@@ -53,7 +53,10 @@ class Client:
         self.close()
 
     def _call(self, method: str, path: str, **kwargs: Any) -> Any:
-        response = self.http.request(method, path, **kwargs)
+        return self._answer(self.http.request(method, path, **kwargs))
+
+    @staticmethod
+    def _answer(response: httpx.Response) -> Any:
         if response.status_code >= 400:
             try:
                 detail = response.json().get("detail", response.text)
@@ -89,6 +92,12 @@ class Client:
     def iterations(self, campaign_id: int) -> list[dict[str, Any]]:
         result: list[dict[str, Any]] = self._call("GET", f"/api/campaigns/{campaign_id}/iterations")
         return result
+
+    def iterations_and_cursor(self, campaign_id: int) -> tuple[list[dict[str, Any]], int]:
+        """The iterations and the last event id before they were read (X-Last-Event-Id)."""
+        response = self.http.get(f"/api/campaigns/{campaign_id}/iterations")
+        rows: list[dict[str, Any]] = self._answer(response)
+        return rows, int(response.headers["X-Last-Event-Id"])
 
     def runs(self, campaign_id: int) -> list[dict[str, Any]]:
         result: list[dict[str, Any]] = self._call("GET", f"/api/campaigns/{campaign_id}/runs")

@@ -62,44 +62,43 @@ def local_progress(
 
 
 def watch(server: str, token: str, campaign_id: int) -> None:
-    """Print the closed iterations of a campaign, then follow it live until it ends."""
+    """Print the closed iterations of a campaign, then follow it live until it ends; each
+    iteration event carries its n_policies, so nothing is re-read."""
     with Client(server, token) as client:
         campaign = client.campaign(campaign_id)
         with Printer(campaign["n_iter"], sys.stdout) as printer:
-            last_id = 0
             experiments = 0
-            for row in client.iterations(campaign_id):
+            rows, cursor = client.iterations_and_cursor(campaign_id)
+            printed = set()
+            for row in rows:
                 if row["status"] == "closed":
                     experiments += row["n_policies"]
-                    printer.line(_row_line(row, experiments))
+                    printed.add((row["run_key"], row["iteration"]))
+                    printer.line(_line(row["run_key"], row, experiments))
             if campaign["status"] in DONE:
                 return
-            for event in client.events(campaign_id, after=last_id or None):
-                if event["kind"] == "iteration":
-                    experiments += _policies(client, campaign_id, event)
-                    printer.line({**event, "experiments": experiments})
+            for event in client.events(campaign_id, after=cursor):
+                key = (event.get("run"), event.get("iteration"))
+                if (
+                    event["kind"] == "iteration"
+                    and event["status"] == "closed"
+                    and key not in printed
+                ):
+                    experiments += event["n_policies"]
+                    printed.add(key)
+                    printer.line(_line(event["run"], event, experiments))
                 elif event["kind"] == "campaign" and event["status"] in DONE:
                     printer.console.print(f"campaign {campaign_id} {event['status']}")
                     return
 
 
-def _row_line(row: dict[str, Any], experiments: int) -> dict[str, Any]:
+def _line(run_key: int, closed: dict[str, Any], experiments: int) -> dict[str, Any]:
+    """A closed iteration (a row of the list, or its event) as a printed line."""
     return {
-        "run": row["run_key"],
-        "iteration": row["iteration"],
-        "best_fitness": row["best_fitness"],
-        "mean_fitness": row["mean_fitness"],
+        "run": run_key,
+        "iteration": closed["iteration"],
+        "best_fitness": closed["best_fitness"],
+        "mean_fitness": closed["mean_fitness"],
         "experiments": experiments,
-        "relevant": row["report"]["relevant"],
+        "relevant": closed["report"]["relevant"],
     }
-
-
-def _policies(client: Client, campaign_id: int, event: dict[str, Any]) -> int:
-    rows = client.iterations(campaign_id)
-    return int(
-        next(
-            r["n_policies"]
-            for r in rows
-            if r["run_key"] == event["run"] and r["iteration"] == event["iteration"]
-        )
-    )

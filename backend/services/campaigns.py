@@ -27,9 +27,10 @@ from backend.db.enums import (
 from backend.db.models import Campaign, Iteration, Robot, Run, Study, Trial, TrialAttempt
 from backend.db.types import utcnow
 from backend.engine import Engine, EngineSpec, IterationReport, Policy
+from backend.schemas.events import CampaignChange, RewalkChange
 from backend.schemas.spec import CampaignSpec, SpecError, rewalk_count
 from backend.services.errors import Conflict
-from backend.services.events import emit, emit_trial
+from backend.services.events import emit, emit_iteration, emit_trial
 
 PolicyKey = tuple[int, int, int]  # (run, iteration, policy index)
 
@@ -93,7 +94,7 @@ def create_campaign(
     session.add(campaign)
     session.flush()
     _sync_runs(session, campaign, engine)
-    emit(session, "campaign", campaign.id, status=campaign.status)
+    emit(session, campaign.id, CampaignChange(status=campaign.status))
     return campaign
 
 
@@ -132,7 +133,7 @@ def _set_status(
 ) -> None:
     campaign.status = status
     campaign.status_reason = reason
-    emit(session, "campaign", campaign.id, status=status, reason=reason)
+    emit(session, campaign.id, CampaignChange(status=status, reason=reason))
 
 
 def start(session: Session, campaign: Campaign) -> None:
@@ -197,9 +198,7 @@ def record_fitness(session: Session, campaign: Campaign, trial: Trial) -> None:
     engine = load_engine(campaign)
     if trial.purpose == TrialPurpose.rewalk:
         _record_rewalk(session, campaign, trial)
-        emit_trial(
-            session, trial, fitness=trial.fitness, run=trial.run_key, iteration=trial.iteration
-        )
+        emit_trial(session, trial)
         _finish_if_done(session, campaign, engine)
         return
     engine.tell(trial.run_key, trial.iteration, trial.policy_index, trial.fitness)
@@ -207,7 +206,7 @@ def record_fitness(session: Session, campaign: Campaign, trial: Trial) -> None:
     campaign.experiments += 1
     if campaign.best_fitness is None or trial.fitness > campaign.best_fitness:
         campaign.best_fitness = trial.fitness
-    emit_trial(session, trial, fitness=trial.fitness, run=trial.run_key, iteration=trial.iteration)
+    emit_trial(session, trial)
     advance(session, campaign, engine)
 
 
@@ -246,7 +245,7 @@ def _finish_if_done(session: Session, campaign: Campaign, engine: Engine) -> boo
 
 def on_trial_failed(session: Session, campaign: Campaign, trial: Trial, max_proposals: int) -> None:
     """A trial used up its attempts: propose its policy again, or pause when it keeps failing."""
-    emit_trial(session, trial, error=trial.error)
+    emit_trial(session, trial)
     if campaign.status not in (CampaignStatus.running, CampaignStatus.paused):
         return
     if trial.proposal + 1 >= max_proposals:
@@ -445,15 +444,10 @@ def _record_rewalk(session: Session, campaign: Campaign, trial: Trial) -> None:
         campaign.best_x_fitness = mean
         campaign.best_x_values = dict(trial.values)
         campaign.best_x_run, campaign.best_x_iteration = trial.run_key, trial.iteration
-    emit(
-        session,
-        "rewalk",
-        campaign.id,
-        run=trial.run_key,
-        iteration=trial.iteration,
-        x_fitness=mean,
-        x_fitness_sd=spread,
+    change = RewalkChange(
+        run=trial.run_key, iteration=trial.iteration, x_fitness=mean, x_fitness_sd=spread
     )
+    emit(session, campaign.id, change)
 
 
 def _new_trial(campaign: Campaign, policy: Policy, proposal: int) -> Trial:
@@ -489,15 +483,15 @@ def _open_iteration(
         )
     )
     if exists is None:
-        session.add(
-            Iteration(
-                campaign_id=campaign.id,
-                run_key=run_key,
-                iteration=iteration,
-                status=IterationStatus.open,
-                n_policies=n_policies,
-            )
+        row = Iteration(
+            campaign_id=campaign.id,
+            run_key=run_key,
+            iteration=iteration,
+            status=IterationStatus.open,
+            n_policies=n_policies,
         )
+        session.add(row)
+        emit_iteration(session, row)
 
 
 def _close_iteration(session: Session, campaign: Campaign, report: IterationReport) -> None:
@@ -530,17 +524,7 @@ def _close_iteration(session: Session, campaign: Campaign, report: IterationRepo
     assert run is not None
     run.best_fitness = report.best_fitness
     run.best_values = dict(report.best_values)
-    emit(
-        session,
-        "iteration",
-        campaign.id,
-        run=report.run_id,
-        iteration=report.iteration,
-        mean_fitness=report.mean_fitness,
-        best_fitness=report.best_fitness,
-        experiments=report.experiments,
-        relevant=report.relevant,
-    )
+    emit_iteration(session, row)
 
 
 def _sync_runs(session: Session, campaign: Campaign, engine: Engine) -> None:

@@ -201,7 +201,7 @@ def submit_score(
     _set_score(trial, score, operator)
     trial.status = TrialStatus.scored
     trial.finished_at = utcnow()
-    emit_trial(session, trial, fitness=fitness)
+    emit_trial(session, trial)
     closed = _tell_if_complete(session, campaign, trial)
     message = f"trial {trial.id} scored: fitness {fitness:.3f}"
     if closed:
@@ -231,7 +231,7 @@ def invalidate(
     trial.status = TrialStatus.invalidated
     trial.error = f"invalidated by {operator.username}: {body.reason}"
     trial.finished_at = utcnow()
-    emit_trial(session, trial, error=trial.error)
+    emit_trial(session, trial)
     campaigns.propose_again(session, campaign, trial)
     message = f"trial {trial.id} invalidated; the same policy is queued again"
     return Submission("invalidated", message, trial, False)
@@ -258,7 +258,7 @@ def correct(
         )
         return Submission("recorded_only", message, trial, False)
     _set_score(trial, score, operator)
-    emit_trial(session, trial, fitness=fitness)
+    emit_trial(session, trial)
     return Submission(
         "corrected", f"trial {trial.id} corrected: fitness {fitness:.3f}", trial, False
     )

@@ -77,8 +77,10 @@ def test_a_paper_pg_campaign_finishes_through_the_server_and_two_workers(live_la
     walk = Recording.from_bytes(recording.content)
     assert abs(walk.duration_s - TASK["duration_s"]) < 0.1 or walk.fall_time_s is not None
 
-    kinds = [(e["kind"], e.get("iteration")) for e in events if e["kind"] == "iteration"]
-    assert kinds == [("iteration", i) for i in range(1, N_ITER + 1)]
+    changes = [(e["iteration"], e["status"]) for e in events if e["kind"] == "iteration"]
+    assert changes == [(i, s) for i in range(1, N_ITER + 1) for s in ("open", "closed")]
+    closed = [e for e in events if e["kind"] == "iteration" and e["status"] == "closed"]
+    assert [e["n_policies"] for e in closed] == [i["n_policies"] for i in iterations]
 
     parsed = CampaignSpec.model_validate(spec)
     initial = {p.name: float(p.initial or 0.0) for p in parsed.complete_parameters()}

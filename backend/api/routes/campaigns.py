@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Annotated, Literal
 
 from fastapi import APIRouter, HTTPException, Query, Response, status
 from fastapi.responses import JSONResponse, PlainTextResponse
@@ -22,6 +22,7 @@ from backend.db.models import Campaign, Iteration, Run, Trial
 from backend.schemas.campaigns import CampaignOut, IterationOut, RunOut, TrialOut
 from backend.schemas.spec import CampaignSpec
 from backend.services import campaigns, export
+from backend.services.events import last_event_id
 
 router = APIRouter(prefix="/api/campaigns", tags=["campaigns"])
 
@@ -35,6 +36,12 @@ ACTIONS = {
 
 
 TrialOrder = Literal["id", "-id", "-fitness"]
+# The lists' cursor: rows created after the one of this id (a client's page's highest id); rows it
+# already holds change through the live events, which carry their new state (docs/server.md).
+AfterId = Annotated[
+    int | None,
+    Query(ge=0, le=MAX_ID, description="only rows whose id is greater (new since a page)"),
+]
 TRIAL_ORDERS = {
     "id": (Trial.id,),
     "-id": (Trial.id.desc(),),
@@ -98,14 +105,29 @@ def list_runs(campaign_id: CampaignId, session: SessionDep, _: Viewer) -> list[R
     return [RunOut.model_validate(r) for r in rows]
 
 
+def _event_cursor(session: SessionDep, response: Response) -> None:
+    """X-Last-Event-Id: the last event before the rows were read; the campaign's events after it
+    (``/events?after=``) hold every change the rows may lack."""
+    response.headers["X-Last-Event-Id"] = str(last_event_id(session))
+
+
 @router.get("/{campaign_id}/iterations")
 def list_iterations(
-    campaign_id: CampaignId, session: SessionDep, _: Viewer, run_key: QueryIndex = None
+    campaign_id: CampaignId,
+    response: Response,
+    session: SessionDep,
+    _: Viewer,
+    run_key: QueryIndex = None,
+    after: AfterId = None,
 ) -> list[IterationOut]:
+    """The campaign's iterations by run and number (opened ones too)."""
     get_campaign(session, campaign_id)
+    _event_cursor(session, response)
     query = select(Iteration).where(Iteration.campaign_id == campaign_id)
     if run_key is not None:
         query = query.where(Iteration.run_key == run_key)
+    if after is not None:
+        query = query.where(Iteration.id > after)
     rows = session.scalars(query.order_by(Iteration.run_key, Iteration.iteration))
     return [IterationOut.model_validate(i) for i in rows]
 
@@ -124,12 +146,14 @@ def list_trials(
     ),
     limit: int = Query(default=1000, ge=1, le=10_000),
     offset: QueryOffset = 0,
+    after: AfterId = None,
     order: TrialOrder = Query(
         default="id", description="id (oldest first), -id (newest first), -fitness (best first)"
     ),
 ) -> list[TrialOut]:
     """One page of the campaign's trials; X-Total-Count says how many match in all."""
     get_campaign(session, campaign_id)
+    _event_cursor(session, response)
     query = select(Trial).where(Trial.campaign_id == campaign_id)
     if run_key is not None:
         query = query.where(Trial.run_key == run_key)
@@ -139,6 +163,8 @@ def list_trials(
         query = query.where(Trial.status == trial_status)
     if purpose is not None:
         query = query.where(Trial.purpose == purpose)
+    if after is not None:
+        query = query.where(Trial.id > after)
     total = session.scalar(select(func.count()).select_from(query.subquery()))
     response.headers["X-Total-Count"] = str(total)
     rows = session.scalars(query.order_by(*TRIAL_ORDERS[order]).limit(limit).offset(offset))

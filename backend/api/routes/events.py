@@ -14,13 +14,27 @@ from fastapi.responses import StreamingResponse
 from backend.api.deps import MAX_ID, CampaignId, QueryIndex, SessionDep, SettingsDep, Viewer
 from backend.api.routes.campaigns import get_campaign
 from backend.db.session import session_scope
+from backend.schemas.events import LiveEvent
 from backend.services.events import events_after, last_event_id
 
 router = APIRouter(prefix="/api", tags=["events"])
 
 KEEPALIVE_S = 15.0
+
+
+class EventStreamResponse(StreamingResponse):
+    media_type = "text/event-stream"
+
+
+# Each event's data is a LiveEvent (the model registers it; "object" replaces the "string" that
+# FastAPI gives a non-JSON body, so the schema reads: every data line is this object).
 SSE_DOC: dict[int | str, dict[str, Any]] = {
-    200: {"content": {"text/event-stream": {}}, "description": "a stream of events"}
+    200: {
+        "model": LiveEvent,
+        "content": {"text/event-stream": {"schema": {"type": "object"}}},
+        "description": "server-sent events, each `id:` the event's id, `event:` its kind and "
+        "`data:` a LiveEvent (JSON)",
+    }
 }
 
 
@@ -65,7 +79,7 @@ def _start_id(session: SessionDep, after: int | None, last_event_id_header: str 
 LastEventId = Annotated[str | None, Header(alias="Last-Event-ID")]
 
 
-EventStream = Callable[[int | None], StreamingResponse]
+EventStream = Callable[[int | None], EventStreamResponse]
 
 
 def _event_stream(
@@ -80,9 +94,9 @@ def _event_stream(
     header's id, else after ``after``, else from now."""
     start = _start_id(session, after, last_event_id_header)
 
-    def open_stream(campaign_id: int | None) -> StreamingResponse:
+    def open_stream(campaign_id: int | None) -> EventStreamResponse:
         stream = _stream(request, settings.database_url, settings.events_poll_s, start, campaign_id)
-        return StreamingResponse(stream, media_type="text/event-stream")
+        return EventStreamResponse(stream)
 
     return open_stream
 
@@ -90,16 +104,18 @@ def _event_stream(
 EventStreamDep = Annotated[EventStream, Depends(_event_stream)]
 
 
-@router.get("/events", response_class=StreamingResponse, responses=SSE_DOC)
-def all_events(open_stream: EventStreamDep) -> StreamingResponse:
+@router.get("/events", response_class=EventStreamResponse, responses=SSE_DOC)
+def all_events(open_stream: EventStreamDep) -> EventStreamResponse:
     """Every campaign's events (campaign, iteration, trial) from now, or after ``after``."""
     return open_stream(None)
 
 
-@router.get("/campaigns/{campaign_id}/events", response_class=StreamingResponse, responses=SSE_DOC)
+@router.get(
+    "/campaigns/{campaign_id}/events", response_class=EventStreamResponse, responses=SSE_DOC
+)
 def campaign_events(
     campaign_id: CampaignId, session: SessionDep, open_stream: EventStreamDep
-) -> StreamingResponse:
+) -> EventStreamResponse:
     """One campaign's events, from now or after ``after`` (or the Last-Event-ID header)."""
     get_campaign(session, campaign_id)
     return open_stream(campaign_id)

@@ -1,0 +1,147 @@
+"""Live events carry what changed (typed by backend.schemas.events), and the campaign's trial and
+iteration lists take ``?after=`` (rows new since a page) and name the event they are current to."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+from fastapi.testclient import TestClient
+
+from backend.api.routes.events import _read
+from backend.core.config import Settings
+from backend.db.enums import Role
+from backend.schemas.events import LiveEvent
+from server.support import SHORT_TASK, bearer, metrics
+
+SPEC = {
+    "name": "live",
+    "algorithm": "pg",
+    "parameters": [{"name": "X_tot"}],  # p = 2 policies an iteration
+    "n_iter": 2,
+    "task": SHORT_TASK,
+    "rewalks": 1,
+}
+
+
+class Lab:
+    """A started campaign, and a worker that walks every queued trial with made-up fitness."""
+
+    def __init__(self, api: TestClient, make_token: Callable[[Role], str]) -> None:
+        self.api = api
+        self.scientist = bearer(make_token(Role.scientist))
+        self.worker = bearer(make_token(Role.worker))
+        made = api.post("/api/campaigns", params={"start": "true"}, json=SPEC, headers=self.scientist)
+        self.id: int = made.json()["id"]
+        self.path = f"/api/campaigns/{self.id}"
+        self.worker_id = api.post("/api/workers", json={"name": "w"}, headers=self.worker).json()[
+            "id"
+        ]
+        self.fitness: dict[int, float] = {}
+
+    def walk_all(self) -> list[int]:
+        """Walk every trial queued now; their ids."""
+        body = {"worker_id": self.worker_id, "limit": 16}
+        claimed = self.api.post("/api/queue/claim", json=body, headers=self.worker).json()
+        for n, trial in enumerate(claimed):
+            self.fitness[trial["trial_id"]] = fitness = 0.25 + 0.125 * n + 0.01 * len(self.fitness)
+            answer = self.api.post(
+                f"/api/queue/trials/{trial['trial_id']}/result",
+                json={"lease_id": trial["lease_id"], "metrics": metrics(fitness)},
+                headers=self.worker,
+            )
+            assert answer.status_code == 200, answer.text
+        return [t["trial_id"] for t in claimed]
+
+    def get(self, what: str, **params: Any) -> Any:
+        answer = self.api.get(f"{self.path}/{what}", params=params, headers=self.scientist)
+        assert answer.status_code == 200, answer.text
+        return answer
+
+
+def events_of(settings: Settings, campaign_id: int, after: int = 0) -> list[Any]:
+    """The campaign's events as its SSE stream sends them, each read as a LiveEvent."""
+    return [
+        LiveEvent.model_validate(e).root for e in _read(settings.database_url, after, campaign_id)
+    ]
+
+
+def test_events_carry_the_new_state_of_what_changed(
+    api: TestClient, make_token: Callable[[Role], str], settings: Settings
+) -> None:
+    lab = Lab(api, make_token)
+    walked = lab.walk_all() + lab.walk_all() + lab.walk_all()  # the last: X^2's re-walk
+    events = events_of(settings, lab.id)
+    kinds = [e.kind for e in events]
+    assert kinds[:3] == ["campaign", "campaign", "iteration"] and kinds[-1] == "campaign"
+    assert [e.status for e in events if e.kind == "campaign"] == ["draft", "running", "finished"]
+
+    iterations = {(i["run_key"], i["iteration"]): i for i in lab.get("iterations").json()}
+    changes = [(e.iteration, e.status) for e in events if e.kind == "iteration"]
+    assert changes == [(1, "open"), (1, "closed"), (2, "open"), (2, "closed")]
+    for event in (e for e in events if e.kind == "iteration"):
+        row = iterations[(event.run, event.iteration)]
+        assert event.n_policies == row["n_policies"] == 2
+        if event.status == "closed":
+            assert (event.mean_fitness, event.best_fitness) == (
+                row["mean_fitness"],
+                row["best_fitness"],
+            )
+            assert event.experiments == row["experiments"] and event.report == row["report"]
+        else:
+            assert event.report is None and event.mean_fitness is None
+
+    trials = {t["id"]: t for t in lab.get("trials").json()}
+    trial_events = [e for e in events if e.kind == "trial"]
+    assert sorted(e.trial_id for e in trial_events) == sorted(walked)
+    for event in trial_events:
+        row = trials[event.trial_id]
+        assert event.status == "succeeded" and event.fitness == lab.fitness[event.trial_id]
+        assert event.metrics == row["metrics"] and event.purpose == row["purpose"]
+        assert (event.run, event.iteration, event.policy_index) == (
+            row["run_key"],
+            row["iteration"],
+            row["policy_index"],
+        )
+        assert event.counted == row["counted"] and event.attempts == row["attempts"] == 1
+
+    rewalks = [e for e in events if e.kind == "rewalk"]
+    assert [e.iteration for e in rewalks] == [0, 1, 2]
+    assert rewalks[1].x_fitness == iterations[(0, 1)]["x_fitness"]
+    assert all(e.campaign_id == lab.id for e in events)
+    assert [e.id for e in events] == sorted(e.id for e in events)
+
+
+def test_lists_after_a_cursor_return_only_the_new_rows(
+    api: TestClient, make_token: Callable[[Role], str], settings: Settings
+) -> None:
+    lab = Lab(api, make_token)
+    trials = lab.get("trials", order="-id", limit=40)
+    newest = trials.json()[0]["id"]
+    nothing = lab.get("trials", after=newest)
+    assert nothing.json() == [] and nothing.headers["X-Total-Count"] == "0"
+    iterations = lab.get("iterations")
+    opened = max(i["id"] for i in iterations.json())
+    assert lab.get("iterations", after=opened).json() == []
+
+    lab.walk_all()  # iteration 1 closes: iteration 2's policies and X^1's re-walk are queued
+    new = lab.get("trials", after=newest)
+    assert {(t["iteration"], t["purpose"]) for t in new.json()} == {(2, "policy"), (1, "rewalk")}
+    assert len(new.json()) == 3 and int(new.headers["X-Total-Count"]) == 3
+    assert all(t["id"] > newest for t in new.json())
+    assert [t["id"] for t in lab.get("trials", after=newest, purpose="policy").json()] == [
+        t["id"] for t in new.json() if t["purpose"] == "policy"
+    ]
+    assert [i["iteration"] for i in lab.get("iterations", after=opened).json()] == [2]
+    assert [i["iteration"] for i in lab.get("iterations", after=0).json()] == [1, 2]
+
+    # the events after a list's X-Last-Event-Id hold every change the list was read without
+    cursor = int(iterations.headers["X-Last-Event-Id"])
+    since = events_of(settings, lab.id, after=cursor)
+    assert {e.kind for e in since} == {"trial", "iteration", "rewalk"}
+    assert not events_of(settings, lab.id, after=int(new.headers["X-Last-Event-Id"]))
+
+    for what in ("trials", "iterations"):
+        refused = api.get(f"{lab.path}/{what}", params={"after": -1}, headers=lab.scientist)
+        assert refused.status_code == 422
+        assert refused.json()["detail"][0]["loc"] == ["query", "after"]
