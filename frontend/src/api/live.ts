@@ -5,16 +5,18 @@ import { authHeaders } from "./client";
 export type LiveState = "connecting" | "live" | "offline";
 
 /**
- * Follows `url` until `signal` aborts, reconnecting after a drop (1 s, doubling to 15 s), and
- * resuming from the last event id. Calls `onEvent` for each event and `onState` on changes.
+ * Follows `url` until `signal` aborts, after the event `after` (null: from now), reconnecting
+ * after a drop (1 s, doubling to 15 s) and resuming after the last event seen (Last-Event-ID).
+ * Calls `onEvent` for each event and `onState` on changes.
  */
 export async function followEvents(
   url: string,
+  after: number | null,
   onEvent: (event: SseEvent) => void,
   onState: (state: LiveState) => void,
   signal: AbortSignal,
 ): Promise<void> {
-  let lastId: string | null = null;
+  let lastId: string | null = after === null ? null : String(after);
   let delayMs = 1000;
   while (!signal.aborted) {
     onState("connecting");

@@ -1,12 +1,16 @@
 /** The dashboard's reads and writes as react-query hooks, and the live-event subscription. */
 import { useMutation, useQueries, useQuery, useQueryClient } from "@tanstack/react-query";
-import { useEffect, useState } from "react";
+import { useEffect, useRef, useState } from "react";
 import { api, unwrap } from "./client";
 import type { paths } from "./schema";
 import { followEvents, type LiveState } from "./live";
+import { LiveCache, type Learning, type TrialPage } from "./liveCache";
+import { parseLiveEvent, type LiveEvent } from "../transforms/liveEvents";
 import type { CampaignSpec } from "./types";
 
 const REFRESH_MS = 400;
+/** A burst of events (one per trial) is applied together, at most this often. */
+const APPLY_MS = 100;
 
 export type CampaignAction = "start" | "pause" | "resume" | "cancel";
 
@@ -55,17 +59,18 @@ export function usePolicyTrials(id: number, runKey: number) {
   return useTrials(id, { run_key: runKey, purpose: "policy", limit: 10_000 });
 }
 
-/** A campaign's runs and iterations together: the charts need both. */
+/** A campaign's runs and iterations together (the charts need both), and the event they are current to. */
 function learningQuery(id: number) {
   return {
     queryKey: [...keys.campaign(id), "learning"],
-    queryFn: async () => {
+    queryFn: async (): Promise<Learning> => {
       const path = { campaign_id: id };
-      const [runs, iterations] = await Promise.all([
+      const [runs, listed] = await Promise.all([
         api.GET("/api/campaigns/{campaign_id}/runs", { params: { path } }).then(unwrap),
-        api.GET("/api/campaigns/{campaign_id}/iterations", { params: { path } }).then(unwrap),
+        api.GET("/api/campaigns/{campaign_id}/iterations", { params: { path } }),
       ]);
-      return { runs, iterations };
+      const lastEventId = Number(listed.response.headers.get("X-Last-Event-Id") ?? 0);
+      return { runs, iterations: unwrap(listed), lastEventId };
     },
   };
 }
@@ -98,7 +103,7 @@ export function usePagedTrials(id: number, limit: number) {
   return useQuery({
     queryKey: [...keys.campaign(id), "trials", "page", limit],
     placeholderData: (previous) => previous,
-    queryFn: async () => {
+    queryFn: async (): Promise<TrialPage> => {
       const result = await api.GET("/api/campaigns/{campaign_id}/trials", {
         params: { path: { campaign_id: id }, query: { order: "-id", limit } },
       });
@@ -173,36 +178,39 @@ export async function createCampaign(spec: CampaignSpec, start: boolean, studyId
 }
 
 /**
- * Follows the server's live events (of one campaign, or of all with null) and refetches what they
- * touch, so pages update without reloading; returns the connection state for a "live" dot.
+ * Follows the server's live events (of one campaign, or of all with null) and brings the cache up
+ * to date; returns the connection state for a "live" dot. A campaign's events are applied to what
+ * the page holds (LiveCache); the campaign list is refetched, at most every REFRESH_MS. `after`:
+ * follow the events after this id (a list's lastEventId), none yet (null: wait for it), or from
+ * now (undefined). A reconnect resumes after the last event seen.
  */
-export function useLive(campaignId: number | null): LiveState {
+export function useLive(campaignId: number | null, after?: number | null): LiveState {
   const client = useQueryClient();
   const [state, setState] = useState<LiveState>("connecting");
+  // The first cursor of this campaign: a later refetch's lastEventId must not restart the stream.
+  const start = useRef({ campaignId, after });
+  if (start.current.campaignId !== campaignId || start.current.after === null) start.current = { campaignId, after };
+  const waiting = start.current.after === null;
   useEffect(() => {
+    if (waiting) return;
     const abort = new AbortController();
     const url = campaignId === null ? "/api/events" : `/api/campaigns/${campaignId}/events`;
-    // Many events arrive per iteration (one per trial): refetch at most every REFRESH_MS.
-    const touched = new Set<number>();
+    const cache = campaignId === null ? null : new LiveCache(client, campaignId);
+    let batch: LiveEvent[] = [];
     let timer: ReturnType<typeof setTimeout> | null = null;
     const flush = () => {
       timer = null;
-      void client.invalidateQueries({ queryKey: keys.campaigns });
-      for (const id of touched) void client.invalidateQueries({ queryKey: keys.campaign(id) });
-      void client.invalidateQueries({ queryKey: keys.trials });
-      touched.clear();
+      if (cache) cache.apply(batch.splice(0));
+      else void client.invalidateQueries({ queryKey: keys.campaigns });
     };
     void followEvents(
       url,
+      start.current.after ?? null,
       (event) => {
-        if (campaignId !== null) touched.add(campaignId);
-        try {
-          const payload = JSON.parse(event.data) as { campaign_id?: number | null };
-          if (typeof payload.campaign_id === "number") touched.add(payload.campaign_id);
-        } catch {
-          // not JSON (a keep-alive): refresh what this page shows
-        }
-        timer ??= setTimeout(flush, REFRESH_MS);
+        const parsed = parseLiveEvent(event);
+        if (!parsed) return;
+        batch.push(parsed);
+        timer ??= setTimeout(flush, cache ? APPLY_MS : REFRESH_MS);
       },
       setState,
       abort.signal,
@@ -210,8 +218,10 @@ export function useLive(campaignId: number | null): LiveState {
     return () => {
       abort.abort();
       if (timer) clearTimeout(timer);
+      cache?.close();
+      batch = [];
     };
-  }, [campaignId, client]);
+  }, [campaignId, client, waiting]);
   return state;
 }
 

@@ -24,7 +24,8 @@ import type { RunSummary } from "../transforms/types";
 export function CampaignPage() {
   const id = Number(useParams().campaignId);
   const campaign = useCampaign(id);
-  const live = useLive(id);
+  // Follow the events after the lists' cursor, so that none falls between a read and the stream.
+  const live = useLive(id, useLearning(id).data?.lastEventId ?? null);
   const stale = useStaleFlags();
   return (
     <QueryView query={campaign} what="the campaign">
