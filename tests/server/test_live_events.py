@@ -31,7 +31,9 @@ class Lab:
         self.api = api
         self.scientist = bearer(make_token(Role.scientist))
         self.worker = bearer(make_token(Role.worker))
-        made = api.post("/api/campaigns", params={"start": "true"}, json=SPEC, headers=self.scientist)
+        made = api.post(
+            "/api/campaigns", params={"start": "true"}, json=SPEC, headers=self.scientist
+        )
         self.id: int = made.json()["id"]
         self.path = f"/api/campaigns/{self.id}"
         self.worker_id = api.post("/api/workers", json={"name": "w"}, headers=self.worker).json()[

@@ -70,7 +70,7 @@ export function TrialTable({
         </thead>
         <tbody>
           {trials.map((t) => (
-            <tr key={t.id} data-purpose={t.purpose}
+            <tr key={t.id} data-purpose={t.purpose} data-trial-id={t.id}
               className={[best !== undefined && t.fitness !== null && t.fitness === best && t.purpose !== "rewalk" ? "highlight" : "", t.purpose === "rewalk" ? "rewalk" : ""].join(" ").trim()}>
               <td><Link to={`/trials/${t.id}`}>#{t.id}</Link></td>
               <td className="num">{t.run_key}</td>

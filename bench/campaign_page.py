@@ -1,0 +1,207 @@
+"""The campaign page with 5,000 trials: time to first render, and time to apply a burst of live
+events (whole iterations' results landing at once), with the main thread's long tasks, in
+headless Chromium against the real server on a throwaway SQLite database (needs `make frontend`).
+
+    .venv/bin/python bench/campaign_page.py --json
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import random
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import httpx
+from bench_common import machine, report
+from playwright.sync_api import Page, sync_playwright
+from sqlalchemy import func, select
+
+from backend.db.enums import Role, TokenKind, TrialStatus
+from backend.db.migrate import upgrade
+from backend.db.models import Trial, Worker
+from backend.db.session import session_scope
+from backend.schemas.spec import CampaignSpec
+from backend.services import auth, campaigns, queue
+from backend.services.events import last_event_id
+
+ROOT = Path(__file__).resolve().parents[1]
+STRIDELAB = ROOT / ".venv" / "bin" / "stridelab"
+POLICY = queue.QueuePolicy(lease_s=3600.0, max_attempts=3, max_proposals=2)
+# Long tasks (> 50 ms) on the page's main thread, from before its first script runs.
+LONG_TASKS = """
+window.__longTasks = [];
+new PerformanceObserver((list) => {
+  for (const e of list.getEntries()) window.__longTasks.push([e.startTime, e.duration]);
+}).observe({ type: "longtask", buffered: true });
+"""
+
+
+def walk_queued(url: str, worker_id: int, rng: random.Random) -> int:
+    """Send a made-up result for every queued trial (one transaction); how many."""
+    with session_scope(url) as session:
+        worker = session.get(Worker, worker_id)
+        assert worker is not None
+        claimed = queue.claim(session, POLICY, worker, 1000)
+        for c in claimed:
+            fitness = rng.uniform(0.0, 1.0)
+            metrics: dict[str, float | bool | None] = {
+                "fell": fitness < 0.1,
+                "fall_time_s": 1.5 if fitness < 0.1 else None,
+                "d_re_m": fitness,
+                "e_m": 0.1,
+                "mean_path_error_m": 0.05,
+                "L": 2.0,
+                "P": 0.5,
+                "fitness": fitness,
+                "turned_rad": 0.0,
+                "sim_time_s": 2.0,
+                "wall_time_s": 0.5,
+            }
+            queue.submit_result(session, c.trial.id, c.lease_id, metrics, None, None)
+    return len(claimed)
+
+
+def seed(url: str, n_trials: int) -> tuple[int, int, str]:
+    """A running campaign (the paper's section 6.1 PG) walked until it has ``n_trials``
+    trials; its id, a worker id and an admin token."""
+    upgrade(url)
+    with session_scope(url) as session:
+        admin = auth.create_user(session, "bench-admin", Role.admin, "bench-password")
+        token = auth.issue_token(session, admin, "bench", TokenKind.api).token
+        spec = CampaignSpec(name="5,000 trials", algorithm="pg", n_iter=500)
+        campaign = campaigns.create_from_spec(session, spec, admin.id)
+        campaigns.start(session, campaign)
+        worker_id = queue.register_worker(session, admin.id, "bench", "bench").id
+        campaign_id = campaign.id
+    rng = random.Random(0)
+    while count_trials(url, campaign_id) < n_trials:
+        walk_queued(url, worker_id, rng)
+    return campaign_id, worker_id, token
+
+
+def count_trials(url: str, campaign_id: int, walked_policies: bool = False) -> int:
+    """The campaign's trials, or its walked policy trials (the scatter's points)."""
+    with session_scope(url) as session:
+        query = select(func.count()).where(Trial.campaign_id == campaign_id)
+        if walked_policies:
+            query = query.where(Trial.status == TrialStatus.succeeded, Trial.purpose == "policy")
+        return int(session.scalar(query) or 0)
+
+
+def serve(url: str, var_dir: Path, port: int) -> subprocess.Popen[bytes]:
+    env = {
+        **os.environ,
+        "STRIDELAB_DATABASE_URL": url,
+        "STRIDELAB_VAR_DIR": str(var_dir),
+        "STRIDELAB_EVENTS_POLL_S": "0.1",
+    }
+    args = [str(STRIDELAB), "serve", "--host", "127.0.0.1", "--port", str(port)]
+    log = (var_dir / "serve.log").open("wb")
+    server = subprocess.Popen(args, env=env, stdout=log, stderr=subprocess.STDOUT)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        try:
+            if httpx.get(f"http://127.0.0.1:{port}/api/health", timeout=2).status_code == 200:
+                return server
+        except httpx.HTTPError:
+            time.sleep(0.2)
+    server.kill()
+    raise RuntimeError("the server did not start")
+
+
+def long_tasks_ms(page: Page, since_ms: float) -> tuple[int, float]:
+    tasks: list[list[float]] = page.evaluate("window.__longTasks")
+    late = [d for start, d in tasks if start >= since_ms]
+    return len(late), round(sum(late), 1)
+
+
+def measure(base: str, campaign_id: int, token: str, burst: Any) -> dict[str, Any]:
+    with sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path="/usr/bin/chromium")
+        context = browser.new_context(viewport={"width": 1400, "height": 900})
+        context.add_init_script(f"localStorage.setItem('stridelab.token', {token!r});")
+        context.add_init_script(LONG_TASKS)
+        page = context.new_page()
+        page.set_default_timeout(120_000)
+        page.goto(f"{base}/campaigns/{campaign_id}")
+        page.wait_for_selector('[data-testid="trial-table"] tbody tr')
+        page.wait_for_selector('[data-testid="x-curve"] [data-testid="trial-point"]')
+        page.wait_for_selector('.page-head [data-live="live"]')
+        first_render_ms = page.evaluate("performance.now()")
+        load_tasks = long_tasks_ms(page, 0.0)
+        points = page.locator('[data-testid="trial-point"]').count()
+        progress = page.get_by_test_id("campaign-progress").inner_text()
+
+        burst_start_ms = page.evaluate("performance.now()")
+        events, points_after, write_s = burst()
+        written_ms = page.evaluate("performance.now()")
+        page.wait_for_function(
+            "(text) => !document.querySelector('[data-testid=campaign-progress]')"
+            ".innerText.includes(text)",
+            arg=progress,
+        )
+        page.wait_for_function(
+            f"document.querySelectorAll('[data-testid=trial-point]').length >= {points_after}"
+        )
+        applied_ms = page.evaluate("performance.now()")
+        burst_tasks = long_tasks_ms(page, burst_start_ms)
+        browser.close()
+    return {
+        "first_render_ms": round(first_render_ms),
+        "first_render_long_tasks": load_tasks[0],
+        "first_render_long_tasks_ms": load_tasks[1],
+        "scatter_points": points,
+        "burst_events": events,
+        "burst_write_s": round(write_s, 2),
+        "burst_applied_after_write_ms": round(applied_ms - written_ms),
+        "burst_long_tasks": burst_tasks[0],
+        "burst_long_tasks_ms": burst_tasks[1],
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--trials", type=int, default=5000)
+    parser.add_argument("--burst-iterations", type=int, default=3)
+    parser.add_argument("--port", type=int, default=8765)
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as folder:
+        url = f"sqlite:///{Path(folder) / 'bench.db'}"
+        started = time.perf_counter()
+        campaign_id, worker_id, token = seed(url, args.trials)
+        seed_s = time.perf_counter() - started
+        trials = count_trials(url, campaign_id)
+        rng = random.Random(1)
+
+        def burst() -> tuple[int, int, float]:
+            """Whole iterations' results, as fast as the server takes them: the events they
+            make, the scatter's points after them, and the seconds it took."""
+            with session_scope(url) as session:
+                before = last_event_id(session)
+            t0 = time.perf_counter()
+            for _ in range(args.burst_iterations):
+                walk_queued(url, worker_id, rng)
+            write_s = time.perf_counter() - t0
+            with session_scope(url) as session:
+                events = last_event_id(session) - before
+            return events, count_trials(url, campaign_id, walked_policies=True), write_s
+
+        server = serve(url, Path(folder), args.port)
+        try:
+            figures = measure(f"http://127.0.0.1:{args.port}", campaign_id, token, burst)
+        finally:
+            server.terminate()
+            server.wait(10)
+    result = {"trials": trials, "seed_s": round(seed_s, 1), **figures, **machine()}
+    report(result, args.json)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
