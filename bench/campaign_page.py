@@ -8,8 +8,10 @@ headless Chromium against the real server on a throwaway SQLite database (needs 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import random
+import sqlite3
 import subprocess
 import sys
 import tempfile
@@ -22,9 +24,9 @@ from bench_common import machine, report
 from playwright.sync_api import Page, sync_playwright
 from sqlalchemy import func, select
 
-from backend.db.enums import Role, TokenKind, TrialStatus
+from backend.db.enums import Role, TokenKind
 from backend.db.migrate import upgrade
-from backend.db.models import Trial, Worker
+from backend.db.models import Campaign, Trial, Worker
 from backend.db.session import session_scope
 from backend.schemas.spec import CampaignSpec
 from backend.services import auth, campaigns, queue
@@ -85,12 +87,15 @@ def seed(url: str, n_trials: int) -> tuple[int, int, str]:
     return campaign_id, worker_id, token
 
 
-def count_trials(url: str, campaign_id: int, walked_policies: bool = False) -> int:
-    """The campaign's trials, or its walked policy trials (the scatter's points)."""
+def copy_database(source: Path, target: Path) -> None:
+    """A consistent copy of a SQLite database (its write-ahead log included)."""
+    with sqlite3.connect(source) as reading, sqlite3.connect(target) as writing:
+        reading.backup(writing)
+
+
+def count_trials(url: str, campaign_id: int) -> int:
     with session_scope(url) as session:
         query = select(func.count()).where(Trial.campaign_id == campaign_id)
-        if walked_policies:
-            query = query.where(Trial.status == TrialStatus.succeeded, Trial.purpose == "policy")
         return int(session.scalar(query) or 0)
 
 
@@ -136,19 +141,16 @@ def measure(base: str, campaign_id: int, token: str, burst: Any) -> dict[str, An
         first_render_ms = page.evaluate("performance.now()")
         load_tasks = long_tasks_ms(page, 0.0)
         points = page.locator('[data-testid="trial-point"]').count()
-        progress = page.get_by_test_id("campaign-progress").inner_text()
 
         burst_start_ms = page.evaluate("performance.now()")
-        events, points_after, write_s = burst()
+        events, closed, newest, write_s = burst()
         written_ms = page.evaluate("performance.now()")
         page.wait_for_function(
-            "(text) => !document.querySelector('[data-testid=campaign-progress]')"
-            ".innerText.includes(text)",
-            arg=progress,
+            "(text) => document.querySelector('[data-testid=campaign-progress]')"
+            ".innerText.startsWith(text)",
+            arg=f"{closed} /",
         )
-        page.wait_for_function(
-            f"document.querySelectorAll('[data-testid=trial-point]').length >= {points_after}"
-        )
+        page.wait_for_selector(f'[data-testid="trial-table"] tr[data-trial-id="{newest}"]')
         applied_ms = page.evaluate("performance.now()")
         burst_tasks = long_tasks_ms(page, burst_start_ms)
         browser.close()
@@ -170,19 +172,30 @@ def main() -> None:
     parser.add_argument("--trials", type=int, default=5000)
     parser.add_argument("--burst-iterations", type=int, default=3)
     parser.add_argument("--port", type=int, default=8765)
+    parser.add_argument("--seeded", type=Path, help="seed into this file once, copy it later")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as folder:
-        url = f"sqlite:///{Path(folder) / 'bench.db'}"
+        database = Path(folder) / "bench.db"
+        url = f"sqlite:///{database}"
         started = time.perf_counter()
-        campaign_id, worker_id, token = seed(url, args.trials)
+        if args.seeded and args.seeded.exists():
+            copy_database(args.seeded, database)
+            campaign_id, worker_id, token = json.loads(args.seeded.with_suffix(".json").read_text())
+        else:
+            campaign_id, worker_id, token = seed(url, args.trials)
+            if args.seeded:
+                copy_database(database, args.seeded)
+                seeded = [campaign_id, worker_id, token]
+                args.seeded.with_suffix(".json").write_text(json.dumps(seeded))
         seed_s = time.perf_counter() - started
         trials = count_trials(url, campaign_id)
         rng = random.Random(1)
 
-        def burst() -> tuple[int, int, float]:
+        def burst() -> tuple[int, int, int, float]:
             """Whole iterations' results, as fast as the server takes them: the events they
-            make, the scatter's points after them, and the seconds it took."""
+            make, the iterations closed and the newest trial after them, and the seconds it
+            took."""
             with session_scope(url) as session:
                 before = last_event_id(session)
             t0 = time.perf_counter()
@@ -191,7 +204,10 @@ def main() -> None:
             write_s = time.perf_counter() - t0
             with session_scope(url) as session:
                 events = last_event_id(session) - before
-            return events, count_trials(url, campaign_id, walked_policies=True), write_s
+                campaign = session.get(Campaign, campaign_id)
+                assert campaign is not None
+                newest = session.scalar(select(func.max(Trial.id)))
+            return events, campaign.iteration, int(newest or 0), write_s
 
         server = serve(url, Path(folder), args.port)
         try:

@@ -10,7 +10,7 @@ import type { CampaignSpec } from "./types";
 
 const REFRESH_MS = 400;
 /** A burst of events (one per trial) is applied together, at most this often. */
-const APPLY_MS = 100;
+const APPLY_MS = 250;
 
 export type CampaignAction = "start" | "pause" | "resume" | "cancel";
 

@@ -17,7 +17,7 @@ import {
   YAxis,
 } from "recharts";
 import type { FrozenParameter } from "../transforms/relevance";
-import { useState } from "react";
+import { memo, useMemo, useState } from "react";
 import { curveDomain, type ScatterPoint, type SessionsPoint, type XPoint } from "../transforms/rewalkCurve";
 import { Frame, iterationAxis, tick, tooltipNumber } from "./charts";
 import { colour, fmt } from "./format";
@@ -59,32 +59,43 @@ function spreadAxis(points: readonly { iteration: number }[]) {
  * the re-walks), the mean of the iteration's policies (thin) and every finished policy trial
  * (grey dots; falls as red crosses), as Optuna's history plot draws its trials.
  */
-export function RewalkCurveChart({
+/** One policy trial of the scatter: a dot, or a cross when it fell (stable components: a new
+ * shape function each render would remount thousands of points). */
+function trialMark(props: unknown, fellDown: boolean) {
+  const { cx, cy, payload } = props as DotProps;
+  if (cx == null || cy == null) return <g />;
+  const data = { "data-testid": "trial-point", "data-trial-id": String(payload?.id), "data-fell": String(fellDown) };
+  return fellDown ? (
+    <path d={`M${cx - 3.5},${cy - 3.5}L${cx + 3.5},${cy + 3.5}M${cx - 3.5},${cy + 3.5}L${cx + 3.5},${cy - 3.5}`} stroke={FALL_COLOUR} strokeWidth={1.6} {...data} />
+  ) : (
+    <circle cx={cx} cy={cy} r={2.6} fill={WALK_COLOUR} fillOpacity={0.75} {...data} />
+  );
+}
+const WalkMark = (props: unknown) => trialMark(props, false);
+const FallMark = (props: unknown) => trialMark(props, true);
+
+const place = (list: ScatterPoint[]) => list.map((p) => ({ ...p, trialIteration: p.iteration, iteration: p.at }));
+
+export const RewalkCurveChart = memo(function RewalkCurveChart({
   points,
   walked,
   fell,
   rewalks,
+  trials = walked.length + fell.length,
 }: {
   points: XPoint[];
   walked: ScatterPoint[];
   fell: ScatterPoint[];
   /** How many re-walks each X^i gets (the spec's `rewalks`). */
   rewalks: number;
+  /** How many policy trials there are, when fewer are drawn (thinned). */
+  trials?: number;
 }) {
   const [zoom, setZoom] = useState(false);
-  const domain = curveDomain(points, [...walked, ...fell], { zoom });
-  const place = (list: ScatterPoint[]) => list.map((p) => ({ ...p, trialIteration: p.iteration, iteration: p.at }));
-  const trialShape = (fellDown: boolean) =>
-    function TrialMark(props: unknown) {
-      const { cx, cy, payload } = props as DotProps;
-      if (cx == null || cy == null) return <g />;
-      const data = { "data-testid": "trial-point", "data-trial-id": String(payload?.id), "data-fell": String(fellDown) };
-      return fellDown ? (
-        <path d={`M${cx - 3.5},${cy - 3.5}L${cx + 3.5},${cy + 3.5}M${cx - 3.5},${cy + 3.5}L${cx + 3.5},${cy - 3.5}`} stroke={FALL_COLOUR} strokeWidth={1.6} {...data} />
-      ) : (
-        <circle cx={cx} cy={cy} r={2.6} fill={WALK_COLOUR} fillOpacity={0.75} {...data} />
-      );
-    };
+  const drawn = walked.length + fell.length;
+  const domain = useMemo(() => curveDomain(points, [...walked, ...fell], { zoom }), [points, walked, fell, zoom]);
+  const placedWalks = useMemo(() => place(walked), [walked]);
+  const placedFalls = useMemo(() => place(fell), [fell]);
   const xDot = (props: unknown) => {
     const { cx, cy, index, payload } = props as DotProps;
     const point = payload as XPoint | undefined;
@@ -101,7 +112,7 @@ export function RewalkCurveChart({
           {rewalks > 0
             ? `thick: F of X^i re-walked ${rewalks}× on held-out seeds, band ± sd of those walks; `
             : "no re-walks (a real robot): "}
-          thin: mean of iteration i's policies; dots: each policy trial (× fell).{" "}
+          thin: mean of iteration i's policies; dots: {drawn < trials ? `${drawn} of the ${trials} policy trials (each iteration's best, worst and ranks between)` : "each policy trial"} (× fell).{" "}
           <label className="inline-check">
             <input type="checkbox" checked={zoom} onChange={(e) => setZoom(e.target.checked)} /> zoom to the curve
           </label>
@@ -113,15 +124,15 @@ export function RewalkCurveChart({
         <YAxis type="number" domain={domain ?? ["auto", "auto"]} allowDataOverflow tickFormatter={tick} />
         <Tooltip formatter={tooltipNumber} labelFormatter={(i) => `iteration ${fmt(Number(i), 0)}`} />
         <Legend />
-        <Scatter name="policy trials" data={place(walked)} dataKey="fitness" fill={WALK_COLOUR} shape={trialShape(false)} isAnimationActive={false} tooltipType="none" />
-        <Scatter name="fell" data={place(fell)} dataKey="fitness" fill={FALL_COLOUR} legendType="cross" shape={trialShape(true)} isAnimationActive={false} tooltipType="none" />
+        <Scatter name="policy trials" data={placedWalks} dataKey="fitness" fill={WALK_COLOUR} shape={WalkMark} isAnimationActive={false} tooltipType="none" />
+        <Scatter name="fell" data={placedFalls} dataKey="fitness" fill={FALL_COLOUR} legendType="cross" shape={FallMark} isAnimationActive={false} tooltipType="none" />
         <Area dataKey="band" name="± sd of the re-walks" stroke="none" fill={X_COLOUR} fillOpacity={0.18} isAnimationActive={false} data-testid="x-band" />
         <Line dataKey="policyMean" name="policies' mean" stroke={MEAN_COLOUR} strokeWidth={1} dot={false} isAnimationActive={false} connectNulls />
         <Line dataKey="x" name="F of X^i (re-walked)" stroke={X_COLOUR} strokeWidth={2.5} dot={xDot} isAnimationActive={false} />
       </ComposedChart>
     </Frame>
   );
-}
+});
 
 /** Campaigns' re-walked curves overlaid, each with its own ± sd band (rows from overlayRewalks). */
 export function RewalkOverlayChart({

@@ -1,5 +1,5 @@
 /** One campaign: its learning, parameters, relevance, run tree, experiments, iterations and trials. */
-import { useState } from "react";
+import { memo, useDeferredValue, useMemo, useState } from "react";
 import { Link, useParams } from "react-router-dom";
 import { parameterBoxes, runSummaries, specNumber, trialPoint } from "../api/adapters";
 import { useCampaign, useCampaigns, useLearning, useLearningOf, useLive, usePagedTrials, usePolicyTrials, useTrials } from "../api/queries";
@@ -14,7 +14,7 @@ import { Empty, QueryView } from "../components/States";
 import { TrialTable } from "../components/TrialTable";
 import { experimentsRows, savedFraction } from "../transforms/experiments";
 import { learningCurve, meanStdBand, overlay } from "../transforms/learningCurve";
-import { overlayRewalks, rewalkCurve, sessionsBand, trialScatter } from "../transforms/rewalkCurve";
+import { overlayRewalks, rewalkCurve, sessionsBand, thinScatter, trialScatter } from "../transforms/rewalkCurve";
 import { parameterPaths } from "../transforms/parameterPaths";
 import { branchFreezes, frozenParameters, relevanceRows } from "../transforms/relevance";
 import { repeatsOf } from "../transforms/repeats";
@@ -105,7 +105,7 @@ function Learning({ campaign }: { campaign: Campaign }) {
   return (
     <QueryView query={learning} what="the learning data">
       {({ runs, iterations }) => {
-        const summaries = runSummaries(runs, iterations.filter((it) => it.status === "closed"));
+        const summaries = summariesOf(runs, iterations);
         const run = summaries.find((r) => r.id === runKey) ?? summaries[0];
         return (
           <>
@@ -141,7 +141,23 @@ function Learning({ campaign }: { campaign: Campaign }) {
   );
 }
 
-function RunCharts({ campaign, run, runs }: { campaign: Campaign; run: RunSummary; runs: RunSummary[] }) {
+/** The runs' summaries, kept while the runs and iterations are (a trial event changes neither). */
+const summaryCache = new WeakMap<Iteration[], { runs: Run[]; summaries: RunSummary[] }>();
+function summariesOf(runs: Run[], iterations: Iteration[]): RunSummary[] {
+  const held = summaryCache.get(iterations);
+  if (held?.runs === runs) return held.summaries;
+  const summaries = runSummaries(runs, iterations.filter((it) => it.status === "closed"));
+  summaryCache.set(iterations, { runs, summaries });
+  return summaries;
+}
+
+type ChartsProps = { campaign: Campaign; run: RunSummary; runs: RunSummary[] };
+
+/** The charts redraw when their run changes, not when the campaign's counters do (live). */
+const RunCharts = memo(RunChartsOf, (a: ChartsProps, b: ChartsProps) =>
+  a.run === b.run && a.runs === b.runs && a.campaign.id === b.campaign.id && a.campaign.spec === b.campaign.spec && a.campaign.algorithm === b.campaign.algorithm && a.campaign.robot_kind === b.campaign.robot_kind);
+
+function RunChartsOf({ campaign, run, runs }: ChartsProps) {
   const boxes = parameterBoxes(campaign);
   const learned = boxes.filter((b) => b.learned).map((b) => b.name);
   const frozen = [...frozenParameters(run.iterations), ...branchFreezes(run, runs)].sort((a, b) => a.iteration - b.iteration);
@@ -178,11 +194,24 @@ function RunCharts({ campaign, run, runs }: { campaign: Campaign; run: RunSummar
   );
 }
 
-/** The run's re-walked X^i with its band, over every policy trial of the run. */
+/** Drawn at most (about) this many policy trials: more make the page slow to draw and update. */
+const MAX_SCATTER = 1500;
+
+/** The run's re-walked X^i with its band, over its policy trials (thinned past MAX_SCATTER). */
 function CampaignCurve({ campaign, run }: { campaign: Campaign; run: RunSummary }) {
-  const trials = usePolicyTrials(campaign.id, run.id);
-  const { walked, fell } = trialScatter((trials.data ?? []).map(trialPoint), run.id);
-  return <RewalkCurveChart points={rewalkCurve(run)} walked={walked} fell={fell} rewalks={rewalksOf(campaign)} />;
+  // Redrawn at low priority (interruptible, after the tables), so a burst of events never blocks.
+  const trials = useDeferredValue(usePolicyTrials(campaign.id, run.id).data);
+  const scatter = useMemo(() => {
+    const { walked, fell } = trialScatter((trials ?? []).map(trialPoint), run.id);
+    const share = MAX_SCATTER / Math.max(1, walked.length + fell.length);
+    return {
+      walked: thinScatter(walked, Math.ceil(walked.length * share)),
+      fell: thinScatter(fell, Math.ceil(fell.length * share)),
+      total: walked.length + fell.length,
+    };
+  }, [trials, run.id]);
+  const points = useMemo(() => rewalkCurve(run), [run]);
+  return <RewalkCurveChart points={points} walked={scatter.walked} fell={scatter.fell} trials={scatter.total} rewalks={rewalksOf(campaign)} />;
 }
 
 /** Fig. 8's repeated sessions: campaigns of this set-up with other seeds, as mean ± std bands. */
