@@ -11,6 +11,7 @@ import argparse
 import json
 import os
 import random
+import socket
 import sqlite3
 import subprocess
 import sys
@@ -99,9 +100,10 @@ def count_trials(url: str, campaign_id: int) -> int:
         return int(session.scalar(query) or 0)
 
 
-def serve(url: str, var_dir: Path, port: int) -> subprocess.Popen[bytes]:
+def serve(url: str, var_dir: Path, port: int, static: Path | None) -> subprocess.Popen[bytes]:
     env = {
         **os.environ,
+        **({"STRIDELAB_STATIC_DIR": str(static)} if static else {}),
         "STRIDELAB_DATABASE_URL": url,
         "STRIDELAB_VAR_DIR": str(var_dir),
         "STRIDELAB_EVENTS_POLL_S": "0.1",
@@ -112,7 +114,8 @@ def serve(url: str, var_dir: Path, port: int) -> subprocess.Popen[bytes]:
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline:
         try:
-            if httpx.get(f"http://127.0.0.1:{port}/api/health", timeout=2).status_code == 200:
+            healthy = httpx.get(f"http://127.0.0.1:{port}/api/health", timeout=2).is_success
+            if healthy and server.poll() is None:  # this server, not another on the port
                 return server
         except httpx.HTTPError:
             time.sleep(0.2)
@@ -171,8 +174,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--trials", type=int, default=5000)
     parser.add_argument("--burst-iterations", type=int, default=3)
-    parser.add_argument("--port", type=int, default=8765)
     parser.add_argument("--seeded", type=Path, help="seed into this file once, copy it later")
+    parser.add_argument("--static", type=Path, help="another dashboard build (a before)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as folder:
@@ -209,9 +212,12 @@ def main() -> None:
                 newest = session.scalar(select(func.max(Trial.id)))
             return events, campaign.iteration, int(newest or 0), write_s
 
-        server = serve(url, Path(folder), args.port)
+        with socket.socket() as probe:
+            probe.bind(("127.0.0.1", 0))
+            port = probe.getsockname()[1]
+        server = serve(url, Path(folder), port, args.static)
         try:
-            figures = measure(f"http://127.0.0.1:{args.port}", campaign_id, token, burst)
+            figures = measure(f"http://127.0.0.1:{port}", campaign_id, token, burst)
         finally:
             server.terminate()
             server.wait(10)
