@@ -200,7 +200,8 @@ export function useLive(campaignId: number | null, after?: number | null): LiveS
     let timer: ReturnType<typeof setTimeout> | null = null;
     const flush = () => {
       timer = null;
-      if (cache) cache.apply(batch.splice(0));
+      const events = batch.splice(0);
+      if (cache) cache.apply(events);
       else void client.invalidateQueries({ queryKey: keys.campaigns });
     };
     void followEvents(
