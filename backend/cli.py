@@ -17,6 +17,7 @@ from pydantic import ValidationError
 
 import sim_worker.cli
 from backend.core.config import get_settings
+from sim_worker.contract import MAX_CLAIM_WAIT_S
 
 app = typer.Typer(
     help="StrideLab: learn a NAO walking gait with PG and PGPR.", no_args_is_help=True
@@ -207,19 +208,35 @@ def openapi() -> None:
 def serve(
     host: Annotated[str | None, typer.Option(help="bind address")] = None,
     port: Annotated[int | None, typer.Option(help="port")] = None,
+    processes: Annotated[
+        int, typer.Option(min=1, help="server processes on one PostgreSQL database")
+    ] = 1,
 ) -> None:
-    """Run the API server (migrates on start)."""
+    """Run the API server (migrates and recovers on start, once for all its processes)."""
     import uvicorn
 
-    from backend.main import create_app
+    from backend.db.session import is_sqlite
+    from backend.logs import log_config
+    from backend.main import create_app, prepare_database
 
     settings = get_settings()
-    from backend.logs import log_config
-
+    host, port = host or settings.host, port or settings.port
+    if processes == 1:
+        uvicorn.run(create_app(settings), host=host, port=port, log_config=log_config())
+        return
+    if is_sqlite(settings.database_url):
+        raise fail(
+            "--processes > 1 needs PostgreSQL: SQLite takes one writer at a time, so more "
+            "processes only queue on its lock; set STRIDELAB_DATABASE_URL=postgresql+psycopg://..."
+        )
+    prepare_database(settings)  # once, before the processes start: they skip it
+    os.environ["STRIDELAB_PREPARE_ON_START"] = "false"
     uvicorn.run(
-        create_app(settings),
-        host=host or settings.host,
-        port=port or settings.port,
+        "backend.main:create_app",
+        factory=True,
+        workers=processes,
+        host=host,
+        port=port,
         log_config=log_config(),
     )
 
@@ -250,14 +267,17 @@ def worker(
     ],
     name: Annotated[str | None, typer.Option(help="default: host-pid")] = None,
     max_trials: Annotated[int | None, typer.Option(help="stop after this many results")] = None,
-    exit_when_idle: Annotated[bool, typer.Option(help="stop when the queue is empty")] = False,
+    exit_when_idle: Annotated[
+        bool, typer.Option(help="stop once the queue has stayed empty for --idle-s")
+    ] = False,
+    idle_s: Annotated[float, typer.Option(min=0.0, max=MAX_CLAIM_WAIT_S)] = 2.0,
 ) -> None:
     """Claim trials from SERVER over HTTP, run them, upload the results (until SIGTERM)."""
     from sim_worker.worker import WorkerOptions, default_name
     from sim_worker.worker import main as run_worker
 
-    options = WorkerOptions(server, token, name or default_name(), 1.0, max_trials, exit_when_idle)
-    run_worker(options)
+    idle = idle_s if exit_when_idle else None
+    run_worker(WorkerOptions(server, token, name or default_name(), max_trials, idle_s=idle))
 
 
 # -- campaigns -------------------------------------------------------------------------------------

@@ -27,11 +27,12 @@ from sqlalchemy import func, select
 
 from backend.db.enums import Role, TokenKind
 from backend.db.migrate import upgrade
-from backend.db.models import Campaign, Trial, Worker
+from backend.db.models import Campaign, Trial
 from backend.db.session import session_scope
 from backend.schemas.spec import CampaignSpec
 from backend.services import auth, campaigns, queue
 from backend.services.events import last_event_id
+from sim_worker.metrics import TrialMetrics
 
 ROOT = Path(__file__).resolve().parents[1]
 STRIDELAB = ROOT / ".venv" / "bin" / "stridelab"
@@ -48,25 +49,23 @@ new PerformanceObserver((list) => {
 def walk_queued(url: str, worker_id: int, rng: random.Random) -> int:
     """Send a made-up result for every queued trial (one transaction); how many."""
     with session_scope(url) as session:
-        worker = session.get(Worker, worker_id)
-        assert worker is not None
-        claimed = queue.claim(session, POLICY, worker, 1000)
-        for c in claimed:
+        claimed = queue.claim(session, POLICY, worker_id, 1000)
+        for trial in claimed:
             fitness = rng.uniform(0.0, 1.0)
-            metrics: dict[str, float | bool | None] = {
-                "fell": fitness < 0.1,
-                "fall_time_s": 1.5 if fitness < 0.1 else None,
-                "d_re_m": fitness,
-                "e_m": 0.1,
-                "mean_path_error_m": 0.05,
-                "L": 2.0,
-                "P": 0.5,
-                "fitness": fitness,
-                "turned_rad": 0.0,
-                "sim_time_s": 2.0,
-                "wall_time_s": 0.5,
-            }
-            queue.submit_result(session, c.trial.id, c.lease_id, metrics, None, None)
+            metrics = TrialMetrics(
+                fell=fitness < 0.1,
+                fall_time_s=1.5 if fitness < 0.1 else None,
+                d_re_m=fitness,
+                e_m=0.1,
+                mean_path_error_m=0.05,
+                L=2.0,
+                P=0.5,
+                fitness=fitness,
+                turned_rad=0.0,
+                sim_time_s=2.0,
+                wall_time_s=0.5,
+            )
+            queue.submit_result(session, trial.trial_id, trial.lease_id, metrics, None, None)
     return len(claimed)
 
 

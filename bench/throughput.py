@@ -20,26 +20,16 @@ from typing import Any
 
 import httpx
 import yaml
+from bench_common import tokens
 
-from backend.db.enums import Role, TokenKind
 from backend.db.migrate import upgrade
-from backend.db.session import session_scope
-from backend.services import auth
-from sim_worker.worker import run_claimed
+from sim_worker.metrics import FitnessWeights
+from sim_worker.tasks import Task
+from sim_worker.trial import run_trial
 
 ROOT = Path(__file__).resolve().parents[1]
 STRIDELAB = ROOT / ".venv" / "bin" / "stridelab"
 PORT = 8765
-
-
-def tokens(url: str) -> tuple[str, str]:
-    with session_scope(url) as session:
-        admin = auth.create_user(session, "bench", Role.admin, None)
-        worker = auth.create_user(session, "bench-workers", Role.worker, None)
-        return (
-            auth.issue_token(session, admin, "bench", TokenKind.api).token,
-            auth.issue_token(session, worker, "bench", TokenKind.api).token,
-        )
 
 
 def through_server(folder: Path, spec: dict[str, Any], n_workers: int) -> dict[str, Any]:
@@ -93,10 +83,10 @@ def _time(stamp: str) -> datetime:
 
 
 def runner_alone(trials: list[dict[str, Any]], spec: dict[str, Any]) -> float:
+    task, weights = Task.model_validate(spec["task"]), FitnessWeights(**spec["weights"])
     began = time.perf_counter()
     for trial in trials:
-        claimed = {**trial, "task": spec["task"], "weights": spec["weights"]}
-        outcome = run_claimed(claimed)
+        outcome = run_trial(trial["values"], task, seed=trial["seed"], weights=weights)
         assert outcome.metrics.fitness == trial["fitness"], "the same trial must give the same walk"
     return time.perf_counter() - began
 

@@ -1,20 +1,34 @@
 """The trial queue: claim with a lease, heartbeat, result, failure, release, expiry.
 
-A claim is atomic: ``FOR UPDATE SKIP LOCKED`` on PostgreSQL; on SQLite every transaction starts
-with ``BEGIN IMMEDIATE`` (backend.db.session), so the select-and-update runs alone. Each lease is
-a ``TrialAttempt`` row with its own ``lease_id``; a result is accepted once, for the current,
-unexpired attempt only.
+A claim is one ``UPDATE ... RETURNING`` over a ``FOR UPDATE SKIP LOCKED`` pick on PostgreSQL; on
+SQLite every transaction starts with ``BEGIN IMMEDIATE`` (backend.db.session), so it runs alone.
+Each lease is a ``TrialAttempt`` row with its own ``lease_id``; a result is accepted once, for the
+current, unexpired attempt only.
 """
 
 from __future__ import annotations
 
 import math
-import uuid
+import secrets
 from collections.abc import Collection
 from dataclasses import dataclass
 from datetime import timedelta
+from functools import cache
+from typing import Any, NamedTuple
 
-from sqlalchemy import select
+from sqlalchemy import (
+    Integer,
+    Select,
+    String,
+    Update,
+    bindparam,
+    cast,
+    exists,
+    insert,
+    select,
+    true,
+    update,
+)
 from sqlalchemy.orm import Session
 
 from backend.db.enums import AttemptOutcome, CampaignStatus, RobotKind, TrialStatus
@@ -22,6 +36,9 @@ from backend.db.models import Campaign, Recording, Trial, TrialAttempt, Worker
 from backend.db.types import utcnow
 from backend.services import campaigns
 from backend.services.errors import BodyError, Conflict
+from sim_worker.contract import ClaimedTrial
+from sim_worker.metrics import FitnessWeights, TrialMetrics
+from sim_worker.tasks import Task
 
 
 class LeaseConflict(Conflict):
@@ -35,13 +52,6 @@ class QueuePolicy:
     max_proposals: int
 
 
-@dataclass(frozen=True)
-class Claimed:
-    trial: Trial
-    campaign: Campaign
-    lease_id: str
-
-
 def register_worker(session: Session, user_id: int, name: str, hostname: str) -> Worker:
     worker = Worker(name=name, hostname=hostname, user_id=user_id, trials_done=0)
     session.add(worker)
@@ -52,66 +62,191 @@ def register_worker(session: Session, user_id: int, name: str, hostname: str) ->
 def claim(
     session: Session,
     policy: QueuePolicy,
-    worker: Worker,
+    worker_id: int,
     limit: int,
+    *,
+    owner_id: int | None = None,
     campaign_ids: Collection[int] | None = None,
-) -> list[Claimed]:
+) -> list[ClaimedTrial]:
     """Lease up to ``limit`` queued simulated trials of running campaigns (of ``campaign_ids``
-    only, if given) to ``worker``."""
+    only, if given), oldest first, to the worker ``worker_id`` (that must belong to ``owner_id``,
+    if given). LookupError for an unknown worker.
+
+    PostgreSQL: one statement (data-modifying CTEs: the worker's last-seen time, the lease, the
+    attempt rows, the campaigns' specs), so a claim is one round trip. SQLite, whose transaction
+    runs alone: the same in four statements. Both are built once and cached."""
     now = utcnow()
-    worker.last_seen_at = now
-    query = (
-        select(Trial)
+    params: dict[str, Any] = {
+        "worker_id": worker_id,
+        "owner_id": owner_id,
+        "limit": limit,
+        "campaign_ids": list(campaign_ids or ()),
+        "now": now,
+        "expires": now + timedelta(seconds=policy.lease_s),
+        # a fresh random prefix per claim, then the trial's id: unique, at most 36 characters
+        "lease_prefix": secrets.token_hex(8) + "-",
+        "outcome": AttemptOutcome.running.value,
+    }
+    dialect = session.get_bind().dialect.name
+    statements = _claim_statements(dialect, owner_id is not None, campaign_ids is not None)
+    rows = statements.run(session, params)
+    work: dict[int, tuple[Task, FitnessWeights]] = {}
+    for row in rows:
+        if row.campaign_id not in work:
+            task = Task.model_validate(row.spec["task"])
+            work[row.campaign_id] = task, FitnessWeights(**row.spec["weights"])
+    return [
+        ClaimedTrial(
+            trial_id=row.id,
+            lease_id=row.lease_id,
+            attempt=row.attempts,
+            lease_expires_at=params["expires"],
+            lease_s=policy.lease_s,
+            campaign_id=row.campaign_id,
+            run_key=row.run_key,
+            iteration=row.iteration,
+            policy_index=row.policy_index,
+            seed=row.seed,
+            values=row.values,
+            task=work[row.campaign_id][0],
+            weights=work[row.campaign_id][1],
+        )
+        for row in sorted(rows)
+    ]
+
+
+class _Leased(NamedTuple):
+    """A leased trial and its campaign's spec."""
+
+    id: int
+    campaign_id: int
+    attempts: int
+    lease_id: str
+    run_key: int
+    iteration: int
+    policy_index: int
+    seed: int
+    values: dict[str, float]
+    spec: dict[str, Any]
+
+
+_LEASED = (
+    Trial.id,
+    Trial.campaign_id,
+    Trial.attempts,
+    Trial.lease_id,
+    Trial.run_key,
+    Trial.iteration,
+    Trial.policy_index,
+    Trial.seed,
+    Trial.values,
+)
+_ATTEMPT_COLUMNS = ["trial_id", "attempt", "lease_id", "worker_id", "outcome", "started_at"]
+
+
+@dataclass(frozen=True)
+class _ClaimStatements:
+    seen: Update  # the worker's last-seen time; RETURNING its id
+    lease: Update  # the lease of the oldest queued trials; RETURNING _LEASED
+    in_one: Select[Any] | None  # PostgreSQL: all of it, and the specs, in one statement
+
+    def run(self, session: Session, params: dict[str, Any]) -> list[_Leased]:
+        if self.in_one is not None:
+            found = session.execute(self.in_one, params).all()
+            if not found:
+                raise LookupError(f"worker {params['worker_id']} not found")
+            return [_Leased(**row._asdict()) for row in found if row.id is not None]
+        if session.execute(self.seen, params).first() is None:
+            raise LookupError(f"worker {params['worker_id']} not found")
+        leased = session.execute(self.lease, params).all()
+        if not leased:
+            return []
+        attempt = (params["worker_id"], params["outcome"], params["now"])
+        rows = [(r.id, r.attempts, r.lease_id, *attempt) for r in leased]
+        session.execute(
+            insert(TrialAttempt), [dict(zip(_ATTEMPT_COLUMNS, row, strict=True)) for row in rows]
+        )
+        ids = {row.campaign_id for row in leased}
+        found_specs = session.execute(
+            select(Campaign.id, Campaign.spec).where(Campaign.id.in_(ids))
+        )
+        specs: dict[int, dict[str, Any]] = {campaign_id: spec for campaign_id, spec in found_specs}
+        return [_Leased(**row._asdict(), spec=specs[row.campaign_id]) for row in leased]
+
+
+@cache
+def _claim_statements(dialect: str, by_owner: bool, by_campaigns: bool) -> _ClaimStatements:
+    """The claim's statements, over bound parameters (see ``claim``)."""
+    seen = update(Worker).where(Worker.id == bindparam("worker_id"))
+    if by_owner:
+        seen = seen.where(Worker.user_id == bindparam("owner_id"))
+    seen = seen.values(last_seen_at=bindparam("now")).returning(Worker.id)
+    pick = (
+        select(Trial.id)
         .join(Campaign, Campaign.id == Trial.campaign_id)
         .where(
             Trial.status == TrialStatus.queued,
             Campaign.status == CampaignStatus.running,
             Campaign.robot_kind == RobotKind.simulated,
         )
+        .order_by(Trial.id)
+        .limit(bindparam("limit", type_=Integer))
+        .with_for_update(skip_locked=True, of=Trial)
     )
-    if campaign_ids is not None:
-        query = query.where(Trial.campaign_id.in_(campaign_ids))
-    queued = session.scalars(
-        query.order_by(Trial.id).limit(limit).with_for_update(skip_locked=True, of=Trial)
-    ).all()
-    claimed = []
-    expires = now + timedelta(seconds=policy.lease_s)
-    for trial in queued:
-        lease_id = str(uuid.uuid4())
-        trial.status = TrialStatus.leased
-        trial.attempts += 1
-        trial.lease_id = lease_id
-        trial.worker_id = worker.id
-        trial.lease_expires_at = expires
-        session.add(
-            TrialAttempt(
-                trial_id=trial.id,
-                attempt=trial.attempts,
-                lease_id=lease_id,
-                worker_id=worker.id,
-                outcome=AttemptOutcome.running,
-                started_at=now,
-            )
+    if by_campaigns:
+        pick = pick.where(Trial.campaign_id.in_(bindparam("campaign_ids", expanding=True)))
+    lease = (
+        update(Trial)
+        .where(Trial.id.in_(pick.scalar_subquery()))
+        .values(
+            status=TrialStatus.leased,
+            attempts=Trial.attempts + 1,
+            lease_id=bindparam("lease_prefix", type_=String) + cast(Trial.id, String),
+            worker_id=bindparam("worker_id"),
+            lease_expires_at=bindparam("expires"),
         )
-        campaign = session.get(Campaign, trial.campaign_id)
-        assert campaign is not None
-        claimed.append(Claimed(trial, campaign, lease_id))
-    return claimed
+        .returning(*_LEASED)
+    )
+    if dialect != "postgresql":
+        return _ClaimStatements(seen, lease, None)
+    worker = seen.cte("seen")
+    leased = lease.where(exists(select(worker.c.id))).cte("leased")
+    attempts = insert(TrialAttempt).from_select(
+        _ATTEMPT_COLUMNS,
+        select(
+            leased.c.id,
+            leased.c.attempts,
+            leased.c.lease_id,
+            bindparam("worker_id", type_=TrialAttempt.worker_id.type),
+            bindparam("outcome", type_=TrialAttempt.outcome.type),
+            bindparam("now", type_=TrialAttempt.started_at.type),
+        ),
+    )
+    in_one = (
+        select(*leased.c, Campaign.spec)
+        .select_from(worker)
+        .outerjoin(leased, true())
+        .outerjoin(Campaign, Campaign.id == leased.c.campaign_id)
+        .add_cte(attempts.cte("attempts"))
+    )
+    return _ClaimStatements(seen, lease, in_one)
 
 
 def _current_attempt(session: Session, trial_id: int, lease_id: str) -> tuple[Trial, TrialAttempt]:
-    """The trial and its attempt for a lease that is still the trial's current, live one."""
-    attempt = session.scalar(
-        select(TrialAttempt).where(
-            TrialAttempt.trial_id == trial_id, TrialAttempt.lease_id == lease_id
-        )
-    )
-    if attempt is None:
+    """The trial (locked) and its attempt for a lease that is still the trial's current, live
+    one: one query."""
+    found = session.execute(
+        select(Trial, TrialAttempt)
+        .join(TrialAttempt, TrialAttempt.trial_id == Trial.id)
+        .where(Trial.id == trial_id, TrialAttempt.lease_id == lease_id)
+        .with_for_update(of=Trial)
+        .execution_options(populate_existing=True)
+    ).first()
+    if found is None:
         raise LeaseConflict(f"lease {lease_id} is not a lease of trial {trial_id}")
+    trial, attempt = found.tuple()
     if attempt.outcome != AttemptOutcome.running:
         raise LeaseConflict(f"attempt {attempt.attempt} of trial {trial_id} is {attempt.outcome}")
-    trial = session.get(Trial, trial_id, with_for_update=True, populate_existing=True)
-    assert trial is not None
     expires = trial.lease_expires_at
     if trial.lease_id != lease_id or expires is None or expires <= utcnow():
         raise LeaseConflict(f"the lease of attempt {attempt.attempt} of trial {trial_id} expired")
@@ -128,14 +263,12 @@ def submit_result(
     session: Session,
     trial_id: int,
     lease_id: str,
-    metrics: dict[str, float | bool | None],
+    metrics: TrialMetrics,
     recording: bytes | None,
     recording_meta: tuple[str, float, int] | None,
 ) -> Trial:
     """Take a result once: store it, tell the engine, advance the campaign (one transaction)."""
-    fitness = metrics.get("fitness")
-    if isinstance(fitness, bool) or not isinstance(fitness, int | float):
-        raise BodyError(("metrics", "fitness"), "must be a number")
+    fitness = metrics.fitness
     if not math.isfinite(fitness):
         raise BodyError(("metrics", "fitness"), "must be finite")
     campaign = _lock_campaign_of(session, trial_id)
@@ -144,8 +277,8 @@ def submit_result(
     attempt.outcome = AttemptOutcome.succeeded
     attempt.ended_at = now
     trial.status = TrialStatus.succeeded
-    trial.metrics = dict(metrics)
-    trial.fitness = float(fitness)
+    trial.metrics = metrics.model_dump()
+    trial.fitness = fitness
     _clear_lease(trial, keep_worker=True)
     trial.finished_at = now
     if recording is not None and recording_meta is not None:
@@ -161,10 +294,11 @@ def submit_result(
             )
         )
     if attempt.worker_id is not None:
-        worker = session.get(Worker, attempt.worker_id)
-        if worker is not None:
-            worker.trials_done += 1
-            worker.last_seen_at = now
+        session.execute(
+            update(Worker)
+            .where(Worker.id == attempt.worker_id)
+            .values(trials_done=Worker.trials_done + 1, last_seen_at=now)
+        )
     campaigns.record_fitness(session, campaign, trial)
     return trial
 
@@ -225,10 +359,17 @@ def _clear_lease(trial: Trial, *, keep_worker: bool = False) -> None:
 
 
 def _lock_campaign_of(session: Session, trial_id: int) -> Campaign:
-    campaign_id = session.scalar(select(Trial.campaign_id).where(Trial.id == trial_id))
-    if campaign_id is None:
+    """The trial's campaign, locked (always before the trial): one query."""
+    campaign = session.scalar(
+        select(Campaign)
+        .join(Trial, Trial.campaign_id == Campaign.id)
+        .where(Trial.id == trial_id)
+        .with_for_update(of=Campaign)
+        .execution_options(populate_existing=True)
+    )
+    if campaign is None:
         raise LookupError(f"trial {trial_id} not found")
-    return campaigns.lock_campaign(session, campaign_id)
+    return campaign
 
 
 def _end_attempt(

@@ -16,9 +16,9 @@ import pytest
 from playwright.sync_api import Page, Request, expect
 from server.support import SHORT_TASK, metrics
 
-from backend.db.models import Worker
 from backend.db.session import session_scope
 from backend.services import queue
+from sim_worker.metrics import TrialMetrics
 
 from .lab import (
     ADMIN_PASSWORD,
@@ -112,13 +112,10 @@ class Walker:
     def walk_in_process(self, database_url: str, fitness: float) -> int:
         """The same through the services, while no server runs."""
         with session_scope(database_url) as session:
-            worker = session.get(Worker, self.worker_id)
-            assert worker is not None
-            [claimed] = queue.claim(session, POLICY, worker, 1)
-            queue.submit_result(
-                session, claimed.trial.id, claimed.lease_id, metrics(fitness), None, None
-            )
-            return claimed.trial.id
+            [claimed] = queue.claim(session, POLICY, self.worker_id, 1)
+            result = TrialMetrics.model_validate(metrics(fitness))
+            queue.submit_result(session, claimed.trial_id, claimed.lease_id, result, None, None)
+            return claimed.trial_id
 
 
 def test_the_campaign_page_applies_trial_events_without_refetching(
