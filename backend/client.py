@@ -50,6 +50,12 @@ class Client(HttpApi):
         result: list[dict[str, Any]] = self._call("GET", f"/api/campaigns/{campaign_id}/iterations")
         return result
 
+    def iterations_and_cursor(self, campaign_id: int) -> tuple[list[dict[str, Any]], int]:
+        """The iterations and the last event id before they were read (X-Last-Event-Id)."""
+        response = self.http.get(f"/api/campaigns/{campaign_id}/iterations")
+        rows: list[dict[str, Any]] = self._answer(response)
+        return rows, int(response.headers["X-Last-Event-Id"])
+
     def runs(self, campaign_id: int) -> list[dict[str, Any]]:
         result: list[dict[str, Any]] = self._call("GET", f"/api/campaigns/{campaign_id}/runs")
         return result

@@ -43,7 +43,11 @@ class HttpApi:
         self.close()
 
     def _call(self, method: str, path: str, **kwargs: Any) -> Any:
-        response = self.http.request(method, path, **kwargs)
+        return self._answer(self.http.request(method, path, **kwargs))
+
+    @staticmethod
+    def _answer(response: httpx.Response) -> Any:
+        """The answer's JSON (or bytes); ApiError for a 4xx or 5xx."""
         if response.status_code >= 400:
             try:
                 detail = response.json().get("detail", response.text)

@@ -40,9 +40,10 @@ from backend.engine import (
     optimizer_class,
     restore,
 )
+from backend.schemas.events import CampaignChange, RewalkChange
 from backend.schemas.spec import CampaignSpec, SpecError, rewalk_count
 from backend.services.errors import Conflict
-from backend.services.events import emit, emit_trial
+from backend.services.events import emit, emit_iteration, emit_trial
 
 PolicyKey = tuple[int, int, int]  # (run, iteration, policy index)
 
@@ -109,7 +110,7 @@ def create_campaign(
     session.add(campaign)
     session.flush()
     _sync_runs(session, campaign, engine)
-    emit(session, "campaign", campaign.id, status=campaign.status)
+    emit(session, campaign.id, CampaignChange(status=campaign.status))
     return campaign
 
 
@@ -148,7 +149,7 @@ def _set_status(
 ) -> None:
     campaign.status = status
     campaign.status_reason = reason
-    emit(session, "campaign", campaign.id, status=status, reason=reason)
+    emit(session, campaign.id, CampaignChange(status=status, reason=reason))
 
 
 def start(session: Session, campaign: Campaign) -> None:
@@ -222,7 +223,7 @@ def record_fitness(session: Session, campaign: Campaign, trial: Trial) -> None:
         campaign.experiments += 1
         if campaign.best_fitness is None or trial.fitness > campaign.best_fitness:
             campaign.best_fitness = trial.fitness
-    emit_trial(session, trial, fitness=trial.fitness, run=trial.run_key, iteration=trial.iteration)
+    emit_trial(session, trial)
     advance(session, campaign, engine, before)
 
 
@@ -282,7 +283,7 @@ def _finish_if_done(session: Session, campaign: Campaign, engine: Optimizer) -> 
 
 def on_trial_failed(session: Session, campaign: Campaign, trial: Trial, max_proposals: int) -> None:
     """A trial used up its attempts: propose its policy again, or pause when it keeps failing."""
-    emit_trial(session, trial, error=trial.error)
+    emit_trial(session, trial)
     if campaign.status not in (CampaignStatus.running, CampaignStatus.paused):
         return
     if trial.proposal + 1 >= max_proposals:
@@ -479,15 +480,10 @@ def _record_rewalk(session: Session, campaign: Campaign, trial: Trial) -> None:
         campaign.best_x_fitness = mean
         campaign.best_x_values = dict(trial.values)
         campaign.best_x_run, campaign.best_x_iteration = trial.run_key, trial.iteration
-    emit(
-        session,
-        "rewalk",
-        campaign.id,
-        run=trial.run_key,
-        iteration=trial.iteration,
-        x_fitness=mean,
-        x_fitness_sd=spread,
+    change = RewalkChange(
+        run=trial.run_key, iteration=trial.iteration, x_fitness=mean, x_fitness_sd=spread
     )
+    emit(session, campaign.id, change)
 
 
 def _new_trial(campaign: Campaign, policy: Policy, proposal: int) -> Trial:
@@ -523,15 +519,15 @@ def _open_iteration(
         )
     )
     if exists is None:
-        session.add(
-            Iteration(
-                campaign_id=campaign.id,
-                run_key=run_key,
-                iteration=iteration,
-                status=IterationStatus.open,
-                n_policies=n_policies,
-            )
+        row = Iteration(
+            campaign_id=campaign.id,
+            run_key=run_key,
+            iteration=iteration,
+            status=IterationStatus.open,
+            n_policies=n_policies,
         )
+        session.add(row)
+        emit_iteration(session, row)
 
 
 def _close_iteration(session: Session, campaign: Campaign, report: IterationReport) -> None:
@@ -564,17 +560,7 @@ def _close_iteration(session: Session, campaign: Campaign, report: IterationRepo
     assert run is not None
     run.best_fitness = report.best_fitness
     run.best_values = dict(report.best_values)
-    emit(
-        session,
-        "iteration",
-        campaign.id,
-        run=report.run_id,
-        iteration=report.iteration,
-        mean_fitness=report.mean_fitness,
-        best_fitness=report.best_fitness,
-        experiments=report.experiments,
-        relevant=report.relevant,
-    )
+    emit_iteration(session, row)
 
 
 def _sync_runs(session: Session, campaign: Campaign, engine: Optimizer) -> None:
