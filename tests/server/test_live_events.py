@@ -89,7 +89,8 @@ def test_events_carry_the_new_state_of_what_changed(
                 row["mean_fitness"],
                 row["best_fitness"],
             )
-            assert event.experiments == row["experiments"] and event.report == row["report"]
+            sent = event.model_dump(mode="json")  # as the stream sends it, against the row's JSON
+            assert event.experiments == row["experiments"] and sent["report"] == row["report"]
         else:
             assert event.report is None and event.mean_fitness is None
 
@@ -99,7 +100,8 @@ def test_events_carry_the_new_state_of_what_changed(
     for event in trial_events:
         row = trials[event.trial_id]
         assert event.status == "succeeded" and event.fitness == lab.fitness[event.trial_id]
-        assert event.metrics == row["metrics"] and event.purpose == row["purpose"]
+        sent = event.model_dump(mode="json")
+        assert sent["metrics"] == row["metrics"] and event.purpose == row["purpose"]
         assert (event.run, event.iteration, event.policy_index) == (
             row["run_key"],
             row["iteration"],
