@@ -174,19 +174,15 @@ def campaign_picture(url: str, campaign_id: int) -> dict[str, Any]:
                 )
             ],
             "trials": [(key[t.id], t.status, t.fitness, t.counted) for t in trials],
-            "events": [
-                (
-                    e.kind,
-                    {**timeless(e.payload), "trial_id": key.get(e.payload.get("trial_id", -1))},
-                )
-                for e in events
-            ],
+            "events": [(e.kind, timeless(e.payload, key)) for e in events],
         }
 
 
-def timeless(payload: dict[str, Any]) -> dict[str, Any]:
-    """An event's payload without the trial's finishing time (the walk's clock, not the state)."""
-    return {name: value for name, value in payload.items() if name != "finished_at"}
+def timeless(payload: dict[str, Any], key: dict[int, Any]) -> dict[str, Any]:
+    """An event's payload with its trial named by ``key`` and without the trial's finishing
+    time (the walk's clock, not the campaign's state)."""
+    named = {**payload, "trial_id": key.get(payload.get("trial_id", -1))}
+    return {name: value for name, value in named.items() if name != "finished_at"}
 
 
 def test_recovery_after_a_crash_between_a_result_and_its_tell_leaves_the_campaign_of_no_crash(
