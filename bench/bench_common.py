@@ -19,6 +19,7 @@ from sqlalchemy.engine import make_url
 from backend.db.enums import Role, TokenKind
 from backend.db.session import engine_for, session_scope
 from backend.services import auth
+from sim_worker.metrics import TrialMetrics
 
 PG_ADMIN_URL = "postgresql://postgres@127.0.0.1:5432/test"
 
@@ -87,3 +88,20 @@ def tokens(url: str) -> tuple[str, str]:
             auth.issue_token(session, admin, "bench", TokenKind.api).token,
             auth.issue_token(session, worker, "bench", TokenKind.api).token,
         )
+
+
+def unwalked_metrics(fitness: float, *, fell: bool = False) -> TrialMetrics:
+    """A full, valid TrialMetrics with ``fitness``, for benches that do not simulate."""
+    return TrialMetrics(
+        fell=fell,
+        fall_time_s=1.5 if fell else None,
+        d_re_m=fitness,
+        e_m=0.1,
+        mean_path_error_m=0.05,
+        L=2.0,
+        P=0.5,
+        fitness=fitness,
+        turned_rad=0.0,
+        sim_time_s=2.0,
+        wall_time_s=0.0,
+    )

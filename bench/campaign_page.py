@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Any
 
 import httpx
-from bench_common import machine, report
+from bench_common import machine, report, unwalked_metrics
 from playwright.sync_api import Page, sync_playwright
 from sqlalchemy import func, select
 
@@ -32,7 +32,6 @@ from backend.db.session import session_scope
 from backend.schemas.spec import CampaignSpec
 from backend.services import auth, campaigns, queue
 from backend.services.events import last_event_id
-from sim_worker.metrics import TrialMetrics
 
 ROOT = Path(__file__).resolve().parents[1]
 STRIDELAB = ROOT / ".venv" / "bin" / "stridelab"
@@ -52,19 +51,7 @@ def walk_queued(url: str, worker_id: int, rng: random.Random) -> int:
         claimed = queue.claim(session, POLICY, worker_id, 1000)
         for trial in claimed:
             fitness = rng.uniform(0.0, 1.0)
-            metrics = TrialMetrics(
-                fell=fitness < 0.1,
-                fall_time_s=1.5 if fitness < 0.1 else None,
-                d_re_m=fitness,
-                e_m=0.1,
-                mean_path_error_m=0.05,
-                L=2.0,
-                P=0.5,
-                fitness=fitness,
-                turned_rad=0.0,
-                sim_time_s=2.0,
-                wall_time_s=0.5,
-            )
+            metrics = unwalked_metrics(fitness, fell=fitness < 0.1)
             queue.submit_result(session, trial.trial_id, trial.lease_id, metrics, None, None)
     return len(claimed)
 

@@ -25,11 +25,10 @@ from typing import Any
 
 import httpx
 import psycopg
-from bench_common import machine, report, throwaway_pg_database, tokens
+from bench_common import machine, report, throwaway_pg_database, tokens, unwalked_metrics
 from sqlalchemy.engine import make_url
 
 from backend.db.migrate import upgrade
-from sim_worker.metrics import TrialMetrics
 
 ROOT = Path(__file__).resolve().parents[1]
 STRIDELAB = ROOT / ".venv" / "bin" / "stridelab"
@@ -59,20 +58,7 @@ class Tally:
 
 def metrics(rng: random.Random) -> dict[str, Any]:
     """A full, valid TrialMetrics (the server validates it strictly) with a random fitness."""
-    fitness = rng.uniform(0.0, 2.0)
-    return TrialMetrics(
-        fell=False,
-        fall_time_s=None,
-        d_re_m=1.0,
-        e_m=0.1,
-        mean_path_error_m=0.05,
-        L=2.0,
-        P=0.5,
-        fitness=fitness,
-        turned_rad=0.0,
-        sim_time_s=2.0,
-        wall_time_s=0.0,
-    ).model_dump(mode="json")
+    return unwalked_metrics(rng.uniform(0.0, 2.0)).model_dump(mode="json")
 
 
 async def post(api: httpx.AsyncClient, tally: Tally, path: str, body: Any) -> httpx.Response:
