@@ -18,7 +18,7 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.middleware.gzip import GZipMiddleware
 from fastapi.responses import JSONResponse
 from fastapi.staticfiles import StaticFiles
-from sqlalchemy.exc import DataError
+from sqlalchemy.exc import DataError, DBAPIError
 from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
@@ -197,6 +197,16 @@ def _install_error_handlers(app: FastAPI) -> None:
     async def _data(_: Request, error: DataError) -> JSONResponse:
         body = _errors(("body",), "a value cannot be stored (NUL byte or out of range)", "data")
         return JSONResponse(body, status.HTTP_422_UNPROCESSABLE_CONTENT)
+
+    @app.exception_handler(DBAPIError)
+    async def _database(_: Request, error: DBAPIError) -> JSONResponse:
+        """A lost database connection: try again (the pool renews its connections); anything
+        else is a server error, raised on."""
+        if not error.connection_invalidated:
+            raise error
+        log.warning("database connection lost: %s", type(error.orig).__name__)
+        body = {"detail": "the database connection was lost; try again"}
+        return JSONResponse(body, status.HTTP_503_SERVICE_UNAVAILABLE, {"Retry-After": "1"})
 
     @app.exception_handler(Conflict)
     async def _conflict(_: Request, error: Conflict) -> JSONResponse:

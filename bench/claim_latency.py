@@ -1,5 +1,6 @@
-"""Claim latency of the trial queue: p50 / p99 of one claim transaction with N queued trials and
-C concurrent claimer processes, on a throwaway PostgreSQL database (or --database-url).
+"""Claim latency of the trial queue: p50 / p99 of one claim (``queue.claim_now``, as the server
+runs it) with N queued trials and C concurrent claimer processes, on a throwaway PostgreSQL
+database (or --database-url).
 
     .venv/bin/python bench/claim_latency.py --trials 10000 --claimers 8 --json
 """
@@ -73,8 +74,7 @@ def claimer(url: str, worker_id: int, start_at: float) -> list[float]:
     latencies = []
     while True:
         began = time.perf_counter()
-        with session_scope(url) as session:
-            got = queue.claim(session, POLICY, worker_id, 1)
+        got = queue.claim_now(url, POLICY, worker_id, 1)
         latencies.append(time.perf_counter() - began)
         if not got:
             return latencies[:-1]

@@ -22,9 +22,13 @@ from backend.services.queue import QueuePolicy
 _bearer = HTTPBearer(auto_error=False, description="a login token or an API token")
 
 
-def get_settings(request: Request) -> Settings:
+def _settings(request: Request) -> Settings:
     settings: Settings = request.app.state.settings
     return settings
+
+
+async def get_settings(request: Request) -> Settings:
+    return _settings(request)
 
 
 async def get_session(request: Request) -> AsyncIterator[Session]:
@@ -37,7 +41,7 @@ async def get_session(request: Request) -> AsyncIterator[Session]:
     deadlock that the pool's 30 s timeout breaks with 500s (bench/server_capacity.py, W = 128).
     """
     async with request.app.state.session_slots:
-        session = session_factory(get_settings(request).database_url)()
+        session = session_factory(_settings(request).database_url)()
         try:
             yield session
             await run_in_threadpool(session.commit)
@@ -52,7 +56,7 @@ SettingsDep = Annotated[Settings, Depends(get_settings)]
 SessionDep = Annotated[Session, Depends(get_session, scope="function")]
 
 
-def queue_policy(settings: SettingsDep) -> QueuePolicy:
+async def queue_policy(settings: SettingsDep) -> QueuePolicy:
     return QueuePolicy(settings.lease_s, settings.max_attempts, settings.max_proposals)
 
 
@@ -60,12 +64,15 @@ QueuePolicyDep = Annotated[QueuePolicy, Depends(queue_policy)]
 
 
 @answers(401)
-def current_user(
+async def current_user(
     settings: SettingsDep,
     credentials: Annotated[HTTPAuthorizationCredentials | None, Depends(_bearer)],
 ) -> User:
     """The caller (briefly cached: see auth.TokenCache); it holds no session of the request's,
-    so a route that waits (the claim's long poll) holds no database connection."""
+    so a route that waits (the claim's long poll) holds no database connection. A cached token
+    is checked on the event loop; only a lookup goes to a thread. (The dependencies here are
+    ``async`` because FastAPI runs a plain ``def`` dependency in the thread pool: a hop per
+    dependency per request.)"""
     if credentials is None:
         raise HTTPException(
             status.HTTP_401_UNAUTHORIZED,
@@ -73,7 +80,11 @@ def current_user(
             headers={"WWW-Authenticate": "Bearer"},
         )
     try:
-        user = auth.TOKENS.user(settings.database_url, credentials.credentials)
+        user = auth.TOKENS.cached(settings.database_url, credentials.credentials)
+        if user is None:
+            user = await run_in_threadpool(
+                auth.TOKENS.user, settings.database_url, credentials.credentials
+            )
     except auth.AuthError as error:
         raise HTTPException(
             status.HTTP_401_UNAUTHORIZED, str(error), headers={"WWW-Authenticate": "Bearer"}
@@ -88,7 +99,7 @@ def require_role(role: Role) -> Callable[[User], User]:
     """A dependency that lets through users whose role grants ``role`` (admin grants all)."""
 
     @answers(403)
-    def check(user: CurrentUser) -> User:
+    async def check(user: CurrentUser) -> User:
         if not auth.has_role(user, role):
             raise HTTPException(
                 status.HTTP_403_FORBIDDEN, f"this needs the {role} role; you are {user.role}"

@@ -18,6 +18,7 @@ from sqlalchemy import (
     String,
     Text,
     UniqueConstraint,
+    text,
 )
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column
 
@@ -195,6 +196,13 @@ class Trial(Base):
             "campaign_id", "run_key", "iteration", "purpose", "policy_index", "proposal"
         ),
         Index("ix_trials_status_id", "status", "id"),
+        # the claim's pick: the queued trials in id order, and nothing else
+        Index(
+            "ix_trials_queued_id",
+            "id",
+            postgresql_where=text("status = 'queued'"),
+            sqlite_where=text("status = 'queued'"),
+        ),
     )
     id: Mapped[int] = mapped_column(BigKey, primary_key=True)
     campaign_id: Mapped[int] = mapped_column(ForeignKey("campaigns.id", ondelete="CASCADE"))

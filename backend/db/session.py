@@ -1,5 +1,7 @@
 """Engines and sessions. SQLite: WAL, a busy timeout and BEGIN IMMEDIATE (one writer at a time,
-so a transaction never fails to upgrade its lock); PostgreSQL: a plain pool."""
+so a transaction never fails to upgrade its lock); PostgreSQL: a plain pool without a pre-ping
+(a round trip on every checkout): a connection found dead fails its request once (503, see
+backend.main), and SQLAlchemy then renews every older connection of the pool."""
 
 from __future__ import annotations
 
@@ -25,9 +27,7 @@ def is_sqlite(url: str) -> bool:
 def make_engine(url: str) -> Engine:
     """An engine for ``url``; creates the SQLite file's folder."""
     if not is_sqlite(url):
-        return create_engine(
-            url, pool_pre_ping=True, pool_size=POOL_SIZE, max_overflow=POOL_OVERFLOW
-        )
+        return create_engine(url, pool_size=POOL_SIZE, max_overflow=POOL_OVERFLOW)
     database = make_url(url).database
     if database and database != ":memory:":
         Path(database).parent.mkdir(parents=True, exist_ok=True)
@@ -60,6 +60,25 @@ def engine_for(url: str) -> Engine:
 def session_factory(url: str) -> sessionmaker[Session]:
     """One session factory per URL per process (making one costs more than a small query)."""
     return sessionmaker(engine_for(url), expire_on_commit=False)
+
+
+@lru_cache(maxsize=8)
+def autocommit_factory(url: str) -> sessionmaker[Session]:
+    """Sessions whose every statement is its own transaction (on the same pool as engine_for)."""
+    return sessionmaker(engine_for(url).execution_options(isolation_level="AUTOCOMMIT"))
+
+
+@contextmanager
+def one_statement_scope(url: str) -> Iterator[Session]:
+    """A session for work that is a single statement on PostgreSQL: autocommit, so that it costs
+    one round trip (no BEGIN, no COMMIT). SQLite: ``session_scope``, whose BEGIN IMMEDIATE keeps
+    several statements alone."""
+    if is_sqlite(url):
+        with session_scope(url) as session:
+            yield session
+        return
+    with autocommit_factory(url)() as session:
+        yield session
 
 
 @contextmanager

@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field, replace
+from copy import copy
+from dataclasses import dataclass, field, fields, replace
 from typing import Any, ClassVar
 
 import numpy as np
@@ -36,7 +37,9 @@ class _Run:
     finished: bool = False
 
     def to_json(self) -> dict[str, Any]:
-        data = asdict(self)
+        """Plain copies (no ``asdict``: its deep copy of every float was a result's costliest
+        step)."""
+        data = {f.name: copy(getattr(self, f.name)) for f in fields(self)}
         data["told"] = [[m, f] for m, f in sorted(self.told.items())]
         data["closed"] = [[i, f] for i, f in sorted(self.closed.items())]
         return data
@@ -54,11 +57,20 @@ class Engine:
 
     name: ClassVar[str] = "pg-pgpr"
 
-    def __init__(self, spec: EngineSpec, seed: int, runs: list[_Run]) -> None:
+    def __init__(
+        self,
+        spec: EngineSpec,
+        seed: int,
+        runs: list[_Run],
+        spec_json: dict[str, Any] | None = None,
+    ) -> None:
         self.spec = spec
         self.seed = seed
         self._runs = runs
         self._by_name = {p.name: p for p in spec.parameters}
+        self._spec_json = spec_json or spec.to_json()
+        # (run, iteration) -> its policies; a run's x and J change only as its iteration does
+        self._policies_of: dict[tuple[int, int], list[Policy]] = {}
 
     @classmethod
     def create(cls, spec: EngineSpec, seed: int) -> Engine:
@@ -118,6 +130,12 @@ class Engine:
         return signs
 
     def _policies(self, run: _Run) -> list[Policy]:
+        key = (run.run_id, run.iteration)
+        if key not in self._policies_of:
+            self._policies_of[key] = self._draw_policies(run)
+        return self._policies_of[key]
+
+    def _draw_policies(self, run: _Run) -> list[Policy]:
         learned = [p.name for p in self.spec.learned]
         policies = []
         for m, row in enumerate(self._signs(run)):
@@ -260,7 +278,7 @@ class Engine:
         return {
             "optimizer": self.name,
             "version": STATE_VERSION,
-            "spec": self.spec.to_json(),
+            "spec": self._spec_json,
             "seed": self.seed,
             "runs": [r.to_json() for r in self._runs],
         }
@@ -277,4 +295,5 @@ class Engine:
             EngineSpec.from_json(state["spec"]),
             int(state["seed"]),
             [_Run.from_json(r) for r in state["runs"]],
+            spec_json=state["spec"],
         )

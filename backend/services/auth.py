@@ -255,20 +255,27 @@ class TokenCache:
     _entries: dict[tuple[str, str], tuple[float, User, ApiToken]] = field(default_factory=dict)
     _lock: threading.Lock = field(default_factory=threading.Lock)
 
+    def cached(self, database_url: str, token: str) -> User | None:
+        """The user behind ``token`` if it was authenticated in the last ``ttl_s`` (AuthError if
+        it has expired since), else None; no I/O."""
+        with self._lock:
+            cached = self._entries.get((database_url, token_digest(token)))
+        if cached is None or self.clock() - cached[0] >= self.ttl_s:
+            return None
+        _check_unexpired(cached[2])
+        return cached[1]
+
     def user(self, database_url: str, token: str) -> User:
         """The user behind ``token`` (not a playback link's), or AuthError."""
-        key = (database_url, token_digest(token))
-        with self._lock:
-            cached = self._entries.get(key)
-        if cached is not None and self.clock() - cached[0] < self.ttl_s:
-            _check_unexpired(cached[2])
-            return cached[1]
+        user = self.cached(database_url, token)
+        if user is not None:
+            return user
         with session_scope(database_url) as session:
             user, row = authenticate(session, token)
         with self._lock:
             if len(self._entries) >= self.max_entries:
                 self._entries.clear()
-            self._entries[key] = (self.clock(), user, row)
+            self._entries[(database_url, token_digest(token))] = (self.clock(), user, row)
         return user
 
     def clear(self) -> None:

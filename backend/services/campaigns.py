@@ -238,6 +238,11 @@ class _Asked:
     def of(cls, engine: Optimizer) -> _Asked:
         return cls(tuple(engine.runs), frozenset(_key(p) for p in engine.ask()))
 
+    def covers(self, now: _Asked) -> bool:
+        """Whether the database needs nothing more for ``now``: the same runs, and no policy
+        asked that was not asked before (a tell only takes policies away)."""
+        return self.runs == now.runs and now.policies <= self.policies
+
 
 def advance(
     session: Session, campaign: Campaign, engine: Optimizer, before: _Asked | None = None
@@ -245,9 +250,10 @@ def advance(
     """Close complete iterations, store their reports, queue what the engine asks; save state.
 
     With ``before`` (the runs and asked policies already in the database), a step that closes
-    nothing and changes neither skips the runs' sync and the queueing (most results)."""
+    nothing, changes no run and asks for no new policy skips the runs' sync and the queueing
+    (most results)."""
     reports = engine.step()
-    changed = before is None or bool(reports) or _Asked.of(engine) != before
+    changed = before is None or bool(reports) or not before.covers(_Asked.of(engine))
     if changed:
         _sync_runs(session, campaign, engine)
     for report in reports:

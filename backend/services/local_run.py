@@ -74,10 +74,9 @@ class LocalWorkers:
         self.workers = workers
 
     def _claim(self, limit: int) -> list[ClaimedTrial]:
-        with session_scope(self.url) as session:
-            return queue.claim(
-                session, LOCAL_POLICY, self.worker_id, limit, campaign_ids=self.campaign_ids
-            )
+        return queue.claim_now(
+            self.url, LOCAL_POLICY, self.worker_id, limit, campaign_ids=self.campaign_ids
+        )
 
     def _finish(self, claimed: ClaimedTrial, future: Future[TrialResult]) -> None:
         trial_id, lease_id = claimed.trial_id, claimed.lease_id

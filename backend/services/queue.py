@@ -34,6 +34,7 @@ from sqlalchemy.orm import Session
 
 from backend.db.enums import AttemptOutcome, CampaignStatus, RobotKind, TrialStatus
 from backend.db.models import Campaign, Recording, Trial, TrialAttempt, Worker
+from backend.db.session import one_statement_scope
 from backend.db.types import utcnow
 from backend.services import campaigns
 from backend.services.errors import BodyError, Conflict
@@ -123,6 +124,23 @@ def claim(
         )
         for row in sorted(rows)
     ]
+
+
+def claim_now(
+    url: str,
+    policy: QueuePolicy,
+    worker_id: int,
+    limit: int,
+    *,
+    owner_id: int | None = None,
+    campaign_ids: Collection[int] | None = None,
+) -> list[ClaimedTrial]:
+    """``claim`` as its own transaction on the database at ``url``: on PostgreSQL, where the claim
+    is one statement, in autocommit (one round trip)."""
+    with one_statement_scope(url) as session:
+        return claim(
+            session, policy, worker_id, limit, owner_id=owner_id, campaign_ids=campaign_ids
+        )
 
 
 class _Leased(NamedTuple):
@@ -260,7 +278,7 @@ def _current_attempt(session: Session, trial_id: int, lease_id: str) -> tuple[Tr
     ).first()
     if found is None:
         raise LeaseConflict(f"lease {lease_id} is not a lease of trial {trial_id}")
-    trial, attempt = found.tuple()
+    trial, attempt = found
     if attempt.outcome != AttemptOutcome.running:
         raise LeaseConflict(f"attempt {attempt.attempt} of trial {trial_id} is {attempt.outcome}")
     expires = trial.lease_expires_at
@@ -290,6 +308,12 @@ def submit_result(
     campaign = _lock_campaign_of(session, trial_id)
     trial, attempt = _current_attempt(session, trial_id, lease_id)
     now = utcnow()
+    if attempt.worker_id is not None:  # first: its execute would flush the changes below early
+        session.execute(
+            update(Worker)
+            .where(Worker.id == attempt.worker_id)
+            .values(trials_done=Worker.trials_done + 1, last_seen_at=now)
+        )
     attempt.outcome = AttemptOutcome.succeeded
     attempt.ended_at = now
     trial.status = TrialStatus.succeeded
@@ -308,12 +332,6 @@ def submit_result(
                 duration_s=duration_s,
                 n_frames=n_frames,
             )
-        )
-    if attempt.worker_id is not None:
-        session.execute(
-            update(Worker)
-            .where(Worker.id == attempt.worker_id)
-            .values(trials_done=Worker.trials_done + 1, last_seen_at=now)
         )
     campaigns.record_fitness(session, campaign, trial)
     return trial

@@ -8,12 +8,12 @@ import time
 from collections.abc import Callable
 
 import pytest
-from sqlalchemy import func, select
+from sqlalchemy import event, func, select
 
 from backend.core.config import Settings
 from backend.db.enums import AttemptOutcome, CampaignStatus, Role, TrialStatus
 from backend.db.models import Campaign, Iteration, Robot, Trial, TrialAttempt
-from backend.db.session import session_scope
+from backend.db.session import engine_for, session_scope
 from backend.services import auth, campaigns, queue
 from server.support import small_spec, walked
 
@@ -160,6 +160,30 @@ def test_a_failing_policy_is_failed_proposed_again_then_pauses_its_campaign(
         retry = session.scalars(select(Trial).where(Trial.proposal == 2)).one()
         assert retry.status == TrialStatus.queued
     assert campaign_row(url, campaign_id).experiments == 0
+
+
+def test_a_result_that_closes_nothing_neither_syncs_runs_nor_queues(
+    settings: Settings,
+    policy: queue.QueuePolicy,
+    started_campaign: Callable[..., int],
+    worker_id: int,
+) -> None:
+    url = settings.database_url
+    started_campaign()
+    first, *_ = claim(url, policy, worker_id, limit=4)
+    statements: list[str] = []
+
+    def record(*args: object) -> None:
+        statements.append(str(args[2]))
+
+    event.listen(engine_for(url), "before_cursor_execute", record)
+    try:
+        submit(url, first, 1.0)
+    finally:
+        event.remove(engine_for(url), "before_cursor_execute", record)
+    assert any(s.startswith("UPDATE trials") for s in statements)
+    assert not [s for s in statements if "FROM runs" in s or "FROM iterations" in s]
+    assert not [s for s in statements if s.startswith("INSERT INTO trials")]
 
 
 def test_the_last_result_closes_the_iteration_and_queues_the_next_in_one_transaction(

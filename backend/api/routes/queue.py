@@ -43,13 +43,6 @@ def _owner(user: User) -> int | None:
     return None if user.role == Role.admin else user.id
 
 
-def _claim_now(
-    url: str, policy: queue.QueuePolicy, owner: int | None, body: ClaimRequest
-) -> list[ClaimedTrial]:
-    with session_scope(url) as session:
-        return queue.claim(session, policy, body.worker_id, body.limit, owner_id=owner)
-
-
 async def _claim_waiting(
     request: Request,
     url: str,
@@ -61,7 +54,9 @@ async def _claim_waiting(
     deadline = time.monotonic() + body.wait_s
     while True:
         seen = WAKE.generation
-        claimed = await run_in_threadpool(_claim_now, url, policy, owner, body)
+        claimed = await run_in_threadpool(
+            queue.claim_now, url, policy, body.worker_id, body.limit, owner_id=owner
+        )
         left_s = deadline - time.monotonic()
         if claimed or left_s <= 0 or await request.is_disconnected():
             return claimed
