@@ -43,24 +43,34 @@ def _owner(user: User) -> int | None:
     return None if user.role == Role.admin else user.id
 
 
-async def _claim_waiting(
+def _claim_once(
+    url: str, policy: queue.QueuePolicy, owner: int | None, body: ClaimRequest
+) -> tuple[int, list[ClaimedTrial]]:
+    """The wake-up generation seen before the claim (so that no wake-up is missed after it),
+    and the claim."""
+    seen = WAKE.generation
+    return seen, queue.claim_now(url, policy, body.worker_id, body.limit, owner_id=owner)
+
+
+async def _claim_woken(
     request: Request,
     url: str,
     policy: queue.QueuePolicy,
     owner: int | None,
     body: ClaimRequest,
+    first: tuple[int, list[ClaimedTrial]],
+    deadline: float,
 ) -> list[ClaimedTrial]:
-    """Claim; while nothing is queued, wait for a wake-up (up to ``body.wait_s``), claim again."""
-    deadline = time.monotonic() + body.wait_s
-    while True:
-        seen = WAKE.generation
-        claimed = await run_in_threadpool(
-            queue.claim_now, url, policy, body.worker_id, body.limit, owner_id=owner
-        )
+    """After the ``first`` claim: while it found nothing, wait for a wake-up (until
+    ``deadline``) and claim again."""
+    seen, claimed = first
+    while not claimed:
         left_s = deadline - time.monotonic()
-        if claimed or left_s <= 0 or await request.is_disconnected():
-            return claimed
+        if left_s <= 0 or await request.is_disconnected():
+            break
         await WAKE.wait(seen, left_s)
+        seen, claimed = await run_in_threadpool(_claim_once, url, policy, owner, body)
+    return claimed
 
 
 @router.post("/claim")
@@ -73,10 +83,16 @@ async def claim(
 ) -> list[ClaimedTrial]:
     """Lease up to ``limit`` queued simulated trials. When none is queued, wait up to ``wait_s``
     for one (woken as soon as trials are queued); an empty list when there are still none."""
-    return await _claim_waiting(request, settings.database_url, policy, _owner(user), body)
+    deadline = time.monotonic() + body.wait_s
+    url, owner = settings.database_url, _owner(user)
+    first = await run_in_threadpool(_claim_once, url, policy, owner, body)
+    return await _claim_woken(request, url, policy, owner, body, first, deadline)
 
 
-def _take_result(url: str, owner: int | None, trial_id: int, body: ResultRequest) -> LeaseOut:
+def _take_result(
+    url: str, policy: queue.QueuePolicy, owner: int | None, trial_id: int, body: ResultRequest
+) -> tuple[LeaseOut, tuple[int, list[ClaimedTrial]] | None]:
+    """Take the result (its own transaction), then make the claim it carries, if any."""
     recording = None
     if body.recording_b64 is not None:
         try:
@@ -88,7 +104,8 @@ def _take_result(url: str, owner: int | None, trial_id: int, body: ResultRequest
         if body.claim is not None:  # an unknown worker refuses the whole request, result too
             queue.check_worker(session, body.claim.worker_id, owner)
         trial = queue.submit_result(session, trial_id, body.lease_id, body.metrics, recording, meta)
-        return _lease_out(trial)
+        taken = _lease_out(trial)
+    return taken, None if body.claim is None else _claim_once(url, policy, owner, body.claim)
 
 
 @router.post("/trials/{trial_id}/result")
@@ -108,10 +125,11 @@ async def submit_result(
     its ``wait_s`` for one, as POST /claim does.
     """
     url, owner = settings.database_url, _owner(user)
-    taken = await run_in_threadpool(_take_result, url, owner, trial_id, body)
+    deadline = time.monotonic() + (body.claim.wait_s if body.claim is not None else 0.0)
+    taken, first = await run_in_threadpool(_take_result, url, policy, owner, trial_id, body)
     claimed = []
-    if body.claim is not None:
-        claimed = await _claim_waiting(request, url, policy, owner, body.claim)
+    if body.claim is not None and first is not None:
+        claimed = await _claim_woken(request, url, policy, owner, body.claim, first, deadline)
     return ResultOut(**taken.model_dump(), claimed=claimed)
 
 
