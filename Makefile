@@ -8,6 +8,8 @@ FRONTEND_STAMP := frontend/node_modules/.installed
 STATIC_STAMP := backend/static/index.html
 API_TYPES := frontend/src/api/schema.d.ts
 CHROMIUM ?= /usr/bin/chromium
+# pytest processes: the suite mostly waits on the servers, workers and browsers it starts
+PYTEST_WORKERS ?= 3
 
 .PHONY: run test install lint typecheck pytest vitest frontend chromium postgres lock bench fuzz screenshots clean
 
@@ -55,7 +57,7 @@ vitest: $(API_TYPES)
 	cd frontend && npm run -s typecheck && npx vitest run
 
 pytest: install frontend chromium postgres
-	STRIDELAB_CHROMIUM=$(CHROMIUM) $(BIN)/pytest
+	STRIDELAB_CHROMIUM=$(CHROMIUM) $(BIN)/pytest -n $(PYTEST_WORKERS) --dist loadscope
 
 test: lint typecheck vitest pytest
 

@@ -14,7 +14,7 @@ from collections.abc import Collection
 from dataclasses import dataclass
 from datetime import timedelta
 from functools import cache
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, TypedDict, Unpack
 
 from sqlalchemy import (
     Integer,
@@ -126,21 +126,20 @@ def claim(
     ]
 
 
+class ClaimFilter(TypedDict, total=False):
+    """``claim``'s keyword arguments."""
+
+    owner_id: int | None
+    campaign_ids: Collection[int] | None
+
+
 def claim_now(
-    url: str,
-    policy: QueuePolicy,
-    worker_id: int,
-    limit: int,
-    *,
-    owner_id: int | None = None,
-    campaign_ids: Collection[int] | None = None,
+    url: str, policy: QueuePolicy, worker_id: int, limit: int, **filters: Unpack[ClaimFilter]
 ) -> list[ClaimedTrial]:
     """``claim`` as its own transaction on the database at ``url``: on PostgreSQL, where the claim
     is one statement, in autocommit (one round trip)."""
     with one_statement_scope(url) as session:
-        return claim(
-            session, policy, worker_id, limit, owner_id=owner_id, campaign_ids=campaign_ids
-        )
+        return claim(session, policy, worker_id, limit, **filters)
 
 
 class _Leased(NamedTuple):
