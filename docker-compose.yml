@@ -3,7 +3,7 @@
 # `init` migrates, creates the first admin (password printed once, saved in the var volume) and
 # registers the worker token; workers reach the server over HTTP only (no database credentials).
 # The server runs 4 uvicorn processes on the one database (`stridelab serve --processes 4`); each
-# holds a pool of up to 30 connections, hence PostgreSQL's max_connections of 200.
+# holds a pool of up to 30 connections and 10 for claims, hence PostgreSQL's max_connections of 200.
 name: stridelab
 
 x-stridelab-image: &image

@@ -17,6 +17,7 @@ from sqlalchemy.orm import Session, sessionmaker
 
 SQLITE_BUSY_TIMEOUT_MS = 30_000
 POOL_SIZE, POOL_OVERFLOW = 10, 20  # PostgreSQL: up to 30 connections a process
+LEASE_POOL_SIZE = 5  # PostgreSQL: up to 10 more connections a process, for claims only
 SESSION_SLOTS = 20  # requests holding a session at once (backend.api.deps.get_session)
 
 
@@ -63,21 +64,31 @@ def session_factory(url: str) -> sessionmaker[Session]:
 
 
 @lru_cache(maxsize=8)
-def autocommit_factory(url: str) -> sessionmaker[Session]:
-    """Sessions whose every statement is its own transaction (on the same pool as engine_for)."""
-    return sessionmaker(engine_for(url).execution_options(isolation_level="AUTOCOMMIT"))
+def _lease_factory(url: str) -> sessionmaker[Session]:
+    """PostgreSQL sessions in autocommit, on a pool of their own whose commits do not wait for
+    the WAL flush (see ``lease_scope``)."""
+    engine = create_engine(
+        url,
+        isolation_level="AUTOCOMMIT",
+        connect_args={"options": "-c synchronous_commit=off"},
+        pool_size=LEASE_POOL_SIZE,
+        max_overflow=LEASE_POOL_SIZE,
+    )
+    return sessionmaker(engine)
 
 
 @contextmanager
-def one_statement_scope(url: str) -> Iterator[Session]:
-    """A session for work that is a single statement on PostgreSQL: autocommit, so that it costs
-    one round trip (no BEGIN, no COMMIT). SQLite: ``session_scope``, whose BEGIN IMMEDIATE keeps
-    several statements alone."""
+def lease_scope(url: str) -> Iterator[Session]:
+    """A session for the claim, a single statement on PostgreSQL: autocommit (one round trip, no
+    BEGIN or COMMIT) without waiting for the WAL flush. A claim that a database crash loses
+    within that moment leaves its trial queued (it is claimed again) and its worker's lease
+    unknown (its result is refused), so nothing is counted twice; results wait for the flush.
+    SQLite: ``session_scope``, whose BEGIN IMMEDIATE keeps the claim's statements alone."""
     if is_sqlite(url):
         with session_scope(url) as session:
             yield session
         return
-    with autocommit_factory(url)() as session:
+    with _lease_factory(url)() as session:
         yield session
 
 

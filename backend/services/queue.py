@@ -34,7 +34,7 @@ from sqlalchemy.orm import Session
 
 from backend.db.enums import AttemptOutcome, CampaignStatus, RobotKind, TrialStatus
 from backend.db.models import Campaign, Recording, Trial, TrialAttempt, Worker
-from backend.db.session import one_statement_scope
+from backend.db.session import lease_scope
 from backend.db.types import utcnow
 from backend.services import campaigns
 from backend.services.errors import BodyError, Conflict
@@ -136,9 +136,9 @@ class ClaimFilter(TypedDict, total=False):
 def claim_now(
     url: str, policy: QueuePolicy, worker_id: int, limit: int, **filters: Unpack[ClaimFilter]
 ) -> list[ClaimedTrial]:
-    """``claim`` as its own transaction on the database at ``url``: on PostgreSQL, where the claim
-    is one statement, in autocommit (one round trip)."""
-    with one_statement_scope(url) as session:
+    """``claim`` as its own transaction on the database at ``url`` (``lease_scope``: on
+    PostgreSQL one round trip, its commit not waiting for the WAL flush)."""
+    with lease_scope(url) as session:
         return claim(session, policy, worker_id, limit, **filters)
 
 
