@@ -45,6 +45,21 @@ new PerformanceObserver((list) => {
 """
 
 
+# The learning curve's trial dots drawn: on canvas (the count its last draw drew), or as SVG
+# dots (a dashboard before the canvas chart, measured with --static).
+SCATTER_DRAWN = (
+    '[data-testid="x-plot"][data-points]:not([data-points="0"]),'
+    ' [data-testid="x-curve"] [data-testid="trial-point"]'
+)
+
+
+def scatter_points(page: Page) -> int:
+    canvas = page.locator('[data-testid="x-plot"]')
+    if canvas.count():
+        return int(canvas.get_attribute("data-points") or 0)
+    return page.locator('[data-testid="trial-point"]').count()
+
+
 def walk_queued(url: str, worker_id: int, rng: random.Random) -> int:
     """Send a made-up result for every queued trial (one transaction); how many."""
     with session_scope(url) as session:
@@ -125,11 +140,11 @@ def measure(base: str, campaign_id: int, token: str, burst: Any) -> dict[str, An
         page.set_default_timeout(120_000)
         page.goto(f"{base}/campaigns/{campaign_id}")
         page.wait_for_selector('[data-testid="trial-table"] tbody tr')
-        page.wait_for_selector('[data-testid="x-curve"] [data-testid="trial-point"]')
+        page.wait_for_selector(SCATTER_DRAWN)
         page.wait_for_selector('.page-head [data-live="live"]')
         first_render_ms = page.evaluate("performance.now()")
         load_tasks = long_tasks_ms(page, 0.0)
-        points = page.locator('[data-testid="trial-point"]').count()
+        points = scatter_points(page)
 
         burst_start_ms = page.evaluate("performance.now()")
         events, closed, newest, write_s = burst()

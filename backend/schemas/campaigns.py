@@ -122,6 +122,17 @@ class TrialOut(OrmModel):
     finished_at: datetime | None
 
 
+class TrialPointOut(BaseModel):
+    """A policy trial as the learning curve's scatter draws it: a few fields, not the whole row."""
+
+    id: int
+    run_key: int
+    iteration: int
+    policy_index: int
+    fitness: float | None = Field(description="null until its result is in")
+    fell: bool = Field(description="its metrics say it fell (false before a result)")
+
+
 class WorkerOut(OrmModel):
     id: int
     name: str

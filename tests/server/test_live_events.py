@@ -41,15 +41,15 @@ class Lab:
         ]
         self.fitness: dict[int, float] = {}
 
-    def walk_all(self) -> list[int]:
-        """Walk every trial queued now; their ids."""
+    def walk_all(self, fell: bool = False) -> list[int]:
+        """Walk every trial queued now (falling, if ``fell``); their ids."""
         body = {"worker_id": self.worker_id, "limit": 16}
         claimed = self.api.post("/api/queue/claim", json=body, headers=self.worker).json()
         for n, trial in enumerate(claimed):
             self.fitness[trial["trial_id"]] = fitness = 0.25 + 0.125 * n + 0.01 * len(self.fitness)
             answer = self.api.post(
                 f"/api/queue/trials/{trial['trial_id']}/result",
-                json={"lease_id": trial["lease_id"], "metrics": metrics(fitness)},
+                json={"lease_id": trial["lease_id"], "metrics": metrics(fitness, fell=fell)},
                 headers=self.worker,
             )
             assert answer.status_code == 200, answer.text
@@ -145,7 +145,31 @@ def test_lists_after_a_cursor_return_only_the_new_rows(
     assert {e.kind for e in since} == {"trial", "iteration", "rewalk"}
     assert not events_of(settings, lab.id, after=int(new.headers["X-Last-Event-Id"]))
 
-    for what in ("trials", "iterations"):
+    for what in ("trials", "iterations", "trial-points"):
         refused = api.get(f"{lab.path}/{what}", params={"after": -1}, headers=lab.scientist)
         assert refused.status_code == 422
         assert refused.json()["detail"][0]["loc"] == ["query", "after"]
+
+
+def test_trial_points_are_the_policy_trials_with_what_the_scatter_draws(
+    api: TestClient, make_token: Callable[[Role], str]
+) -> None:
+    lab = Lab(api, make_token)
+    queued = lab.get("trial-points").json()
+    assert [(p["fitness"], p["fell"]) for p in queued] == [(None, False), (None, False)]
+    newest = queued[-1]["id"]
+    lab.walk_all()  # iteration 1's policies (and X^0's re-walk) walk
+    lab.walk_all(fell=True)  # iteration 2's policies (and X^1's re-walk) fall
+    policies = lab.get("trials", purpose="policy").json()
+    points = lab.get("trial-points")
+    assert int(points.headers["X-Last-Event-Id"]) > 0
+    drawn = ("id", "run_key", "iteration", "policy_index", "fitness")
+    assert [tuple(p[k] for k in drawn) for p in points.json()] == [
+        tuple(t[k] for k in drawn) for t in policies
+    ]
+    assert len(policies) == 4 and None not in (p["fitness"] for p in points.json())
+    assert [p["fell"] for p in points.json()] == [t["metrics"]["fell"] for t in policies]
+    assert [p["fell"] for p in points.json()] == [False, False, True, True]
+    after = lab.get("trial-points", after=newest).json()
+    assert [p["id"] for p in after] == [t["id"] for t in policies if t["id"] > newest]
+    assert [p["iteration"] for p in after] == [2, 2]

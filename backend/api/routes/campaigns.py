@@ -17,9 +17,9 @@ from backend.api.deps import (
     SessionDep,
     Viewer,
 )
-from backend.db.enums import TrialStatus
+from backend.db.enums import TrialPurpose, TrialStatus
 from backend.db.models import Campaign, Iteration, Run, Trial
-from backend.schemas.campaigns import CampaignOut, IterationOut, RunOut, TrialOut
+from backend.schemas.campaigns import CampaignOut, IterationOut, RunOut, TrialOut, TrialPointOut
 from backend.schemas.spec import CampaignSpec
 from backend.services import campaigns, export
 from backend.services.events import last_event_id
@@ -169,6 +169,37 @@ def list_trials(
     response.headers["X-Total-Count"] = str(total)
     rows = session.scalars(query.order_by(*TRIAL_ORDERS[order]).limit(limit).offset(offset))
     return [TrialOut.model_validate(t) for t in rows]
+
+
+@router.get("/{campaign_id}/trial-points")
+def list_trial_points(
+    campaign_id: CampaignId,
+    response: Response,
+    session: SessionDep,
+    _: Viewer,
+    after: AfterId = None,
+) -> list[TrialPointOut]:
+    """Every policy trial of the campaign as a scatter point, oldest first (a campaign's
+    thousands in one light read; the trials list has the whole rows)."""
+    get_campaign(session, campaign_id)
+    _event_cursor(session, response)
+    fields = (Trial.id, Trial.run_key, Trial.iteration, Trial.policy_index, Trial.fitness)
+    query = select(*fields, Trial.metrics).where(
+        Trial.campaign_id == campaign_id, Trial.purpose == TrialPurpose.policy
+    )
+    if after is not None:
+        query = query.where(Trial.id > after)
+    return [
+        TrialPointOut(
+            id=row.id,
+            run_key=row.run_key,
+            iteration=row.iteration,
+            policy_index=row.policy_index,
+            fitness=row.fitness,
+            fell=bool((row.metrics or {}).get("fell")),
+        )
+        for row in session.execute(query.order_by(Trial.id))
+    ]
 
 
 @router.get("/{campaign_id}/export.json")

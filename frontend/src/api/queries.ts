@@ -1,5 +1,5 @@
 /** The dashboard's reads and writes as react-query hooks, and the live-event subscription. */
-import { useMutation, useQueries, useQuery, useQueryClient } from "@tanstack/react-query";
+import { useMutation, usePrefetchQuery, useQueries, useQuery, useQueryClient } from "@tanstack/react-query";
 import { useEffect, useRef, useState } from "react";
 import { api, unwrap } from "./client";
 import type { paths } from "./schema";
@@ -54,9 +54,16 @@ export function useStudy(id: number) {
   });
 }
 
-/** Every policy trial of a run (the learning curve's scatter), re-walks left out. */
-export function usePolicyTrials(id: number, runKey: number) {
-  return useTrials(id, { run_key: runKey, purpose: "policy", limit: 10_000 });
+/** Every policy trial of a campaign, re-walks left out: the learning curve's scatter (of each run) and the run tree. */
+const POLICY_TRIALS: TrialQuery = { purpose: "policy", limit: 10_000 };
+
+export function usePolicyTrials(id: number) {
+  return useTrials(id, POLICY_TRIALS);
+}
+
+/** Start reading the policy trials with the campaign (the page's largest list), not after it. */
+export function usePrefetchPolicyTrials(id: number) {
+  usePrefetchQuery(trialsQuery(id, POLICY_TRIALS));
 }
 
 /** A campaign's runs and iterations together (the charts need both), and the event they are current to. */
@@ -86,8 +93,8 @@ export function useLearningOf(ids: readonly number[]) {
 
 export type TrialQuery = NonNullable<paths["/api/campaigns/{campaign_id}/trials"]["get"]["parameters"]["query"]>;
 
-export function useTrials(id: number, filter: TrialQuery = {}) {
-  return useQuery({
+function trialsQuery(id: number, filter: TrialQuery) {
+  return {
     queryKey: [...keys.campaign(id), "trials", filter],
     queryFn: async () =>
       unwrap(
@@ -95,7 +102,11 @@ export function useTrials(id: number, filter: TrialQuery = {}) {
           params: { path: { campaign_id: id }, query: filter },
         }),
       ),
-  });
+  };
+}
+
+export function useTrials(id: number, filter: TrialQuery = {}) {
+  return useQuery(trialsQuery(id, filter));
 }
 
 /** One page of a campaign's trials, newest first, and how many there are in all (X-Total-Count). */

@@ -12,7 +12,6 @@ import {
   XAxis,
   YAxis,
 } from "recharts";
-import type { ExperimentsRow } from "../transforms/experiments";
 import type { BandPoint } from "../transforms/learningCurve";
 import { colour, fmt } from "./format";
 
@@ -22,12 +21,12 @@ export const tick = (value: number) => String(Number(value.toPrecision(4)));
 export const tooltipNumber = (value: unknown) =>
   Array.isArray(value) ? value.map((v) => fmt(Number(v))).join(" – ") : fmt(Number(value));
 
-export function Frame({
+/** A chart's figure: its title (with a parameter's swatch), a note, and the chart itself. */
+export function Figure({
   title,
   note,
   children,
   testId,
-  height = HEIGHT,
   small = false,
   swatch,
 }: {
@@ -35,21 +34,29 @@ export function Frame({
   note?: ReactNode;
   children: ReactNode;
   testId?: string;
-  height?: number;
   small?: boolean;
   /** A colour swatch before the title (a parameter's colour in a small multiple). */
   swatch?: string;
 }) {
   return (
-    <figure className={small ? "chart chart-small" : "chart"} aria-label={typeof title === "string" ? title : undefined} data-testid={testId}>
+    <figure className={small ? "chart chart-small" : "chart"} aria-label={title} data-testid={testId}>
       <figcaption>
         <span className="chart-title">{swatch && <span className="swatch" style={{ background: swatch }} aria-hidden />}{title}</span>
         {note ? <span className="chart-note">{note}</span> : small && <span className="chart-note">{"\u00a0"}</span>}
       </figcaption>
+      {children}
+    </figure>
+  );
+}
+
+/** A recharts chart in a Figure, as wide as its container. */
+export function Frame({ children, height = HEIGHT, ...figure }: Omit<Parameters<typeof Figure>[0], "children"> & { children: ReactNode; height?: number }) {
+  return (
+    <Figure {...figure}>
       <ResponsiveContainer width="100%" height={height}>
         {children as React.ReactElement}
       </ResponsiveContainer>
-    </figure>
+    </Figure>
   );
 }
 
@@ -117,23 +124,6 @@ export function OverlayChart({
         {names.map((name, k) => (
           <Line key={name} dataKey={name} stroke={colour(k)} strokeWidth={2} dot={false} isAnimationActive={false} connectNulls />
         ))}
-      </LineChart>
-    </Frame>
-  );
-}
-
-/** Cumulative experiments used against PG's Lambda k per iteration (eqs. 3 and 4). */
-export function ExperimentsChart({ rows, usedName }: { rows: ExperimentsRow[]; usedName: string }) {
-  return (
-    <Frame title="Experiments used" note="cumulative; PG needs Λ·k per iteration (eq. 3), PGPR Λ·|J^i| (eq. 4)">
-      <LineChart data={rows} margin={{ top: 8, right: 16, bottom: 8, left: 0 }}>
-        <CartesianGrid strokeDasharray="3 3" />
-        {iterationAxis}
-        <YAxis allowDecimals={false} />
-        <Tooltip labelFormatter={(i) => `iteration ${i}`} />
-        <Legend />
-        <Line dataKey="used" name={usedName} stroke={colour(2)} strokeWidth={2} dot={{ r: 2 }} isAnimationActive={false} />
-        <Line dataKey="pg" name="PG (eq. 3)" stroke="#6b7280" strokeDasharray="5 4" dot={false} isAnimationActive={false} />
       </LineChart>
     </Frame>
   );

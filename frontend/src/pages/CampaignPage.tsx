@@ -2,11 +2,12 @@
 import { memo, useDeferredValue, useMemo, useState } from "react";
 import { Link, useParams } from "react-router-dom";
 import { parameterBoxes, runSummaries, trialPoint } from "../api/adapters";
-import { useCampaign, useCampaigns, useLearning, useLearningOf, useLive, usePagedTrials, usePolicyTrials, useTrials } from "../api/queries";
+import { useCampaign, useCampaigns, useLearning, useLearningOf, useLive, usePagedTrials, usePolicyTrials, usePrefetchPolicyTrials } from "../api/queries";
 import type { Campaign, Iteration, Run } from "../api/types";
 import { LiveDot, Progress, StatusBadge } from "../components/bits";
-import { BandChart, ExperimentsChart, OverlayChart } from "../components/charts";
-import { ParameterPathMultiples, RelevanceMultiples, RewalkCurveChart, SessionsChart } from "../components/learningCharts";
+import { ExperimentsChart, ParameterPathMultiples, RelevanceMultiples, RewalkCurveChart } from "../components/canvasCharts";
+import { BandChart, OverlayChart } from "../components/charts";
+import { SessionsChart } from "../components/learningCharts";
 import { Controls } from "../components/Controls";
 import { fmt, fmtDate, fmtPercent } from "../components/format";
 import { StaleBanner, useStaleFlags } from "../components/Stale";
@@ -14,7 +15,7 @@ import { Empty, QueryView } from "../components/States";
 import { TrialTable } from "../components/TrialTable";
 import { experimentsRows, savedFraction } from "../transforms/experiments";
 import { learningCurve, meanStdBand, overlay } from "../transforms/learningCurve";
-import { overlayRewalks, rewalkCurve, sessionsBand, thinScatter, trialScatter } from "../transforms/rewalkCurve";
+import { overlayRewalks, rewalkCurve, sessionsBand, trialScatter } from "../transforms/rewalkCurve";
 import { parameterPaths } from "../transforms/parameterPaths";
 import { branchFreezes, frozenParameters, relevanceRows } from "../transforms/relevance";
 import { repeatsOf } from "../transforms/repeats";
@@ -24,6 +25,7 @@ import type { RunSummary } from "../transforms/types";
 export function CampaignPage() {
   const id = Number(useParams().campaignId);
   const campaign = useCampaign(id);
+  usePrefetchPolicyTrials(id);
   // Follow the events after the lists' cursor, so that none falls between a read and the stream.
   const live = useLive(id, useLearning(id).data?.lastEventId ?? null);
   const stale = useStaleFlags();
@@ -189,24 +191,13 @@ function RunChartsOf({ campaign, run, runs }: ChartsProps) {
   );
 }
 
-/** Drawn at most (about) this many policy trials: more make the page slow to draw and update. */
-const MAX_SCATTER = 1500;
-
-/** The run's re-walked X^i with its band, over its policy trials (thinned past MAX_SCATTER). */
+/** The run's re-walked X^i with its band, over every policy trial of the run. */
 function CampaignCurve({ campaign, run }: { campaign: Campaign; run: RunSummary }) {
   // Redrawn at low priority (interruptible, after the tables), so a burst of events never blocks.
-  const trials = useDeferredValue(usePolicyTrials(campaign.id, run.id).data);
-  const scatter = useMemo(() => {
-    const { walked, fell } = trialScatter((trials ?? []).map(trialPoint), run.id);
-    const share = MAX_SCATTER / Math.max(1, walked.length + fell.length);
-    return {
-      walked: thinScatter(walked, Math.ceil(walked.length * share)),
-      fell: thinScatter(fell, Math.ceil(fell.length * share)),
-      total: walked.length + fell.length,
-    };
-  }, [trials, run.id]);
+  const trials = useDeferredValue(usePolicyTrials(campaign.id).data);
+  const scatter = useMemo(() => trialScatter((trials ?? []).map(trialPoint), run.id), [trials, run.id]);
   const points = useMemo(() => rewalkCurve(run), [run]);
-  return <RewalkCurveChart points={points} walked={scatter.walked} fell={scatter.fell} trials={scatter.total} rewalks={campaign.rewalks} />;
+  return <RewalkCurveChart points={points} walked={scatter.walked} fell={scatter.fell} rewalks={campaign.rewalks} />;
 }
 
 /** Fig. 8's repeated sessions: campaigns of this set-up with other seeds, as mean ± std bands. */
@@ -236,7 +227,7 @@ function RepeatsSection({ campaign }: { campaign: Campaign }) {
 }
 
 function RunTreeSection({ campaignId, runs, summaries }: { campaignId: number; runs: Run[]; summaries: RunSummary[] }) {
-  const trials = useTrials(campaignId, { purpose: "policy", limit: 10_000 });
+  const trials = usePolicyTrials(campaignId);
   const nodes = runTree(summaries, trials.data ?? []);
   const rows = overlay(nodes.map((n) => ({ name: n.run.label, points: n.curve })), "mean");
   return (

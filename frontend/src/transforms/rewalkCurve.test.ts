@@ -1,6 +1,6 @@
 import { describe, expect, it } from "vitest";
 import { iteration } from "./fixtures";
-import { curveDomain, overlayRewalks, rewalkCurve, sessionsBand, thinScatter, trialScatter } from "./rewalkCurve";
+import { curveDomain, overlayRewalks, rewalkCurve, sessionsBand, trialScatter } from "./rewalkCurve";
 import type { TrialPoint } from "./types";
 
 const run = (x0: number | null, xs: (number | null)[], sd = 0.1) => ({
@@ -101,25 +101,5 @@ describe("curveDomain", () => {
   it("is null with nothing to draw and pads a single value", () => {
     expect(curveDomain([], [])).toBeNull();
     expect(curveDomain([], [{ fitness: 2 }])).toEqual([1.9, 2.1]);
-  });
-});
-
-describe("thinScatter", () => {
-  const cloud = Array.from({ length: 400 }, (_, k) => ({ id: k, at: k % 4, iteration: k % 4, fitness: (k * 37) % 101, fell: false }));
-
-  it("keeps every point up to the limit", () => {
-    expect(thinScatter(cloud, 400)).toBe(cloud);
-  });
-
-  it("keeps each iteration's best and worst, about max in all", () => {
-    const thin = thinScatter(cloud, 40);
-    expect(thin).toHaveLength(40);
-    for (let i = 0; i < 4; i++) {
-      const own = cloud.filter((p) => p.iteration === i).map((p) => p.fitness);
-      const kept = thin.filter((p) => p.iteration === i).map((p) => p.fitness);
-      expect(kept).toHaveLength(10);
-      expect(Math.max(...kept)).toBe(Math.max(...own));
-      expect(Math.min(...kept)).toBe(Math.min(...own));
-    }
   });
 });

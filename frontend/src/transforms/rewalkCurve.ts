@@ -68,28 +68,6 @@ export function trialScatter(
   return { walked, fell };
 }
 
-/**
- * At most about `max` of `points`, spread over the iterations: each iteration keeps its best and
- * worst and evenly spaced ranks between, so the cloud keeps its shape (thousands of SVG dots make
- * the page slow to draw; all of them when there are at most `max`).
- */
-export function thinScatter(points: ScatterPoint[], max: number): ScatterPoint[] {
-  if (points.length <= max) return points;
-  const byIteration = new Map<number, ScatterPoint[]>();
-  for (const p of points) byIteration.set(p.iteration, [...(byIteration.get(p.iteration) ?? []), p]);
-  const per = Math.max(2, Math.floor(max / byIteration.size));
-  const kept: ScatterPoint[] = [];
-  for (const group of byIteration.values()) {
-    if (group.length <= per) {
-      kept.push(...group);
-      continue;
-    }
-    const ranked = [...group].sort((a, b) => a.fitness - b.fitness);
-    for (let k = 0; k < per; k++) kept.push(ranked[Math.round((k * (ranked.length - 1)) / (per - 1))]!);
-  }
-  return kept;
-}
-
 export interface SessionsPoint {
   iteration: number;
   /** Mean over the sessions that have a re-walked X^i at this iteration. */

@@ -1,0 +1,292 @@
+/**
+ * The campaign page's charts, drawn on canvas (uPlot): the learning curve over every policy
+ * trial, the experiments used, and the parameters' paths and relevances as small multiples. A
+ * campaign of thousands of trials draws them in milliseconds, and a batch of live events
+ * redraws only the charts whose data changed (memoised). Test hooks: each chart's box carries
+ * what its last draw drew (`data-points`, `data-falls`, `data-x`, `data-band`).
+ */
+import { memo, useMemo, useRef, useState } from "react";
+import type uPlot from "uplot";
+import type { ExperimentsRow } from "../transforms/experiments";
+import type { PathRow } from "../transforms/parameterPaths";
+import type { FrozenParameter, RelevanceRow } from "../transforms/relevance";
+import { columns, curveColumns } from "../transforms/columns";
+import { curveDomain, type ScatterPoint, type XPoint } from "../transforms/rewalkCurve";
+import { Figure, HEIGHT } from "./charts";
+import { colour, fmt } from "./format";
+import { parameterColour } from "./palette";
+import { CURSOR, drawRule, iterationAxis, UPlot, valueAxis, type ChartOptions } from "./uplot";
+
+const X_COLOUR = "#0072B2";
+const MEAN_COLOUR = "#E69F00";
+const WALK_COLOUR = "rgba(156, 163, 175, 0.75)";
+const FALL_COLOUR = "#dc2626";
+const SMALL_HEIGHT = 130;
+const DOT_R = 2.6;
+const CROSS_R = 3.5;
+
+/** The latest props, for a chart's scales and draw hooks (its options are made once). */
+function useLatest<T>(value: T) {
+  const ref = useRef(value);
+  ref.current = value;
+  return ref;
+}
+
+const shown = (v: number | null | undefined) => fmt(v ?? null);
+const iterationValue = (_u: uPlot, v: number | null) => (v == null ? "–" : fmt(v, 0));
+
+/** A line series of the hover legend. */
+function line(label: string, stroke: string, more: Partial<uPlot.Series> = {}): uPlot.Series {
+  return { label, stroke, width: 1.8, points: { show: false }, value: (_u, v) => shown(v), ...more };
+}
+
+const inside = (box: uPlot.BBox, x: number, y: number) =>
+  x >= box.left && x <= box.left + box.width && y >= box.top && y <= box.top + box.height;
+
+/** Every policy trial as a dot (a fall as a cross), behind the curve; how many of each it drew. */
+function drawScatter(u: uPlot, walked: readonly ScatterPoint[], fell: readonly ScatterPoint[]): [number, number] {
+  const { ctx, bbox } = u;
+  const px = devicePixelRatio;
+  const r = DOT_R * px;
+  const c = CROSS_R * px;
+  let dots = 0;
+  let crosses = 0;
+  ctx.save();
+  ctx.beginPath();
+  for (const p of walked) {
+    const x = u.valToPos(p.at, "x", true);
+    const y = u.valToPos(p.fitness, "y", true);
+    if (!inside(bbox, x, y)) continue;
+    ctx.moveTo(x + r, y);
+    ctx.arc(x, y, r, 0, 2 * Math.PI);
+    dots++;
+  }
+  ctx.fillStyle = WALK_COLOUR;
+  ctx.fill();
+  ctx.beginPath();
+  for (const p of fell) {
+    const x = u.valToPos(p.at, "x", true);
+    const y = u.valToPos(p.fitness, "y", true);
+    if (!inside(bbox, x, y)) continue;
+    ctx.moveTo(x - c, y - c);
+    ctx.lineTo(x + c, y + c);
+    ctx.moveTo(x - c, y + c);
+    ctx.lineTo(x + c, y - c);
+    crosses++;
+  }
+  ctx.strokeStyle = FALL_COLOUR;
+  ctx.lineWidth = 1.6 * px;
+  ctx.stroke();
+  ctx.restore();
+  return [dots, crosses];
+}
+
+/** The x range of the learning curve: its iterations with room for the scatter's spread. */
+function spreadRange(points: readonly XPoint[]): [number, number] {
+  const lo = Math.min(0, ...points.map((p) => p.iteration));
+  const hi = Math.max(lo + 1, ...points.map((p) => p.iteration));
+  return [lo - 0.5, hi + 0.5];
+}
+
+/**
+ * The campaign's learning curve: F of X^i re-walked on held-out seeds (thick, with a ± sd band of
+ * the re-walks), the mean of the iteration's policies (thin) and every finished policy trial
+ * (grey dots; falls as red crosses), as Optuna's history plot draws its trials.
+ */
+export const RewalkCurveChart = memo(function RewalkCurveChart({
+  points,
+  walked,
+  fell,
+  rewalks,
+}: {
+  points: XPoint[];
+  walked: ScatterPoint[];
+  fell: ScatterPoint[];
+  /** How many re-walks each X^i gets (the spec's `rewalks`). */
+  rewalks: number;
+}) {
+  const [zoom, setZoom] = useState(false);
+  const domain = useMemo(() => curveDomain(points, walked.concat(fell), { zoom }), [points, walked, fell, zoom]);
+  const view = useLatest({ walked, fell, domain, xRange: spreadRange(points) });
+  const options = useMemo<ChartOptions>(() => ({
+    cursor: CURSOR,
+    scales: {
+      x: { time: false, range: () => view.current.xRange },
+      y: { range: (_u, lo, hi) => view.current.domain ?? [lo, hi] },
+    },
+    axes: [iterationAxis(), valueAxis()],
+    series: [
+      { label: "iteration", value: iterationValue },
+      line("F of X^i (re-walked)", X_COLOUR, { width: 2.5, points: { show: true, size: 6.4, fill: X_COLOUR, stroke: "#fff", width: 1 } }),
+      line("− sd", "transparent", { width: 0 }),
+      line("+ sd", "transparent", { width: 0 }),
+      line("policies' mean", MEAN_COLOUR, { width: 1, spanGaps: true }),
+    ],
+    bands: [{ series: [3, 2], fill: "rgba(0, 114, 178, 0.18)" }],
+    hooks: {
+      drawAxes: [
+        (u) => {
+          const [dots, crosses] = drawScatter(u, view.current.walked, view.current.fell);
+          const box = u.root.parentElement!;
+          box.dataset.points = String(dots + crosses);
+          box.dataset.falls = String(crosses);
+        },
+      ],
+      draw: [
+        (u) => {
+          const [its, x, lower, upper] = u.data as (number | null)[][];
+          const drawn = its!.flatMap((it, k) => (x![k] != null && inside(u.bbox, u.valToPos(it!, "x", true), u.valToPos(x![k]!, "y", true)) ? [x![k]] : []));
+          const box = u.root.parentElement!;
+          box.dataset.x = JSON.stringify(drawn);
+          box.dataset.band = String(its!.filter((_, k) => lower![k] != null && upper![k] != null).length);
+        },
+      ],
+    },
+  }), [view]);
+  // New columns whenever the trials or the domain change too: setData rescales and redraws them.
+  const data = useMemo(() => curveColumns(points) as uPlot.AlignedData, [points, walked, fell, domain]);
+  return (
+    <Figure title="Learning curve" testId="x-curve"
+      note={
+        <>
+          {rewalks > 0
+            ? `thick: F of X^i re-walked ${rewalks}× on held-out seeds, band ± sd of those walks; `
+            : "no re-walks (a real robot): "}
+          thin: mean of iteration i's policies; dots: each of the {walked.length + fell.length} policy trials (× fell).{" "}
+          <label className="inline-check">
+            <input type="checkbox" checked={zoom} onChange={(e) => setZoom(e.target.checked)} /> zoom to the curve
+          </label>
+        </>
+      }>
+      <UPlot options={options} data={data} height={HEIGHT} testId="x-plot" />
+    </Figure>
+  );
+});
+
+/** Cumulative experiments used against PG's Lambda k per iteration (eqs. 3 and 4). */
+export const ExperimentsChart = memo(function ExperimentsChart({ rows, usedName }: { rows: ExperimentsRow[]; usedName: string }) {
+  const options = useMemo<ChartOptions>(() => ({
+    cursor: CURSOR,
+    scales: { x: { time: false } },
+    axes: [iterationAxis(), valueAxis(false, (v) => fmt(v, 0))],
+    series: [
+      { label: "iteration", value: iterationValue },
+      line(usedName, colour(2), { width: 2, points: { show: true, size: 4, fill: colour(2) }, value: (_u, v) => fmt(v, 0) }),
+      line("PG (eq. 3)", "#6b7280", { width: 1, dash: [5, 4], value: (_u, v) => fmt(v, 0) }),
+    ],
+  }), [usedName]);
+  const data = useMemo(() => columns(rows, ["used", "pg"]) as uPlot.AlignedData, [rows]);
+  return (
+    <Figure title="Experiments used" note="cumulative; PG needs Λ·k per iteration (eq. 3), PGPR Λ·|J^i| (eq. 4)">
+      <UPlot options={options} data={data} height={HEIGHT} />
+    </Figure>
+  );
+});
+
+/** One small chart of a parameter's series (its path, or its relevance on a log axis). */
+const SmallChart = memo(function SmallChart({
+  name,
+  data,
+  log,
+  marks,
+}: {
+  name: string;
+  data: uPlot.AlignedData;
+  /** A log y axis over this range, with a dashed threshold (T_r); none: 0 to 1. */
+  log?: { range: [number, number]; threshold: number };
+  /** Iterations marked by a vertical (where the parameter froze). */
+  marks: number[];
+}) {
+  const view = useLatest({ log, marks });
+  const options = useMemo<ChartOptions>(() => ({
+    cursor: CURSOR,
+    legend: { show: false },
+    scales: {
+      x: { time: false },
+      y: log ? { distr: 3, log: 10, range: () => view.current.log!.range } : { range: [0, 1] },
+    },
+    axes: [iterationAxis(true), valueAxis(true, log ? undefined : (v) => fmt(v, 1))],
+    series: [
+      {},
+      line(name, parameterColour(name), log ? { width: 1, points: { show: true, size: 3, fill: parameterColour(name) } } : { spanGaps: true }),
+    ],
+    hooks: {
+      draw: [
+        (u) => {
+          const { log: scale, marks: at } = view.current;
+          if (scale && scale.threshold > 0) drawRule(u, scale.threshold, "y", "#dc2626", [6, 3]);
+          for (const iteration of at) drawRule(u, iteration, "x", "#374151", [2, 3]);
+        },
+      ],
+    },
+  }), [name, log === undefined, view]);
+  return <UPlot options={options} data={data} height={SMALL_HEIGHT} />;
+});
+
+/** Each learned parameter's path X^i_j normalised to its box (0 = lower, 1 = upper): one small chart each. */
+export const ParameterPathMultiples = memo(function ParameterPathMultiples({ rows, names }: { rows: PathRow[]; names: string[] }) {
+  const data = useMemo(() => names.map((name) => columns(rows, [name]) as uPlot.AlignedData), [rows, names]);
+  return (
+    <section className="card">
+      <h2>Parameter paths</h2>
+      <p className="muted">X<sup>i</sup><sub>j</sub> normalised to each parameter's range: 0 = lower, 1 = upper bound; one chart per learned parameter.</p>
+      <div className="multiples" data-testid="parameter-paths">
+        {names.map((name, k) => (
+          <Figure key={name} title={name} small swatch={parameterColour(name)} testId={`path-${name}`}>
+            <SmallChart name={name} data={data[k]!} marks={NO_MARKS} />
+          </Figure>
+        ))}
+      </div>
+    </section>
+  );
+});
+const NO_MARKS: number[] = [];
+
+/**
+ * R^i(j) against T_r per parameter, one small log-scale chart each on a shared axis (so they
+ * compare), with a vertical mark where the parameter froze (or a split fixed it).
+ */
+export const RelevanceMultiples = memo(function RelevanceMultiples({
+  rows,
+  names,
+  threshold,
+  frozen,
+}: {
+  rows: RelevanceRow[];
+  names: string[];
+  threshold: number;
+  frozen: FrozenParameter[];
+}) {
+  // A log axis spans R from early, large gradients down to T_r; R = 0 (no estimate yet) is left out.
+  const { data, log } = useMemo(() => {
+    const data = names.map((name) => columns(rows, [name], (v) => v > 0) as uPlot.AlignedData);
+    const values = data.flatMap((d) => (d[1] as (number | null)[]).filter((v): v is number => v !== null));
+    const low = Math.min(threshold > 0 ? threshold : Infinity, ...values) / 2;
+    const high = Math.max(threshold, ...values) * 1.5;
+    const range: [number, number] = [Number.isFinite(low) && low > 0 ? low : 1e-3, Number.isFinite(high) && high > 0 ? high : 1];
+    return { data, log: { range, threshold } };
+  }, [rows, names, threshold]);
+  return (
+    <section className="card">
+      <h2>Relevance R<sup>i</sup>(j)</h2>
+      <p className="muted">
+        Log scale, one axis for all; red dashes: the threshold T<sub>r</sub> = {threshold}; a grey vertical: the iteration the parameter froze (or a split fixed it).
+      </p>
+      {rows.length === 0 ? (
+        <p className="muted">No relevance estimate yet.</p>
+      ) : (
+        <div className="multiples" data-testid="relevance">
+          {names.map((name, k) => {
+            const marks = frozen.filter((f) => f.name === name);
+            return (
+              <Figure key={name} title={name} small swatch={parameterColour(name)} testId={`relevance-${name}`}
+                note={marks.map((f) => (f.branch ? `→ ${f.branch} at ${f.iteration}` : `frozen at ${f.iteration} = ${fmt(f.value)}`)).join("; ") || undefined}>
+                <SmallChart name={name} data={data[k]!} log={log} marks={marks.map((f) => f.iteration)} />
+              </Figure>
+            );
+          })}
+        </div>
+      )}
+    </section>
+  );
+});

@@ -1,0 +1,79 @@
+/**
+ * A uPlot chart (canvas) in React: made once per `options`, sized by its container, and given new
+ * `data` with setData (a redraw, no DOM work), so that a dense chart costs milliseconds to update.
+ */
+import { useEffect, useRef } from "react";
+import uPlot from "uplot";
+import "uplot/dist/uPlot.min.css";
+import { tick } from "./charts";
+
+export type ChartOptions = Omit<uPlot.Options, "width" | "height">;
+
+export function UPlot({ options, data, height, testId }: { options: ChartOptions; data: uPlot.AlignedData; height: number; testId?: string }) {
+  const box = useRef<HTMLDivElement>(null);
+  const plot = useRef<uPlot | null>(null);
+  const latest = useRef(data);
+  latest.current = data;
+  useEffect(() => {
+    const element = box.current!;
+    // Sized from the observer's first report (after layout): no forced layout per chart.
+    const observer = new ResizeObserver(([entry]) => {
+      const width = Math.floor(entry!.contentRect.width);
+      if (width <= 0) return;
+      if (plot.current) plot.current.setSize({ width, height });
+      else plot.current = new uPlot({ ...options, width, height }, latest.current, element);
+    });
+    observer.observe(element);
+    return () => {
+      observer.disconnect();
+      plot.current?.destroy();
+      plot.current = null;
+    };
+  }, [options, height]);
+  useEffect(() => {
+    if (plot.current && plot.current.data !== data) plot.current.setData(data);
+  }, [data]);
+  return <div ref={box} className="uplot-box" data-testid={testId} />;
+}
+
+/** Whole-number steps for an iteration axis. */
+const ITERATION_STEPS = [1, 2, 5, 10, 20, 25, 50, 100, 200, 250, 500, 1000, 2000, 5000];
+
+export function iterationAxis(small = false): uPlot.Axis {
+  return { incrs: ITERATION_STEPS, label: small ? undefined : "iteration", labelSize: 18, ...axisLook(small) };
+}
+
+export function valueAxis(small = false, format: (v: number) => string = tick): uPlot.Axis {
+  return { values: (_u, values) => values.map((v) => (v == null ? "" : format(v))), size: small ? 36 : 50, ...axisLook(small) };
+}
+
+const axisLook = (small: boolean): uPlot.Axis => ({
+  font: `${small ? 10 : 12}px system-ui, sans-serif`,
+  labelFont: "12px system-ui, sans-serif",
+  grid: { stroke: "#e5e7eb", dash: [3, 3], width: 1 },
+  ticks: { size: 4, stroke: "#9ca3af", width: 1 },
+  space: small ? 24 : 40,
+});
+
+/** Hover values without drag-to-zoom (the page has its own zoom). */
+export const CURSOR: uPlot.Cursor = { drag: { x: false, y: false, setScale: false } };
+
+/** A straight line across the plot at a value of `scale` (y) or of x, in canvas pixels. */
+export function drawRule(u: uPlot, value: number, scale: "x" | "y", stroke: string, dash: number[]) {
+  const { ctx, bbox } = u;
+  const at = u.valToPos(value, scale, true);
+  ctx.save();
+  ctx.strokeStyle = stroke;
+  ctx.lineWidth = 1.2 * devicePixelRatio;
+  ctx.setLineDash(dash.map((d) => d * devicePixelRatio));
+  ctx.beginPath();
+  if (scale === "y") {
+    ctx.moveTo(bbox.left, at);
+    ctx.lineTo(bbox.left + bbox.width, at);
+  } else {
+    ctx.moveTo(at, bbox.top);
+    ctx.lineTo(at, bbox.top + bbox.height);
+  }
+  ctx.stroke();
+  ctx.restore();
+}
