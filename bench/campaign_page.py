@@ -53,6 +53,21 @@ SCATTER_DRAWN = (
 )
 
 
+# Timed in the page when they are all there (checked every frame), not after a round trip each.
+FIRST_RENDER = f"""() => document.querySelector('[data-testid="trial-table"] tbody tr')
+  && document.querySelector('{SCATTER_DRAWN}')
+  && document.querySelector('.page-head [data-live="live"]') && performance.now()"""
+BURST_APPLIED = """([closed, newest]) =>
+  document.querySelector('[data-testid=campaign-progress]').innerText.startsWith(closed)
+  && document.querySelector(`[data-testid="trial-table"] tr[data-trial-id="${newest}"]`)
+  && performance.now()"""
+
+
+def shown_at(page: Page, condition: str, arg: Any = None) -> float:
+    """performance.now() in the first animation frame where ``condition`` holds."""
+    return float(page.wait_for_function(condition, arg=arg, polling="raf").json_value())
+
+
 def scatter_points(page: Page) -> int:
     canvas = page.locator('[data-testid="x-plot"]')
     if canvas.count():
@@ -124,10 +139,11 @@ def serve(url: str, var_dir: Path, port: int, static: Path | None) -> subprocess
     raise RuntimeError("the server did not start")
 
 
-def long_tasks_ms(page: Page, since_ms: float) -> tuple[int, float]:
+def long_tasks_ms(page: Page, since_ms: float) -> tuple[int, float, float]:
+    """The long tasks since ``since_ms``: how many, their total and the longest (ms)."""
     tasks: list[list[float]] = page.evaluate("window.__longTasks")
     late = [d for start, d in tasks if start >= since_ms]
-    return len(late), round(sum(late), 1)
+    return len(late), round(sum(late), 1), round(max(late, default=0.0), 1)
 
 
 def measure(base: str, campaign_id: int, token: str, burst: Any) -> dict[str, Any]:
@@ -139,35 +155,28 @@ def measure(base: str, campaign_id: int, token: str, burst: Any) -> dict[str, An
         page = context.new_page()
         page.set_default_timeout(120_000)
         page.goto(f"{base}/campaigns/{campaign_id}")
-        page.wait_for_selector('[data-testid="trial-table"] tbody tr')
-        page.wait_for_selector(SCATTER_DRAWN)
-        page.wait_for_selector('.page-head [data-live="live"]')
-        first_render_ms = page.evaluate("performance.now()")
+        first_render_ms = shown_at(page, FIRST_RENDER)
         load_tasks = long_tasks_ms(page, 0.0)
         points = scatter_points(page)
 
         burst_start_ms = page.evaluate("performance.now()")
         events, closed, newest, write_s = burst()
         written_ms = page.evaluate("performance.now()")
-        page.wait_for_function(
-            "(text) => document.querySelector('[data-testid=campaign-progress]')"
-            ".innerText.startsWith(text)",
-            arg=f"{closed} /",
-        )
-        page.wait_for_selector(f'[data-testid="trial-table"] tr[data-trial-id="{newest}"]')
-        applied_ms = page.evaluate("performance.now()")
+        applied_ms = shown_at(page, BURST_APPLIED, [f"{closed} /", newest])
         burst_tasks = long_tasks_ms(page, burst_start_ms)
         browser.close()
     return {
         "first_render_ms": round(first_render_ms),
         "first_render_long_tasks": load_tasks[0],
         "first_render_long_tasks_ms": load_tasks[1],
+        "first_render_longest_task_ms": load_tasks[2],
         "scatter_points": points,
         "burst_events": events,
         "burst_write_s": round(write_s, 2),
         "burst_applied_after_write_ms": round(applied_ms - written_ms),
         "burst_long_tasks": burst_tasks[0],
         "burst_long_tasks_ms": burst_tasks[1],
+        "burst_longest_task_ms": burst_tasks[2],
     }
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import io
+import json
 import re
 import time
 from collections.abc import Iterator
@@ -179,18 +180,15 @@ def check_rewalked_curve(page: Page, lab: Lab, campaign_id: int) -> None:
     expected = [runs[0]["x0_fitness"], *(it["x_fitness"] for it in iterations)]
     assert None not in expected  # a finished campaign has every re-walk in
 
-    curve = page.get_by_test_id("x-curve")
-    points = curve.get_by_test_id("x-point")
-    expect(points).to_have_count(N_ITER + 1)
-    shown = [float(points.nth(k).get_attribute("data-value") or "nan") for k in range(N_ITER + 1)]
-    assert shown == pytest.approx(expected)
-    band = curve.locator('path[data-testid="x-band"]')
-    expect(band).to_have_count(1)
-    assert len(band.get_attribute("d") or "") > 10  # drawn, not empty
-    scatter = curve.get_by_test_id("trial-point")
-    expect(scatter).to_have_count(len(policies))
+    # The canvas chart's last draw says what it drew: every policy trial (falls as crosses), the
+    # re-walked F of X^i at each iteration and the band of those with an sd.
+    plot = page.get_by_test_id("x-curve").get_by_test_id("x-plot")
+    expect(plot).to_have_attribute("data-points", str(len(policies)))
     falls = sum(1 for t in policies if (t["metrics"] or {}).get("fell"))
-    expect(curve.locator('[data-testid="trial-point"][data-fell="true"]')).to_have_count(falls)
+    expect(plot).to_have_attribute("data-falls", str(falls))
+    shown = json.loads(plot.get_attribute("data-x") or "[]")
+    assert shown == pytest.approx(expected)
+    expect(plot).to_have_attribute("data-band", str(N_ITER + 1))
 
     expect(page.get_by_test_id("campaign-best-x")).to_have_text(f"{campaign['best_x_fitness']:.3f}")
     expect(page.get_by_test_id("campaign-best")).to_have_text(f"{campaign['best_fitness']:.3f}")

@@ -95,4 +95,6 @@ def test_the_study_page_shows_the_sessions_mean_and_sd(page: Page, lab: Lab) -> 
     # A campaign of the study links back to it.
     campaigns.get_by_role("link", name="session 1").click()
     expect(page.get_by_test_id("campaign-study")).to_have_attribute("href", f"/studies/{study_id}")
-    expect(page.get_by_test_id("x-curve").get_by_test_id("x-point")).to_have_count(N_ITER + 1)
+    plot = "document.querySelector('[data-testid=x-plot]')"
+    drawn = f"(n) => JSON.parse({plot}?.dataset.x ?? '[]').length === n"
+    page.wait_for_function(drawn, arg=N_ITER + 1)  # the campaign's curve drew X^0 .. X^N

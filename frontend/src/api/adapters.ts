@@ -1,6 +1,6 @@
 /** API payloads -> the transforms' domain shapes (every API type comes from the generated schema). */
 import type { IterationSummary, ParameterBox, RunSummary, TrialPoint } from "../transforms/types";
-import type { Campaign, Iteration, RealMetrics, Run, SimMetrics, Trial } from "./types";
+import type { Campaign, Iteration, RealMetrics, Run, SimMetrics, Trial, TrialPointRow } from "./types";
 
 type Numbers = Record<string, number>;
 
@@ -60,14 +60,14 @@ export function realMetrics(trial: Trial): RealMetrics | null {
   return trial.metrics && "operator" in trial.metrics ? trial.metrics : null;
 }
 
-/** A policy trial as a scatter point (a fall is the simulator's `fell`, or the operator's). */
-export function trialPoint(trial: Trial): TrialPoint {
+/** A policy trial as a scatter point (its fall: the simulator's `fell`, or the operator's). */
+export function trialPoint(point: TrialPointRow): TrialPoint {
   return {
-    id: trial.id,
-    runKey: trial.run_key,
-    iteration: trial.iteration,
-    policyIndex: trial.policy_index,
-    fitness: trial.fitness,
-    fell: trial.metrics?.fell === true,
+    id: point.id,
+    runKey: point.run_key,
+    iteration: point.iteration,
+    policyIndex: point.policy_index,
+    fitness: point.fitness,
+    fell: point.fell,
   };
 }

@@ -7,8 +7,10 @@
 import type { Query, QueryClient } from "@tanstack/react-query";
 import {
   applyIterationEvents,
+  applyPointEvents,
   applyRunRewalks,
   applyTrialEvents,
+  mergeNewPoints,
   mergeNewTrials,
   newestTrialId,
   type LiveEvent,
@@ -16,7 +18,7 @@ import {
   type TrialFilter,
 } from "../transforms/liveEvents";
 import { api, unwrap } from "./client";
-import type { Iteration, Run, Trial } from "./types";
+import type { Iteration, Run, Trial, TrialPointRow } from "./types";
 
 export interface Learning {
   runs: Run[];
@@ -29,6 +31,9 @@ export interface TrialPage {
   total: number;
 }
 type TrialData = Trial[] | TrialPage;
+/** The parts of a campaign's cache that live events patch: trial lists, the scatter's points, runs and iterations. */
+type Part = "trials" | "points" | "learning";
+const PARTS: readonly Part[] = ["trials", "points", "learning"];
 
 /** A trial status after which a fresh trial of the same policy is queued. */
 const REPROPOSED = new Set(["failed", "invalidated"]);
@@ -65,8 +70,13 @@ export class LiveCache {
     return ["campaign", this.campaignId] as const;
   }
 
-  private queries(part: "trials" | "learning"): Query[] {
-    return this.client.getQueryCache().findAll({ queryKey: [...this.prefix, part] });
+  private queries(...parts: readonly Part[]): Query[] {
+    return parts.flatMap((part) => this.client.getQueryCache().findAll({ queryKey: [...this.prefix, part] }));
+  }
+
+  /** The trials (whole, or as points) that the lists hold. */
+  private held(lists: readonly Query[]): { id: number }[][] {
+    return lists.map((q) => (q.queryKey[2] === "points" ? (q.state.data as TrialPointRow[]) : listOf(q.state.data as TrialData)));
   }
 
   /** Apply one batch of events (oldest first). */
@@ -81,12 +91,12 @@ export class LiveCache {
       return;
     }
     void client.invalidateQueries({ queryKey: [...this.prefix, "summary"] });
-    for (const query of [...this.queries("trials"), ...this.queries("learning")]) this.patch(query, events, true);
+    for (const query of this.queries(...PARTS)) this.patch(query, events, true);
     const trials = events.filter((e): e is TrialEvent => e.kind === "trial");
     for (const e of trials) void client.invalidateQueries({ queryKey: ["trial", e.trial_id], exact: true });
     const iterations = events.some((e) => e.kind === "iteration");
     if (iterations) void client.invalidateQueries({ queryKey: ["campaigns"], exact: true });
-    const newest = newestTrialId(this.queries("trials").map((q) => listOf(q.state.data as TrialData)));
+    const newest = newestTrialId(this.held(this.queries("trials", "points").filter((q) => q.state.data !== undefined)));
     if (iterations || trials.some((e) => e.trial_id > newest || REPROPOSED.has(e.status))) this.fetchNew(iterations);
   }
 
@@ -103,6 +113,8 @@ export class LiveCache {
       this.client.setQueryData<TrialData>(query.queryKey, (old) =>
         old === undefined ? old : Array.isArray(old) ? applyTrialEvents(old, trials) : { ...old, trials: applyTrialEvents(old.trials, trials) },
       );
+    } else if (part === "points") {
+      this.client.setQueryData<TrialPointRow[]>(query.queryKey, (old) => old && applyPointEvents(old, trials));
     } else if (part === "learning") {
       const changes = events.filter((e) => e.kind === "iteration");
       const rewalks = events.filter((e) => e.kind === "rewalk");
@@ -125,7 +137,7 @@ export class LiveCache {
       .then(() => {
         this.delta = null;
         const missed = this.duringDelta.splice(0);
-        for (const query of [...this.queries("trials"), ...this.queries("learning")]) this.patch(query, missed);
+        for (const query of this.queries(...PARTS)) this.patch(query, missed);
         if (this.deltaAgain) {
           this.deltaAgain = false;
           this.fetchNew(true);
@@ -134,15 +146,20 @@ export class LiveCache {
   }
 
   private async newTrials(): Promise<void> {
-    const lists = this.queries("trials").filter((q) => q.state.data !== undefined);
+    const lists = this.queries("trials", "points").filter((q) => q.state.data !== undefined);
     if (lists.length === 0) return;
-    const after = newestTrialId(lists.map((q) => listOf(q.state.data as TrialData)));
+    const after = newestTrialId(this.held(lists));
     const fresh = unwrap(
       await api.GET("/api/campaigns/{campaign_id}/trials", {
         params: { path: { campaign_id: this.campaignId }, query: { after, order: "id", limit: 10_000 } },
       }),
     );
     for (const query of lists) {
+      if (query.queryKey[2] === "points") {
+        const merged = mergeNewPoints(query.state.data as TrialPointRow[], fresh);
+        if (merged.added > 0) this.client.setQueryData<TrialPointRow[]>(query.queryKey, merged.points);
+        continue;
+      }
       const [, , , filter, limit] = query.queryKey as [string, number, string, TrialFilter | "page", number?];
       const asked: TrialFilter = filter === "page" ? { order: "-id", limit } : filter;
       const data = query.state.data as TrialData;

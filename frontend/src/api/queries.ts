@@ -54,16 +54,23 @@ export function useStudy(id: number) {
   });
 }
 
-/** Every policy trial of a campaign, re-walks left out: the learning curve's scatter (of each run) and the run tree. */
-const POLICY_TRIALS: TrialQuery = { purpose: "policy", limit: 10_000 };
-
-export function usePolicyTrials(id: number) {
-  return useTrials(id, POLICY_TRIALS);
+/** Every policy trial of a campaign as a scatter point: the learning curve (of each run) and the run tree. */
+function trialPointsQuery(id: number) {
+  return {
+    queryKey: [...keys.campaign(id), "points"],
+    queryFn: async () =>
+      unwrap(await api.GET("/api/campaigns/{campaign_id}/trial-points", { params: { path: { campaign_id: id } } })),
+  };
 }
 
-/** Start reading the policy trials with the campaign (the page's largest list), not after it. */
-export function usePrefetchPolicyTrials(id: number) {
-  usePrefetchQuery(trialsQuery(id, POLICY_TRIALS));
+export function useTrialPoints(id: number) {
+  return useQuery(trialPointsQuery(id));
+}
+
+/** Start reading a campaign page's lists with the campaign, not once the learning data is in. */
+export function usePrefetchCampaignLists(id: number, pageLimit: number) {
+  usePrefetchQuery(trialPointsQuery(id));
+  usePrefetchQuery(pagedTrialsQuery(id, pageLimit));
 }
 
 /** A campaign's runs and iterations together (the charts need both), and the event they are current to. */
@@ -93,8 +100,8 @@ export function useLearningOf(ids: readonly number[]) {
 
 export type TrialQuery = NonNullable<paths["/api/campaigns/{campaign_id}/trials"]["get"]["parameters"]["query"]>;
 
-function trialsQuery(id: number, filter: TrialQuery) {
-  return {
+export function useTrials(id: number, filter: TrialQuery = {}) {
+  return useQuery({
     queryKey: [...keys.campaign(id), "trials", filter],
     queryFn: async () =>
       unwrap(
@@ -102,18 +109,17 @@ function trialsQuery(id: number, filter: TrialQuery) {
           params: { path: { campaign_id: id }, query: filter },
         }),
       ),
-  };
-}
-
-export function useTrials(id: number, filter: TrialQuery = {}) {
-  return useQuery(trialsQuery(id, filter));
+  });
 }
 
 /** One page of a campaign's trials, newest first, and how many there are in all (X-Total-Count). */
 export function usePagedTrials(id: number, limit: number) {
-  return useQuery({
+  return useQuery({ ...pagedTrialsQuery(id, limit), placeholderData: (previous) => previous });
+}
+
+function pagedTrialsQuery(id: number, limit: number) {
+  return {
     queryKey: [...keys.campaign(id), "trials", "page", limit],
-    placeholderData: (previous) => previous,
     queryFn: async (): Promise<TrialPage> => {
       const result = await api.GET("/api/campaigns/{campaign_id}/trials", {
         params: { path: { campaign_id: id }, query: { order: "-id", limit } },
@@ -122,7 +128,7 @@ export function usePagedTrials(id: number, limit: number) {
       const total = Number(result.response.headers.get("X-Total-Count") ?? trials.length);
       return { trials, total };
     },
-  });
+  };
 }
 
 /** A real trial's audit trail (every operator entry), readable by any role. */

@@ -10,6 +10,8 @@ export type Run = Schemas["RunOut"];
 export type Iteration = Schemas["IterationOut"];
 export type IterationReport = Schemas["IterationReport"];
 export type Trial = Schemas["TrialOut"];
+/** A policy trial as the learning curve's scatter reads it (GET trial-points). */
+export type TrialPointRow = Schemas["TrialPointOut"];
 export type TrialStatus = Schemas["TrialStatus"];
 export type SimMetrics = Schemas["SimTrialMetrics"];
 export type RealMetrics = Schemas["RealTrialMetrics"];

@@ -12,7 +12,7 @@ import type { PathRow } from "../transforms/parameterPaths";
 import type { FrozenParameter, RelevanceRow } from "../transforms/relevance";
 import { columns, curveColumns } from "../transforms/columns";
 import { curveDomain, type ScatterPoint, type XPoint } from "../transforms/rewalkCurve";
-import { Figure, HEIGHT } from "./charts";
+import { Figure, HEIGHT } from "./figure";
 import { colour, fmt } from "./format";
 import { parameterColour } from "./palette";
 import { CURSOR, drawRule, iterationAxis, UPlot, valueAxis, type ChartOptions } from "./uplot";

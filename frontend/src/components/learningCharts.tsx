@@ -4,7 +4,8 @@
  */
 import { Area, CartesianGrid, ComposedChart, Legend, Line, Tooltip, YAxis } from "recharts";
 import type { SessionsPoint } from "../transforms/rewalkCurve";
-import { Frame, iterationAxis, tick, tooltipNumber } from "./charts";
+import { Frame, iterationAxis } from "./charts";
+import { tick, tooltipNumber } from "./figure";
 import { colour } from "./format";
 
 const X_COLOUR = "#0072B2";

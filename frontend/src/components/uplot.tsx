@@ -5,9 +5,20 @@
 import { useEffect, useRef } from "react";
 import uPlot from "uplot";
 import "uplot/dist/uPlot.min.css";
-import { tick } from "./charts";
+import { tick } from "./figure";
 
 export type ChartOptions = Omit<uPlot.Options, "width" | "height">;
+
+/** Charts waiting to be made, one per task: a page of them never blocks the main thread at once. */
+const waiting: (() => void)[] = [];
+function makeLater(make: () => void) {
+  waiting.push(make);
+  if (waiting.length === 1) setTimeout(makeNext, 0);
+}
+function makeNext() {
+  waiting.shift()?.();
+  if (waiting.length > 0) setTimeout(makeNext, 0);
+}
 
 export function UPlot({ options, data, height, testId }: { options: ChartOptions; data: uPlot.AlignedData; height: number; testId?: string }) {
   const box = useRef<HTMLDivElement>(null);
@@ -16,15 +27,21 @@ export function UPlot({ options, data, height, testId }: { options: ChartOptions
   latest.current = data;
   useEffect(() => {
     const element = box.current!;
-    // Sized from the observer's first report (after layout): no forced layout per chart.
+    let width = 0;
+    let gone = false;
+    // Sized from the observer's reports (after layout): no forced layout per chart.
     const observer = new ResizeObserver(([entry]) => {
-      const width = Math.floor(entry!.contentRect.width);
-      if (width <= 0) return;
+      const was = width;
+      width = Math.floor(entry!.contentRect.width);
       if (plot.current) plot.current.setSize({ width, height });
-      else plot.current = new uPlot({ ...options, width, height }, latest.current, element);
+      else if (was <= 0 && width > 0)
+        makeLater(() => {
+          if (!gone) plot.current = new uPlot({ ...options, width, height }, latest.current, element);
+        });
     });
     observer.observe(element);
     return () => {
+      gone = true;
       observer.disconnect();
       plot.current?.destroy();
       plot.current = null;

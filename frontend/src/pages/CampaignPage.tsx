@@ -1,13 +1,11 @@
 /** One campaign: its learning, parameters, relevance, run tree, experiments, iterations and trials. */
-import { memo, useDeferredValue, useMemo, useState } from "react";
+import { lazy, memo, Suspense, useDeferredValue, useMemo, useState } from "react";
 import { Link, useParams } from "react-router-dom";
 import { parameterBoxes, runSummaries, trialPoint } from "../api/adapters";
-import { useCampaign, useCampaigns, useLearning, useLearningOf, useLive, usePagedTrials, usePolicyTrials, usePrefetchPolicyTrials } from "../api/queries";
+import { useCampaign, useCampaigns, useLearning, useLearningOf, useLive, usePagedTrials, usePrefetchCampaignLists, useTrialPoints } from "../api/queries";
 import type { Campaign, Iteration, Run } from "../api/types";
 import { LiveDot, Progress, StatusBadge } from "../components/bits";
 import { ExperimentsChart, ParameterPathMultiples, RelevanceMultiples, RewalkCurveChart } from "../components/canvasCharts";
-import { BandChart, OverlayChart } from "../components/charts";
-import { SessionsChart } from "../components/learningCharts";
 import { Controls } from "../components/Controls";
 import { fmt, fmtDate, fmtPercent } from "../components/format";
 import { StaleBanner, useStaleFlags } from "../components/Stale";
@@ -22,10 +20,15 @@ import { repeatsOf } from "../transforms/repeats";
 import { runTree } from "../transforms/runTree";
 import type { RunSummary } from "../transforms/types";
 
+// SVG charts (recharts) of a campaign's repeats and split runs: loaded only for such a campaign.
+const BandChart = lazy(() => import("../components/charts").then((m) => ({ default: m.BandChart })));
+const OverlayChart = lazy(() => import("../components/charts").then((m) => ({ default: m.OverlayChart })));
+const SessionsChart = lazy(() => import("../components/learningCharts").then((m) => ({ default: m.SessionsChart })));
+
 export function CampaignPage() {
   const id = Number(useParams().campaignId);
   const campaign = useCampaign(id);
-  usePrefetchPolicyTrials(id);
+  usePrefetchCampaignLists(id, TRIALS_PAGE);
   // Follow the events after the lists' cursor, so that none falls between a read and the stream.
   const live = useLive(id, useLearning(id).data?.lastEventId ?? null);
   const stale = useStaleFlags();
@@ -194,7 +197,7 @@ function RunChartsOf({ campaign, run, runs }: ChartsProps) {
 /** The run's re-walked X^i with its band, over every policy trial of the run. */
 function CampaignCurve({ campaign, run }: { campaign: Campaign; run: RunSummary }) {
   // Redrawn at low priority (interruptible, after the tables), so a burst of events never blocks.
-  const trials = useDeferredValue(usePolicyTrials(campaign.id).data);
+  const trials = useDeferredValue(useTrialPoints(campaign.id).data);
   const scatter = useMemo(() => trialScatter((trials ?? []).map(trialPoint), run.id), [trials, run.id]);
   const points = useMemo(() => rewalkCurve(run), [run]);
   return <RewalkCurveChart points={points} walked={scatter.walked} fell={scatter.fell} rewalks={campaign.rewalks} />;
@@ -219,20 +222,24 @@ function RepeatsSection({ campaign }: { campaign: Campaign }) {
     <section>
       <h2>Repeated runs: {repeats.length} campaigns of this set-up, other seeds</h2>
       <div className="grid grid-2">
+        <Suspense fallback={null}>
         <SessionsChart band={sessionsBand(curves.map((c) => c.x))} rows={overlayRewalks(curves.map((c) => c.x))} names={curves.map((c) => c.name)} testId="repeats-x-curve" title="F of X^i re-walked, repeated runs" />
         <BandChart title="Mean fitness per iteration" band={meanStdBand(curves.map((c) => c.points), "mean")} runs={overlay(curves, "mean")} />
+        </Suspense>
       </div>
     </section>
   );
 }
 
 function RunTreeSection({ campaignId, runs, summaries }: { campaignId: number; runs: Run[]; summaries: RunSummary[] }) {
-  const trials = usePolicyTrials(campaignId);
+  const trials = useTrialPoints(campaignId);
   const nodes = runTree(summaries, trials.data ?? []);
   const rows = overlay(nodes.map((n) => ({ name: n.run.label, points: n.curve })), "mean");
   return (
     <section className="grid grid-2">
-      <OverlayChart title="Split runs: mean fitness per iteration" note="each branch from the iteration it split off" rows={rows} names={nodes.map((n) => n.run.label)} />
+      <Suspense fallback={null}>
+        <OverlayChart title="Split runs: mean fitness per iteration" note="each branch from the iteration it split off" rows={rows} names={nodes.map((n) => n.run.label)} />
+      </Suspense>
       <div className="card scroll-x">
         <h2>Run tree (Table 3)</h2>
         <table>

@@ -1,6 +1,6 @@
 import { describe, expect, it } from "vitest";
-import type { Iteration, Trial } from "../api/types";
-import { applyIterationEvents, applyTrialEvents, mergeNewTrials, parseLiveEvent, type IterationEvent, type TrialEvent } from "./liveEvents";
+import type { Iteration, Trial, TrialPointRow } from "../api/types";
+import { applyIterationEvents, applyPointEvents, applyTrialEvents, mergeNewPoints, mergeNewTrials, newestTrialId, parseLiveEvent, type IterationEvent, type TrialEvent } from "./liveEvents";
 
 const trial = (id: number, over: Partial<Trial> = {}): Trial => ({
   id, campaign_id: 1, run_key: 0, iteration: 1, policy_index: id, proposal: 0, status: "queued", values: {}, perturbation: {},
@@ -60,5 +60,32 @@ describe("live events", () => {
     expect(parseLiveEvent({ event: "trial", data: JSON.stringify(walked(1, 1)), id: "101" })?.kind).toBe("trial");
     expect(parseLiveEvent({ event: "message", data: "not json", id: null })).toBeNull();
     expect(parseLiveEvent({ event: "x", data: '{"kind":"other","id":1}', id: "1" })).toBeNull();
+  });
+});
+
+describe("scatter points", () => {
+  const point = (id: number, over: Partial<TrialPointRow> = {}): TrialPointRow => ({
+    id, run_key: 0, iteration: 1, policy_index: id, fitness: null, fell: false, ...over,
+  });
+  const fall = (trialId: number): TrialEvent => {
+    const e = walked(trialId, 0.1);
+    return { ...e, metrics: e.metrics && { ...e.metrics, fell: true } };
+  };
+
+  it("take the trial events' last fitness and fall, and keep the list when none is named", () => {
+    const list = [point(1), point(2)];
+    const next = applyPointEvents(list, [walked(2, 0.5), fall(2)]);
+    expect(next[0]).toBe(list[0]);
+    expect(next[1]).toEqual(point(2, { fitness: 0.1, fell: true }));
+    expect(applyPointEvents(next, [walked(2, 0.75)])[1]).toEqual(point(2, { fitness: 0.75, fell: false }));
+    expect(applyPointEvents(list, [walked(9, 1)])).toBe(list);
+  });
+
+  it("append the new policy trials they lack, re-walks left out", () => {
+    const list = [point(1)];
+    const fresh = [trial(1), trial(2, { purpose: "rewalk" }), trial(3, { iteration: 2, policy_index: 0 })];
+    expect(mergeNewPoints(list, fresh)).toEqual({ points: [point(1), point(3, { iteration: 2, policy_index: 0 })], added: 1 });
+    expect(mergeNewPoints(list, [trial(1)]).points).toBe(list);
+    expect(newestTrialId([list, [trial(7)]])).toBe(7);
   });
 });

@@ -1,6 +1,6 @@
 /** Live events applied to the lists a page holds: each event carries its row's new state. */
 import type { components } from "../api/schema";
-import type { Iteration, Run, Trial } from "../api/types";
+import type { Iteration, Run, Trial, TrialPointRow } from "../api/types";
 import type { SseEvent } from "./sse";
 
 type Schemas = components["schemas"];
@@ -130,8 +130,31 @@ export function mergeNewTrials(
   return { trials: merged, added: added.length };
 }
 
+/** Scatter points with the trial events' new fitness and fall; the same array when none changed. */
+export function applyPointEvents(points: TrialPointRow[], events: readonly TrialEvent[]): TrialPointRow[] {
+  const last = lastBy(events, (e) => e.trial_id);
+  if (last.size === 0) return points;
+  let changed = false;
+  const next = points.map((point) => {
+    const e = last.get(point.id);
+    if (!e) return point;
+    changed = true;
+    return { ...point, fitness: e.fitness, fell: e.metrics?.fell === true };
+  });
+  return changed ? next : points;
+}
+
+/** Scatter points with the new policy trials (`fresh`, oldest first) they lack appended, and how many. */
+export function mergeNewPoints(points: TrialPointRow[], fresh: readonly Trial[]): { points: TrialPointRow[]; added: number } {
+  const known = new Set(points.map((p) => p.id));
+  const added = fresh
+    .filter((t) => t.purpose === "policy" && !known.has(t.id))
+    .map((t) => ({ id: t.id, run_key: t.run_key, iteration: t.iteration, policy_index: t.policy_index, fitness: t.fitness, fell: t.metrics?.fell === true }));
+  return added.length === 0 ? { points, added: 0 } : { points: [...points, ...added], added: added.length };
+}
+
 /** The highest trial id the lists hold: the server lists the trials after it as new. */
-export function newestTrialId(lists: readonly Trial[][]): number {
+export function newestTrialId(lists: readonly (readonly { id: number }[])[]): number {
   let newest = 0;
   for (const list of lists) for (const trial of list) newest = Math.max(newest, trial.id);
   return newest;
