@@ -183,22 +183,19 @@ def list_trial_points(
     thousands in one light read; the trials list has the whole rows)."""
     get_campaign(session, campaign_id)
     _event_cursor(session, response)
-    fields = (Trial.id, Trial.run_key, Trial.iteration, Trial.policy_index, Trial.fitness)
-    query = select(*fields, Trial.metrics).where(
+    fell = Trial.metrics["fell"].as_boolean()  # read in the database, not from each row's JSON
+    fields = (Trial.id, Trial.run_key, Trial.iteration, Trial.policy_index, Trial.fitness, fell)
+    query = select(*fields).where(
         Trial.campaign_id == campaign_id, Trial.purpose == TrialPurpose.policy
     )
     if after is not None:
         query = query.where(Trial.id > after)
+    # The columns have the model's types: thousands of points built without validating each.
     return [
-        TrialPointOut(
-            id=row.id,
-            run_key=row.run_key,
-            iteration=row.iteration,
-            policy_index=row.policy_index,
-            fitness=row.fitness,
-            fell=bool((row.metrics or {}).get("fell")),
+        TrialPointOut.model_construct(
+            id=id_, run_key=run, iteration=it, policy_index=k, fitness=f, fell=bool(fell)
         )
-        for row in session.execute(query.order_by(Trial.id))
+        for id_, run, it, k, f, fell in session.execute(query.order_by(Trial.id))
     ]
 
 
