@@ -132,7 +132,7 @@ function Learning({ campaign }: { campaign: Campaign }) {
             )}
             <RepeatsSection campaign={campaign} />
             {summaries.length > 1 && <RunTreeSection campaignId={campaign.id} runs={runs} summaries={summaries} />}
-            <IterationsSection campaign={campaign} iterations={iterations.filter((it) => it.run_key === (run?.id ?? 0))} />
+            <IterationsSection campaign={campaign} iterations={iterations} runKey={run?.id ?? 0} />
             <TrialsSection campaign={campaign} />
           </>
         );
@@ -265,7 +265,14 @@ function RunTreeSection({ campaignId, runs, summaries }: { campaignId: number; r
   );
 }
 
-function IterationsSection({ campaign, iterations }: { campaign: Campaign; iterations: Iteration[] }) {
+/** Rows of the iteration table drawn with the page; the rest follow at low priority. */
+const FIRST_ITERATIONS = 40;
+
+function IterationsSection({ campaign, iterations: all, runKey }: { campaign: Campaign; iterations: Iteration[]; runKey: number }) {
+  const own = useMemo(() => all.filter((it) => it.run_key === runKey), [all, runKey]);
+  // The newest rows at once, all of them in an interruptible render after: a long campaign's
+  // hundreds of rows never hold up the page (nor a batch of live events) in one task.
+  const iterations = useDeferredValue(own, own.slice(-FIRST_ITERATIONS));
   if (iterations.length === 0) return null;
   return (
     <section>
