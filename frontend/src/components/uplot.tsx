@@ -1,6 +1,7 @@
 /**
  * A uPlot chart (canvas) in React: made once per `options`, sized by its container, and given new
- * `data` with setData (a redraw, no DOM work), so that a dense chart costs milliseconds to update.
+ * `data` with setData (a redraw, no DOM work), so that a dense chart costs milliseconds to update;
+ * making and redrawing are queued one chart per task.
  */
 import { useEffect, useRef } from "react";
 import uPlot from "uplot";
@@ -9,15 +10,15 @@ import { tick } from "./figure";
 
 export type ChartOptions = Omit<uPlot.Options, "width" | "height">;
 
-/** Charts waiting to be made, one per task: a page of them never blocks the main thread at once. */
+/** Charts waiting to be made or redrawn, one per task: a page of them never blocks the main thread at once. */
 const waiting: (() => void)[] = [];
-function makeLater(make: () => void) {
+function later(make: () => void) {
   waiting.push(make);
-  if (waiting.length === 1) setTimeout(makeNext, 0);
+  if (waiting.length === 1) setTimeout(runNext, 0);
 }
-function makeNext() {
+function runNext() {
   waiting.shift()?.();
-  if (waiting.length > 0) setTimeout(makeNext, 0);
+  if (waiting.length > 0) setTimeout(runNext, 0);
 }
 
 export function UPlot({ options, data, height, testId }: { options: ChartOptions; data: uPlot.AlignedData; height: number; testId?: string }) {
@@ -35,7 +36,7 @@ export function UPlot({ options, data, height, testId }: { options: ChartOptions
       width = Math.floor(entry!.contentRect.width);
       if (plot.current) plot.current.setSize({ width, height });
       else if (was <= 0 && width > 0)
-        makeLater(() => {
+        later(() => {
           if (!gone) plot.current = new uPlot({ ...options, width, height }, latest.current, element);
         });
     });
@@ -47,8 +48,15 @@ export function UPlot({ options, data, height, testId }: { options: ChartOptions
       plot.current = null;
     };
   }, [options, height]);
+  const redraw = useRef(false);
   useEffect(() => {
-    if (plot.current && plot.current.data !== data) plot.current.setData(data);
+    if (!plot.current || redraw.current) return;
+    // A batch of events changes many charts: each redraws in its own task, once.
+    redraw.current = true;
+    later(() => {
+      redraw.current = false;
+      if (plot.current && plot.current.data !== latest.current) plot.current.setData(latest.current);
+    });
   }, [data]);
   return <div ref={box} className="uplot-box" data-testid={testId} />;
 }
