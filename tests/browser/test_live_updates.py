@@ -32,7 +32,7 @@ from .lab import (
 )
 
 pytestmark = pytest.mark.browser
-LISTS = ("/runs", "/iterations", "/trials")
+LISTS = ("/runs", "/iterations", "/trials", "/trial-points")
 POLICY = queue.QueuePolicy(lease_s=60.0, max_attempts=3, max_proposals=2)
 
 SPEC = {

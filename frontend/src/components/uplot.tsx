@@ -69,7 +69,7 @@ export function iterationAxis(small = false): uPlot.Axis {
 }
 
 export function valueAxis(small = false, format: (v: number) => string = tick): uPlot.Axis {
-  return { values: (_u, values) => values.map((v) => (v == null ? "" : format(v))), size: small ? 36 : 50, ...axisLook(small) };
+  return { values: (_u, values) => values.map((v) => (v == null ? "" : format(v))), size: small ? 46 : 54, ...axisLook(small) };
 }
 
 const axisLook = (small: boolean): uPlot.Axis => ({

@@ -223,8 +223,8 @@ function RepeatsSection({ campaign }: { campaign: Campaign }) {
       <h2>Repeated runs: {repeats.length} campaigns of this set-up, other seeds</h2>
       <div className="grid grid-2">
         <Suspense fallback={null}>
-        <SessionsChart band={sessionsBand(curves.map((c) => c.x))} rows={overlayRewalks(curves.map((c) => c.x))} names={curves.map((c) => c.name)} testId="repeats-x-curve" title="F of X^i re-walked, repeated runs" />
-        <BandChart title="Mean fitness per iteration" band={meanStdBand(curves.map((c) => c.points), "mean")} runs={overlay(curves, "mean")} />
+          <SessionsChart band={sessionsBand(curves.map((c) => c.x))} rows={overlayRewalks(curves.map((c) => c.x))} names={curves.map((c) => c.name)} testId="repeats-x-curve" title="F of X^i re-walked, repeated runs" />
+          <BandChart title="Mean fitness per iteration" band={meanStdBand(curves.map((c) => c.points), "mean")} runs={overlay(curves, "mean")} />
         </Suspense>
       </div>
     </section>
