@@ -1,5 +1,5 @@
 /** The dashboard's reads and writes as react-query hooks, and the live-event subscription. */
-import { useMutation, useQueries, useQuery, useQueryClient } from "@tanstack/react-query";
+import { useMutation, usePrefetchQuery, useQueries, useQuery, useQueryClient } from "@tanstack/react-query";
 import { useEffect, useRef, useState } from "react";
 import { api, unwrap } from "./client";
 import type { paths } from "./schema";
@@ -54,9 +54,23 @@ export function useStudy(id: number) {
   });
 }
 
-/** Every policy trial of a run (the learning curve's scatter), re-walks left out. */
-export function usePolicyTrials(id: number, runKey: number) {
-  return useTrials(id, { run_key: runKey, purpose: "policy", limit: 10_000 });
+/** Every policy trial of a campaign as a scatter point: the learning curve (of each run) and the run tree. */
+function trialPointsQuery(id: number) {
+  return {
+    queryKey: [...keys.campaign(id), "points"],
+    queryFn: async () =>
+      unwrap(await api.GET("/api/campaigns/{campaign_id}/trial-points", { params: { path: { campaign_id: id } } })),
+  };
+}
+
+export function useTrialPoints(id: number) {
+  return useQuery(trialPointsQuery(id));
+}
+
+/** Start reading a campaign page's lists with the campaign, not once the learning data is in. */
+export function usePrefetchCampaignLists(id: number, pageLimit: number) {
+  usePrefetchQuery(trialPointsQuery(id));
+  usePrefetchQuery(pagedTrialsQuery(id, pageLimit));
 }
 
 /** A campaign's runs and iterations together (the charts need both), and the event they are current to. */
@@ -100,9 +114,12 @@ export function useTrials(id: number, filter: TrialQuery = {}) {
 
 /** One page of a campaign's trials, newest first, and how many there are in all (X-Total-Count). */
 export function usePagedTrials(id: number, limit: number) {
-  return useQuery({
+  return useQuery({ ...pagedTrialsQuery(id, limit), placeholderData: (previous) => previous });
+}
+
+function pagedTrialsQuery(id: number, limit: number) {
+  return {
     queryKey: [...keys.campaign(id), "trials", "page", limit],
-    placeholderData: (previous) => previous,
     queryFn: async (): Promise<TrialPage> => {
       const result = await api.GET("/api/campaigns/{campaign_id}/trials", {
         params: { path: { campaign_id: id }, query: { order: "-id", limit } },
@@ -111,7 +128,7 @@ export function usePagedTrials(id: number, limit: number) {
       const total = Number(result.response.headers.get("X-Total-Count") ?? trials.length);
       return { trials, total };
     },
-  });
+  };
 }
 
 /** A real trial's audit trail (every operator entry), readable by any role. */

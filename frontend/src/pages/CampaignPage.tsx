@@ -1,12 +1,11 @@
 /** One campaign: its learning, parameters, relevance, run tree, experiments, iterations and trials. */
-import { memo, useDeferredValue, useMemo, useState } from "react";
+import { lazy, memo, Suspense, useDeferredValue, useMemo, useState } from "react";
 import { Link, useParams } from "react-router-dom";
 import { parameterBoxes, runSummaries, trialPoint } from "../api/adapters";
-import { useCampaign, useCampaigns, useLearning, useLearningOf, useLive, usePagedTrials, usePolicyTrials, useTrials } from "../api/queries";
+import { useCampaign, useCampaigns, useLearning, useLearningOf, useLive, usePagedTrials, usePrefetchCampaignLists, useTrialPoints } from "../api/queries";
 import type { Campaign, Iteration, Run } from "../api/types";
 import { LiveDot, Progress, StatusBadge } from "../components/bits";
-import { BandChart, ExperimentsChart, OverlayChart } from "../components/charts";
-import { ParameterPathMultiples, RelevanceMultiples, RewalkCurveChart, SessionsChart } from "../components/learningCharts";
+import { ExperimentsChart, ParameterPathMultiples, RelevanceMultiples, RewalkCurveChart } from "../components/canvasCharts";
 import { Controls } from "../components/Controls";
 import { fmt, fmtDate, fmtPercent } from "../components/format";
 import { StaleBanner, useStaleFlags } from "../components/Stale";
@@ -14,16 +13,22 @@ import { Empty, QueryView } from "../components/States";
 import { TrialTable } from "../components/TrialTable";
 import { experimentsRows, savedFraction } from "../transforms/experiments";
 import { learningCurve, meanStdBand, overlay } from "../transforms/learningCurve";
-import { overlayRewalks, rewalkCurve, sessionsBand, thinScatter, trialScatter } from "../transforms/rewalkCurve";
+import { overlayRewalks, rewalkCurve, sessionsBand, trialScatter } from "../transforms/rewalkCurve";
 import { parameterPaths } from "../transforms/parameterPaths";
 import { branchFreezes, frozenParameters, relevanceRows } from "../transforms/relevance";
 import { repeatsOf } from "../transforms/repeats";
 import { runTree } from "../transforms/runTree";
 import type { RunSummary } from "../transforms/types";
 
+// SVG charts (recharts) of a campaign's repeats and split runs: loaded only for such a campaign.
+const BandChart = lazy(() => import("../components/charts").then((m) => ({ default: m.BandChart })));
+const OverlayChart = lazy(() => import("../components/charts").then((m) => ({ default: m.OverlayChart })));
+const SessionsChart = lazy(() => import("../components/learningCharts").then((m) => ({ default: m.SessionsChart })));
+
 export function CampaignPage() {
   const id = Number(useParams().campaignId);
   const campaign = useCampaign(id);
+  usePrefetchCampaignLists(id, TRIALS_PAGE);
   // Follow the events after the lists' cursor, so that none falls between a read and the stream.
   const live = useLive(id, useLearning(id).data?.lastEventId ?? null);
   const stale = useStaleFlags();
@@ -127,7 +132,7 @@ function Learning({ campaign }: { campaign: Campaign }) {
             )}
             <RepeatsSection campaign={campaign} />
             {summaries.length > 1 && <RunTreeSection campaignId={campaign.id} runs={runs} summaries={summaries} />}
-            <IterationsSection campaign={campaign} iterations={iterations.filter((it) => it.run_key === (run?.id ?? 0))} />
+            <IterationsSection campaign={campaign} iterations={iterations} runKey={run?.id ?? 0} />
             <TrialsSection campaign={campaign} />
           </>
         );
@@ -189,24 +194,13 @@ function RunChartsOf({ campaign, run, runs }: ChartsProps) {
   );
 }
 
-/** Drawn at most (about) this many policy trials: more make the page slow to draw and update. */
-const MAX_SCATTER = 1500;
-
-/** The run's re-walked X^i with its band, over its policy trials (thinned past MAX_SCATTER). */
+/** The run's re-walked X^i with its band, over every policy trial of the run. */
 function CampaignCurve({ campaign, run }: { campaign: Campaign; run: RunSummary }) {
   // Redrawn at low priority (interruptible, after the tables), so a burst of events never blocks.
-  const trials = useDeferredValue(usePolicyTrials(campaign.id, run.id).data);
-  const scatter = useMemo(() => {
-    const { walked, fell } = trialScatter((trials ?? []).map(trialPoint), run.id);
-    const share = MAX_SCATTER / Math.max(1, walked.length + fell.length);
-    return {
-      walked: thinScatter(walked, Math.ceil(walked.length * share)),
-      fell: thinScatter(fell, Math.ceil(fell.length * share)),
-      total: walked.length + fell.length,
-    };
-  }, [trials, run.id]);
+  const trials = useDeferredValue(useTrialPoints(campaign.id).data);
+  const scatter = useMemo(() => trialScatter((trials ?? []).map(trialPoint), run.id), [trials, run.id]);
   const points = useMemo(() => rewalkCurve(run), [run]);
-  return <RewalkCurveChart points={points} walked={scatter.walked} fell={scatter.fell} trials={scatter.total} rewalks={campaign.rewalks} />;
+  return <RewalkCurveChart points={points} walked={scatter.walked} fell={scatter.fell} rewalks={campaign.rewalks} />;
 }
 
 /** Fig. 8's repeated sessions: campaigns of this set-up with other seeds, as mean ± std bands. */
@@ -228,20 +222,24 @@ function RepeatsSection({ campaign }: { campaign: Campaign }) {
     <section>
       <h2>Repeated runs: {repeats.length} campaigns of this set-up, other seeds</h2>
       <div className="grid grid-2">
-        <SessionsChart band={sessionsBand(curves.map((c) => c.x))} rows={overlayRewalks(curves.map((c) => c.x))} names={curves.map((c) => c.name)} testId="repeats-x-curve" title="F of X^i re-walked, repeated runs" />
-        <BandChart title="Mean fitness per iteration" band={meanStdBand(curves.map((c) => c.points), "mean")} runs={overlay(curves, "mean")} />
+        <Suspense fallback={null}>
+          <SessionsChart band={sessionsBand(curves.map((c) => c.x))} rows={overlayRewalks(curves.map((c) => c.x))} names={curves.map((c) => c.name)} testId="repeats-x-curve" title="F of X^i re-walked, repeated runs" />
+          <BandChart title="Mean fitness per iteration" band={meanStdBand(curves.map((c) => c.points), "mean")} runs={overlay(curves, "mean")} />
+        </Suspense>
       </div>
     </section>
   );
 }
 
 function RunTreeSection({ campaignId, runs, summaries }: { campaignId: number; runs: Run[]; summaries: RunSummary[] }) {
-  const trials = useTrials(campaignId, { purpose: "policy", limit: 10_000 });
+  const trials = useTrialPoints(campaignId);
   const nodes = runTree(summaries, trials.data ?? []);
   const rows = overlay(nodes.map((n) => ({ name: n.run.label, points: n.curve })), "mean");
   return (
     <section className="grid grid-2">
-      <OverlayChart title="Split runs: mean fitness per iteration" note="each branch from the iteration it split off" rows={rows} names={nodes.map((n) => n.run.label)} />
+      <Suspense fallback={null}>
+        <OverlayChart title="Split runs: mean fitness per iteration" note="each branch from the iteration it split off" rows={rows} names={nodes.map((n) => n.run.label)} />
+      </Suspense>
       <div className="card scroll-x">
         <h2>Run tree (Table 3)</h2>
         <table>
@@ -267,7 +265,14 @@ function RunTreeSection({ campaignId, runs, summaries }: { campaignId: number; r
   );
 }
 
-function IterationsSection({ campaign, iterations }: { campaign: Campaign; iterations: Iteration[] }) {
+/** Rows of the iteration table drawn with the page; the rest follow at low priority. */
+const FIRST_ITERATIONS = 40;
+
+function IterationsSection({ campaign, iterations: all, runKey }: { campaign: Campaign; iterations: Iteration[]; runKey: number }) {
+  const own = useMemo(() => all.filter((it) => it.run_key === runKey), [all, runKey]);
+  // The newest rows at once, all of them in an interruptible render after: a long campaign's
+  // hundreds of rows never hold up the page (nor a batch of live events) in one task.
+  const iterations = useDeferredValue(own, own.slice(-FIRST_ITERATIONS));
   if (iterations.length === 0) return null;
   return (
     <section>
