@@ -44,6 +44,7 @@ RULES: dict[str, frozenset[str]] = {
     "GET /api/campaigns/{campaign_id}/runs": VIEWERS,
     "GET /api/campaigns/{campaign_id}/iterations": VIEWERS,
     "GET /api/campaigns/{campaign_id}/trials": VIEWERS,
+    "GET /api/campaigns/{campaign_id}/trial-points": VIEWERS,
     "GET /api/campaigns/{campaign_id}/export.json": VIEWERS,
     "GET /api/campaigns/{campaign_id}/export.csv": VIEWERS,
     "GET /api/campaigns/{campaign_id}/events": VIEWERS,
