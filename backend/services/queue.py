@@ -179,25 +179,27 @@ class _ClaimStatements:
     in_one: Select[Any] | None  # PostgreSQL: all of it, and the tasks, in one statement
 
     def run(self, session: Session, params: dict[str, Any]) -> list[_Leased]:
+        connection = session.connection()  # Core statements: no ORM step on the way
         if self.in_one is not None:
-            found = session.execute(self.in_one, params).all()
+            found = connection.execute(self.in_one, params).all()
             if not found:
                 raise LookupError(f"worker {params['worker_id']} not found")
             return [_leased(row, (row.task, row.weights)) for row in found if row.id is not None]
-        if session.execute(self.seen, params).first() is None:
+        if connection.execute(self.seen, params).first() is None:
             raise LookupError(f"worker {params['worker_id']} not found")
-        leased = session.execute(self.lease, params).all()
+        leased = connection.execute(self.lease, params).all()
         if not leased:
             return []
         attempt = (params["worker_id"], params["outcome"], params["now"])
         rows = [(r.id, r.attempts, r.lease_id, *attempt) for r in leased]
-        session.execute(
+        connection.execute(
             insert(TrialAttempt), [dict(zip(_ATTEMPT_COLUMNS, row, strict=True)) for row in rows]
         )
         ids = {row.campaign_id for row in leased}
         query = select(Campaign.id, *_WORK).where(Campaign.id.in_(ids))
         work = {
-            campaign_id: (task, weights) for campaign_id, task, weights in session.execute(query)
+            campaign_id: (task, weights)
+            for campaign_id, task, weights in connection.execute(query)
         }
         return [_leased(row, work[row.campaign_id]) for row in leased]
 
