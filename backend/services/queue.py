@@ -198,8 +198,7 @@ class _ClaimStatements:
         ids = {row.campaign_id for row in leased}
         query = select(Campaign.id, *_WORK).where(Campaign.id.in_(ids))
         work = {
-            campaign_id: (task, weights)
-            for campaign_id, task, weights in connection.execute(query)
+            campaign_id: (task, weights) for campaign_id, task, weights in connection.execute(query)
         }
         return [_leased(row, work[row.campaign_id]) for row in leased]
 
