@@ -11,7 +11,7 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
-from sqlalchemy import Engine, create_engine, event
+from sqlalchemy import Connection, Engine, create_engine, event
 from sqlalchemy.engine import make_url
 from sqlalchemy.orm import Session, sessionmaker
 
@@ -64,32 +64,31 @@ def session_factory(url: str) -> sessionmaker[Session]:
 
 
 @lru_cache(maxsize=8)
-def _lease_factory(url: str) -> sessionmaker[Session]:
-    """PostgreSQL sessions in autocommit, on a pool of their own whose commits do not wait for
-    the WAL flush (see ``lease_scope``)."""
-    engine = create_engine(
+def _lease_engine(url: str) -> Engine:
+    """PostgreSQL in autocommit, on a pool of its own whose commits do not wait for the WAL
+    flush (see ``lease_scope``)."""
+    return create_engine(
         url,
         isolation_level="AUTOCOMMIT",
         connect_args={"options": "-c synchronous_commit=off"},
         pool_size=LEASE_POOL_SIZE,
         max_overflow=LEASE_POOL_SIZE,
     )
-    return sessionmaker(engine)
 
 
 @contextmanager
-def lease_scope(url: str) -> Iterator[Session]:
-    """A session for the claim, a single statement on PostgreSQL: autocommit (one round trip, no
-    BEGIN or COMMIT) without waiting for the WAL flush. A claim that a database crash loses
-    within that moment leaves its trial queued (it is claimed again) and its worker's lease
-    unknown (its result is refused), so nothing is counted twice; results wait for the flush.
-    SQLite: ``session_scope``, whose BEGIN IMMEDIATE keeps the claim's statements alone."""
+def lease_scope(url: str) -> Iterator[Connection]:
+    """A Core connection for the claim, a single statement on PostgreSQL: autocommit (one round
+    trip, no BEGIN or COMMIT) without waiting for the WAL flush. A claim that a database crash
+    loses within that moment leaves its trial queued (it is claimed again) and its worker's
+    lease unknown (its result is refused), so nothing is counted twice; results wait for the
+    flush. SQLite: a transaction, whose BEGIN IMMEDIATE keeps the claim's statements alone."""
     if is_sqlite(url):
-        with session_scope(url) as session:
-            yield session
+        with engine_for(url).begin() as connection:
+            yield connection
         return
-    with _lease_factory(url)() as session:
-        yield session
+    with _lease_engine(url).connect() as connection:
+        yield connection
 
 
 @contextmanager

@@ -17,6 +17,7 @@ from functools import cache
 from typing import Any, NamedTuple, TypedDict, Unpack
 
 from sqlalchemy import (
+    Connection,
     Integer,
     Row,
     Select,
@@ -71,7 +72,7 @@ def check_worker(session: Session, worker_id: int, owner_id: int | None) -> None
 
 
 def claim(
-    session: Session,
+    target: Session | Connection,
     policy: QueuePolicy,
     worker_id: int,
     limit: int,
@@ -85,7 +86,9 @@ def claim(
 
     PostgreSQL: one statement (data-modifying CTEs: the worker's last-seen time, the lease, the
     attempt rows, the campaigns' tasks), so a claim is one round trip. SQLite, whose transaction
-    runs alone: the same in four statements. Both are built once and cached."""
+    runs alone: the same in four statements. Both are built once and cached, and run on a
+    Core connection (``target``'s, for a session), not through the ORM."""
+    connection = target.connection() if isinstance(target, Session) else target
     now = utcnow()
     params: dict[str, Any] = {
         "worker_id": worker_id,
@@ -98,9 +101,9 @@ def claim(
         "lease_prefix": secrets.token_hex(8) + "-",
         "outcome": AttemptOutcome.running.value,
     }
-    dialect = session.get_bind().dialect.name
+    dialect = connection.dialect.name
     statements = _claim_statements(dialect, owner_id is not None, campaign_ids is not None)
-    rows = statements.run(session, params)
+    rows = statements.run(connection, params)
     work: dict[int, tuple[Task, FitnessWeights]] = {}
     for row in rows:
         if row.campaign_id not in work:
@@ -138,8 +141,8 @@ def claim_now(
 ) -> list[ClaimedTrial]:
     """``claim`` as its own transaction on the database at ``url`` (``lease_scope``: on
     PostgreSQL one round trip, its commit not waiting for the WAL flush)."""
-    with lease_scope(url) as session:
-        return claim(session, policy, worker_id, limit, **filters)
+    with lease_scope(url) as connection:
+        return claim(connection, policy, worker_id, limit, **filters)
 
 
 class _Leased(NamedTuple):
@@ -178,8 +181,7 @@ class _ClaimStatements:
     lease: Update  # the lease of the oldest queued trials; RETURNING _LEASED
     in_one: Select[Any] | None  # PostgreSQL: all of it, and the tasks, in one statement
 
-    def run(self, session: Session, params: dict[str, Any]) -> list[_Leased]:
-        connection = session.connection()  # Core statements: no ORM step on the way
+    def run(self, connection: Connection, params: dict[str, Any]) -> list[_Leased]:
         if self.in_one is not None:
             found = connection.execute(self.in_one, params).all()
             if not found:
