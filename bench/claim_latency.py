@@ -22,7 +22,7 @@ from sqlalchemy.engine import make_url
 from backend.db.enums import Role, TrialStatus
 from backend.db.migrate import upgrade
 from backend.db.models import Trial
-from backend.db.session import engine_for, session_scope
+from backend.db.session import engine_for, lease_scope, session_scope
 from backend.schemas.spec import CampaignSpec
 from backend.services import auth, campaigns, queue
 
@@ -69,7 +69,8 @@ def fill(url: str, n_trials: int, n_claimers: int) -> list[int]:
 
 def claimer(url: str, worker_id: int, start_at: float) -> list[float]:
     """Claim one trial per transaction until the queue is empty; each claim's seconds."""
-    engine_for(url)  # connect before the start line
+    with lease_scope(url):  # the claim's pool connects before the start line
+        pass
     time.sleep(max(0.0, start_at - time.time()))
     latencies = []
     while True:
