@@ -73,6 +73,7 @@ class _Lease:
         self.client, self.trial_id, self.lease_id = client, trial_id, lease_id
         self.period_s = lease_s / HEARTBEATS_PER_LEASE
         self.lost = threading.Event()
+        self.uploading = threading.Event()  # the result is on its way: its answer says the rest
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._beat, daemon=True, name=f"hb-{trial_id}")
         self._thread.start()
@@ -83,7 +84,8 @@ class _Lease:
                 self.client.heartbeat(self.trial_id, self.lease_id)
             except ApiError as error:
                 if error.status_code == 409:
-                    log.warning("trial %s: lease lost (%s)", self.trial_id, error.detail)
+                    if not self.uploading.is_set():  # else the result was taken, or is refused
+                        log.warning("trial %s: lease lost (%s)", self.trial_id, error.detail)
                     self.lost.set()
                     return
             except httpx.HTTPError as error:
@@ -239,6 +241,7 @@ class Worker:
                 claim = None
             result = walked.result.model_copy(update={"claim": claim})
             trial_id = lease.trial_id
+            lease.uploading.set()
             answer: ResultAnswer | None = self._quietly(
                 lambda: self.client.submit_result(trial_id, result)
             )

@@ -5,6 +5,7 @@ backend.main), and SQLAlchemy then renews every older connection of the pool."""
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 from functools import lru_cache
@@ -16,6 +17,7 @@ from sqlalchemy.engine import make_url
 from sqlalchemy.orm import Session, sessionmaker
 
 SQLITE_BUSY_TIMEOUT_MS = 30_000
+_HOLDS_WRITER = "holds_sqlite_writer"
 POOL_SIZE, POOL_OVERFLOW = 10, 20  # PostgreSQL: up to 30 connections a process
 LEASE_POOL_SIZE = 5  # PostgreSQL: up to 10 more connections a process, for claims only
 SESSION_SLOTS = 20  # requests holding a session at once (backend.api.deps.get_session)
@@ -44,11 +46,38 @@ def make_engine(url: str) -> Engine:
         cursor.execute("PRAGMA synchronous=NORMAL")
         cursor.close()
 
-    @event.listens_for(engine, "begin")
-    def _begin(connection: Any) -> None:
-        connection.exec_driver_sql("BEGIN IMMEDIATE")
-
+    writer = _Writer()
+    event.listen(engine, "begin", writer.begin)
+    for ended in ("commit", "rollback"):
+        event.listen(engine, ended, lambda connection: writer.end(connection.info))
+    for dropped in ("reset", "invalidate"):  # a transaction the pool ends, or a lost connection
+        event.listen(engine.pool, dropped, lambda _dbapi, record, _arg: writer.end(record.info))
     return engine
+
+
+class _Writer:
+    """One SQLite transaction at a time in this process, handed over in order as soon as the
+    last one ends. BEGIN IMMEDIATE alone would do, but SQLite's busy handler sleeps between its
+    tries (up to 100 ms each), so under load a waiting claim woke late. The lock is released
+    just before COMMIT or ROLLBACK runs; a BEGIN that meets that moment waits SQLite's first
+    1 ms sleep. Other processes (the CLI) still meet the busy timeout."""
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+
+    def begin(self, connection: Connection) -> None:
+        if not self._lock.acquire(timeout=SQLITE_BUSY_TIMEOUT_MS / 1000):
+            raise TimeoutError("another transaction of this process held SQLite for too long")
+        try:
+            connection.exec_driver_sql("BEGIN IMMEDIATE")
+        except BaseException:
+            self._lock.release()
+            raise
+        connection.info[_HOLDS_WRITER] = True
+
+    def end(self, connection_info: dict[Any, Any]) -> None:
+        if connection_info.pop(_HOLDS_WRITER, False):
+            self._lock.release()
 
 
 @lru_cache(maxsize=8)

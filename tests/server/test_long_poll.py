@@ -7,6 +7,7 @@ import threading
 from datetime import datetime
 from typing import Any
 
+import pytest
 from sqlalchemy import select
 
 from backend.db.models import Trial, TrialAttempt
@@ -23,6 +24,7 @@ SPEC = {
     "rewalks": 0,
 }
 WOKEN_WITHIN_S = 0.1
+pytestmark = pytest.mark.latency  # run alone: the other tests' load would be what it measures
 
 
 def test_a_waiting_claim_is_woken_when_a_campaign_starts(live_lab: Any) -> None:
