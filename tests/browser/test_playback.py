@@ -16,7 +16,8 @@ from playwright.sync_api import FloatRect, Page, expect, sync_playwright
 from .conftest import log_in
 from .lab import CHROMIUM_ARGS, Lab, chromium_path
 
-pytestmark = pytest.mark.browser
+# alone: beside other tests, viser's WebGL page (rendered on the CPU) took minutes to settle
+pytestmark = [pytest.mark.browser, pytest.mark.alone]
 
 WEBGL_ARGS = [
     *(arg for arg in CHROMIUM_ARGS if arg != "--disable-gpu"),

@@ -24,7 +24,7 @@ SPEC = {
     "rewalks": 0,
 }
 WOKEN_WITHIN_S = 0.1
-pytestmark = pytest.mark.latency  # run alone: the other tests' load would be what it measures
+pytestmark = pytest.mark.alone  # beside other tests, their load would be what it measures
 
 
 def test_a_waiting_claim_is_woken_when_a_campaign_starts(live_lab: Any) -> None:
