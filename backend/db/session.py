@@ -23,6 +23,7 @@ LEASE_POOL_SIZE = 5  # PostgreSQL: up to 10 more connections a process, for clai
 SESSION_SLOTS = 20  # requests holding a session at once (backend.api.deps.get_session)
 
 
+@lru_cache(maxsize=8)
 def is_sqlite(url: str) -> bool:
     return make_url(url).get_backend_name() == "sqlite"
 

@@ -3,7 +3,9 @@
 A claim is one ``UPDATE ... RETURNING`` over a ``FOR UPDATE SKIP LOCKED`` pick on PostgreSQL; on
 SQLite every transaction starts with ``BEGIN IMMEDIATE`` (backend.db.session), so it runs alone.
 Each lease is a ``TrialAttempt`` row with its own ``lease_id``; a result is accepted once, for the
-current, unexpired attempt only.
+current, unexpired attempt only. A trial put back in the queue (released, failed or expired with
+attempts left) emits a trial event; a claim does not (it is the hot path, and a leased trial's
+next event, its result, follows within the walk).
 """
 
 from __future__ import annotations
@@ -39,6 +41,7 @@ from backend.db.session import lease_scope
 from backend.db.types import utcnow
 from backend.services import campaigns
 from backend.services.errors import BodyError, Conflict
+from backend.services.events import emit_trial
 from sim_worker.contract import ClaimedTrial
 from sim_worker.metrics import FitnessWeights, TrialMetrics
 from sim_worker.tasks import Task
@@ -356,6 +359,7 @@ def release(session: Session, trial_id: int, lease_id: str) -> Trial:
     attempt.ended_at = utcnow()
     trial.status = TrialStatus.queued
     _clear_lease(trial)
+    emit_trial(session, trial)
     return trial
 
 
@@ -425,6 +429,7 @@ def _end_attempt(
     _clear_lease(trial)
     if trial.failures < policy.max_attempts:
         trial.status = TrialStatus.queued
+        emit_trial(session, trial)
         return
     trial.status = TrialStatus.failed
     trial.finished_at = utcnow()

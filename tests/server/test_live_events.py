@@ -173,3 +173,26 @@ def test_trial_points_are_the_policy_trials_with_what_the_scatter_draws(
     after = lab.get("trial-points", after=newest).json()
     assert [p["id"] for p in after] == [t["id"] for t in policies if t["id"] > newest]
     assert [p["iteration"] for p in after] == [2, 2]
+
+
+def test_a_trial_put_back_in_the_queue_emits_its_new_state(
+    api: TestClient, make_token: Callable[[Role], str], settings: Settings
+) -> None:
+    lab = Lab(api, make_token)
+    body = {"worker_id": lab.worker_id, "limit": 2}
+    failed, released = api.post("/api/queue/claim", json=body, headers=lab.worker).json()
+    for trial, end, extra in (
+        (failed, "failure", {"error": "the walk crashed"}),
+        (released, "release", {}),
+    ):
+        answer = api.post(
+            f"/api/queue/trials/{trial['trial_id']}/{end}",
+            json={"lease_id": trial["lease_id"], **extra},
+            headers=lab.worker,
+        )
+        assert answer.status_code == 200, answer.text
+    changes = {e.trial_id: e for e in events_of(settings, lab.id) if e.kind == "trial"}
+    assert sorted(changes) == sorted([failed["trial_id"], released["trial_id"]])
+    requeued, handed_back = changes[failed["trial_id"]], changes[released["trial_id"]]
+    assert (requeued.status, requeued.failures, requeued.error) == ("queued", 1, "the walk crashed")
+    assert (handed_back.status, handed_back.failures, handed_back.attempts) == ("queued", 0, 1)
