@@ -57,7 +57,7 @@ vitest: $(API_TYPES)
 	cd frontend && npm run -s typecheck && npx vitest run
 
 pytest: install frontend chromium postgres
-	STRIDELAB_CHROMIUM=$(CHROMIUM) $(BIN)/pytest -n $(PYTEST_WORKERS) --dist loadscope -m "not alone" --durations=15
+	STRIDELAB_CHROMIUM=$(CHROMIUM) $(BIN)/pytest -n $(PYTEST_WORKERS) --dist loadgroup -m "not alone" --durations=15
 	STRIDELAB_CHROMIUM=$(CHROMIUM) $(BIN)/pytest -m alone --durations=5
 
 test: lint typecheck vitest pytest

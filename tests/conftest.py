@@ -41,6 +41,16 @@ PG_ADMIN_URL = os.environ.get("STRIDELAB_TEST_PG_URL", "postgresql://postgres@12
 TEST_LEASE_S = 3.0
 
 
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """xdist groups (`make test` runs `--dist loadgroup`): a module's tests in one process, so
+    that its lab starts once, and all the browser tests in one process, so that two pages never
+    compete with each other for the two cores (beside each other, on a slow afternoon, a 20 s
+    click timed out)."""
+    for item in items:
+        group = "browser" if item.get_closest_marker("browser") else item.nodeid.split("::")[0]
+        item.add_marker(pytest.mark.xdist_group(group))
+
+
 def _pg_connect() -> psycopg.Connection[Any]:
     try:
         return psycopg.connect(PG_ADMIN_URL, autocommit=True, connect_timeout=5)
