@@ -49,33 +49,31 @@ function drawScatter(u: uPlot, walked: readonly ScatterPoint[], fell: readonly S
   const px = devicePixelRatio;
   const r = DOT_R * px;
   const c = CROSS_R * px;
-  /** Trace `mark` at every point inside the plot area (canvas pixels); how many it traced. */
-  const trace = (points: readonly ScatterPoint[], mark: (x: number, y: number) => void): number => {
-    let traced = 0;
-    for (const p of points) {
-      const x = u.valToPos(p.at, "x", true);
-      const y = u.valToPos(p.fitness, "y", true);
-      if (!inside(bbox, x, y)) continue;
-      mark(x, y);
-      traced++;
-    }
-    return traced;
-  };
+  let dots = 0;
+  let crosses = 0;
   ctx.save();
   ctx.beginPath();
-  const dots = trace(walked, (x, y) => {
+  for (const p of walked) {
+    const x = u.valToPos(p.at, "x", true);
+    const y = u.valToPos(p.fitness, "y", true);
+    if (!inside(bbox, x, y)) continue;
     ctx.moveTo(x + r, y);
     ctx.arc(x, y, r, 0, 2 * Math.PI);
-  });
+    dots++;
+  }
   ctx.fillStyle = WALK_COLOUR;
   ctx.fill();
   ctx.beginPath();
-  const crosses = trace(fell, (x, y) => {
+  for (const p of fell) {
+    const x = u.valToPos(p.at, "x", true);
+    const y = u.valToPos(p.fitness, "y", true);
+    if (!inside(bbox, x, y)) continue;
     ctx.moveTo(x - c, y - c);
     ctx.lineTo(x + c, y + c);
     ctx.moveTo(x - c, y + c);
     ctx.lineTo(x + c, y - c);
-  });
+    crosses++;
+  }
   ctx.strokeStyle = FALL_COLOUR;
   ctx.lineWidth = 1.6 * px;
   ctx.stroke();
