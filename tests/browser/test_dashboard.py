@@ -148,6 +148,7 @@ def test_a_pg_campaign_runs_live_and_exports(page: Page, lab: Lab) -> None:
     expect(page.get_by_role("heading", name=re.compile(r"Trial #\d+"))).to_be_visible()
     frame = page.get_by_test_id("playback-frame")
     expect(frame).to_have_attribute("src", re.compile(r"^/viser/\?playbackPath=.*playback\.viser"))
+    expect(frame).to_have_attribute("sandbox", "allow-scripts")  # its own renderer process
     expect(
         page.frame_locator('[data-testid="playback-frame"]').locator("canvas").first
     ).to_be_attached(timeout=30_000)

@@ -71,8 +71,10 @@ def test_stored_trial_plays_back_and_is_cached(
     link = api.post("/api/playback/links", json={"trial_ids": [trial_id]}, headers=bearer(viewer))
     assert link.status_code == 201, link.text
     token = parse_qs(urlsplit(link.json()["file_url"]).query)["token"][0]
-    answer = api.get(link.json()["file_url"])
+    answer = api.get(link.json()["file_url"], headers={"Origin": "null"})
     assert answer.status_code == 200, answer.text
+    # The dashboard's sandboxed viser frame (an opaque origin) may read it.
+    assert answer.headers["Access-Control-Allow-Origin"] == "*"
     playback = decode_viser_file(answer.content)
     assert playback.duration_s == pytest.approx(short_walk(1).duration_s, abs=1e-9)
     assert f"/trial_{trial_id}/robot/torso" in playback.created()

@@ -234,7 +234,13 @@ def serve_playback(
     options = f"camera={camera}|offset_m={offset_m!r}|model={model_name}:{model_key}"
     key = playback_key(parts, options)
     etag = f'"{key}"'
-    headers = {"ETag": etag, "Cache-Control": "private, max-age=86400"}
+    # The dashboard frames viser's client sandboxed (an opaque origin), so the client's fetch
+    # of this file is cross-origin; the link's token is what opens the file, not the origin.
+    headers = {
+        "ETag": etag,
+        "Cache-Control": "private, max-age=86400",
+        "Access-Control-Allow-Origin": "*",
+    }
     if request.headers.get("if-none-match") == etag:
         return Response(status_code=status.HTTP_304_NOT_MODIFIED, headers=headers)
 

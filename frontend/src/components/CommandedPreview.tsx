@@ -3,6 +3,7 @@
 import { useState } from "react";
 import { openPlayback, usePlaybackUrl } from "../api/playback";
 import { CameraSelect, type Camera } from "./CameraSelect";
+import { ViserFrame } from "./ViserFrame";
 
 export const COMMANDED_LABEL = "Commanded gait (kinematic preview, no physics)";
 
@@ -23,7 +24,7 @@ export function CommandedPreview({ trialId }: { trialId: number }) {
         The parameter set's joint targets played open loop along the task's path: no contacts, no falls. What the robot
         really does is what the operator measures.
       </p>
-      <iframe className="playback" title={`commanded gait of trial ${trialId}`} src={src} data-testid="commanded-frame" />
+      <ViserFrame title={`commanded gait of trial ${trialId}`} src={src} testId="commanded-frame" />
     </section>
   );
 }

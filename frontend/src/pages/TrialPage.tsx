@@ -13,6 +13,7 @@ import { CommandedPreview } from "../components/CommandedPreview";
 import { fmt, fmtDate } from "../components/format";
 import { Empty, QueryView } from "../components/States";
 import { TopDownPlot } from "../components/TopDownPlot";
+import { ViserFrame } from "../components/ViserFrame";
 import { fellText } from "../components/TrialTable";
 import { useOperatorTrial } from "../operator/api";
 import { AuditTrail } from "../operator/AuditTrail";
@@ -161,7 +162,7 @@ function Playback({ trial }: { trial: Trial }) {
       </div>
       {isBest && <p className="muted" data-testid="best-note">This is the run's best walk (F = {fmt(trial.fitness)}).</p>}
       <div className="playback-row">
-        <iframe className="playback" title={`3D playback of trial ${trial.id}`} src={src} data-testid="playback-frame" />
+        <ViserFrame title={`3D playback of trial ${trial.id}`} src={src} testId="playback-frame" />
         <TopDownPlot trialId={trial.id} />
       </div>
     </section>
