@@ -49,31 +49,33 @@ function drawScatter(u: uPlot, walked: readonly ScatterPoint[], fell: readonly S
   const px = devicePixelRatio;
   const r = DOT_R * px;
   const c = CROSS_R * px;
-  let dots = 0;
-  let crosses = 0;
+  /** Trace `mark` at every point inside the plot area (canvas pixels); how many it traced. */
+  const trace = (points: readonly ScatterPoint[], mark: (x: number, y: number) => void): number => {
+    let traced = 0;
+    for (const p of points) {
+      const x = u.valToPos(p.at, "x", true);
+      const y = u.valToPos(p.fitness, "y", true);
+      if (!inside(bbox, x, y)) continue;
+      mark(x, y);
+      traced++;
+    }
+    return traced;
+  };
   ctx.save();
   ctx.beginPath();
-  for (const p of walked) {
-    const x = u.valToPos(p.at, "x", true);
-    const y = u.valToPos(p.fitness, "y", true);
-    if (!inside(bbox, x, y)) continue;
+  const dots = trace(walked, (x, y) => {
     ctx.moveTo(x + r, y);
     ctx.arc(x, y, r, 0, 2 * Math.PI);
-    dots++;
-  }
+  });
   ctx.fillStyle = WALK_COLOUR;
   ctx.fill();
   ctx.beginPath();
-  for (const p of fell) {
-    const x = u.valToPos(p.at, "x", true);
-    const y = u.valToPos(p.fitness, "y", true);
-    if (!inside(bbox, x, y)) continue;
+  const crosses = trace(fell, (x, y) => {
     ctx.moveTo(x - c, y - c);
     ctx.lineTo(x + c, y + c);
     ctx.moveTo(x - c, y + c);
     ctx.lineTo(x + c, y - c);
-    crosses++;
-  }
+  });
   ctx.strokeStyle = FALL_COLOUR;
   ctx.lineWidth = 1.6 * px;
   ctx.stroke();

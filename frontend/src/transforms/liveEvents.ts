@@ -28,28 +28,33 @@ function lastBy<E>(events: readonly E[], key: (event: E) => string | number): Ma
   return last;
 }
 
+/** `rows` with `patch` applied to each that a trial event (its last) names; the same array when none. */
+function patchByTrial<R extends { id: number }>(rows: R[], events: readonly TrialEvent[], patch: (row: R, e: TrialEvent) => R): R[] {
+  const last = lastBy(events, (e) => e.trial_id);
+  if (last.size === 0) return rows;
+  let changed = false;
+  const next = rows.map((row) => {
+    const e = last.get(row.id);
+    if (!e) return row;
+    changed = true;
+    return patch(row, e);
+  });
+  return changed ? next : rows;
+}
+
 /** `trials` with the events' new states; the same array when no row changed. */
 export function applyTrialEvents(trials: Trial[], events: readonly TrialEvent[]): Trial[] {
-  const last = lastBy(events, (e) => e.trial_id);
-  if (last.size === 0) return trials;
-  let changed = false;
-  const next = trials.map((trial) => {
-    const e = last.get(trial.id);
-    if (!e) return trial;
-    changed = true;
-    return {
-      ...trial,
-      status: e.status,
-      fitness: e.fitness,
-      metrics: e.metrics,
-      error: e.error,
-      attempts: e.attempts,
-      failures: e.failures,
-      counted: e.counted,
-      finished_at: e.finished_at,
-    };
-  });
-  return changed ? next : trials;
+  return patchByTrial(trials, events, (trial, e) => ({
+    ...trial,
+    status: e.status,
+    fitness: e.fitness,
+    metrics: e.metrics,
+    error: e.error,
+    attempts: e.attempts,
+    failures: e.failures,
+    counted: e.counted,
+    finished_at: e.finished_at,
+  }));
 }
 
 const iterationKey = (run: number, iteration: number) => `${run}/${iteration}`;
@@ -132,16 +137,7 @@ export function mergeNewTrials(
 
 /** Scatter points with the trial events' new fitness and fall; the same array when none changed. */
 export function applyPointEvents(points: TrialPointRow[], events: readonly TrialEvent[]): TrialPointRow[] {
-  const last = lastBy(events, (e) => e.trial_id);
-  if (last.size === 0) return points;
-  let changed = false;
-  const next = points.map((point) => {
-    const e = last.get(point.id);
-    if (!e) return point;
-    changed = true;
-    return { ...point, fitness: e.fitness, fell: e.metrics?.fell === true };
-  });
-  return changed ? next : points;
+  return patchByTrial(points, events, (point, e) => ({ ...point, fitness: e.fitness, fell: e.metrics?.fell === true }));
 }
 
 /** Scatter points with the new policy trials (`fresh`, oldest first) they lack appended, and how many. */
