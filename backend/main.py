@@ -122,6 +122,9 @@ VISER_CONTENT_SECURITY_POLICY = "; ".join(
         "style-src 'self' 'unsafe-inline' blob: data:",
         "connect-src 'self' data: blob:",
         "worker-src 'self' blob: data:",
+        # An opaque origin wherever it opens (the dashboard's frame, a full-screen tab): the
+        # client never reads the dashboard's storage (the log-in token).
+        "sandbox allow-scripts",
     )
 )
 SECURITY_HEADERS: tuple[tuple[bytes, bytes], ...] = (

@@ -103,6 +103,21 @@ def test_trial_page_plays_the_walk_in_viser(lab: Lab, webgl_page: Page) -> None:
     session_token = page.evaluate("localStorage.getItem('stridelab.token')")
     assert any("playback.viser" in url and "token=slp_" in url for url in files), files
     assert session_token and not any(session_token in url for url in files)
+    # viser's client runs in an opaque origin, in the frame and full screen: no dashboard storage.
+    no_storage = "() => { try { return localStorage.length; } catch (e) { return e.name; } }"
+    viser_frame = frame_element.element_handle().content_frame()
+    assert viser_frame is not None and viser_frame.evaluate(no_storage) == "SecurityError"
+    browser = page.context.browser
+    assert browser is not None
+    full_screen = browser.new_page()  # the link's token is all it needs
+    full_screen.on("console", lambda message: loaded.append(f"full screen: {message.text}"))
+    full_screen.goto(f"{lab.url}{frame_element.get_attribute('src')}")
+    assert full_screen.evaluate("window.origin") == "null"
+    assert full_screen.evaluate(no_storage) == "SecurityError"
+    while not any(t.startswith("full screen: File loaded") for t in loaded):
+        assert time.monotonic() < deadline + 60, loaded
+        full_screen.wait_for_timeout(250)
+    full_screen.close()
     frame.get_by_label("Show scene tree").click()
     robot = f"/trial_{trial_id}/robot"
     for node in (f"/trial_{trial_id}", robot, f"{robot}/torso"):

@@ -453,6 +453,7 @@ def test_every_answer_has_the_security_headers(settings: Settings, tmp_path: Pat
     viser = dict(security_headers("/viser/"))[b"content-security-policy"].decode()
     for policy in (dashboard, viser):
         assert "default-src 'self'" in policy and "frame-ancestors 'self'" in policy
+    assert "sandbox allow-scripts" in viser.split("; ")  # an opaque origin, even full screen
     assert (
         "unsafe-eval" not in dashboard and "'unsafe-inline'" not in dashboard.split("style-src")[0]
     )
