@@ -114,8 +114,9 @@ def test_trial_page_plays_the_walk_in_viser(lab: Lab, webgl_page: Page) -> None:
     full_screen.goto(f"{lab.url}{frame_element.get_attribute('src')}")
     assert full_screen.evaluate("window.origin") == "null"
     assert full_screen.evaluate(no_storage) == "SecurityError"
+    tab_deadline = time.monotonic() + 60
     while not any(t.startswith("full screen: File loaded") for t in loaded):
-        assert time.monotonic() < deadline + 60, loaded
+        assert time.monotonic() < tab_deadline, loaded
         full_screen.wait_for_timeout(250)
     full_screen.close()
     frame.get_by_label("Show scene tree").click()
