@@ -14,16 +14,14 @@ import argparse
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 from typing import Any
 
-import httpx
 from bench_common import machine, report
-from playwright.sync_api import Page, sync_playwright
+from playwright.sync_api import Page, Route, sync_playwright
 
 from tests.browser.conftest import log_in
-from tests.browser.lab import CHROMIUM_ARGS, Lab, chromium_path, running_lab
+from tests.browser.lab import CHROMIUM_ARGS, chromium_path, running_lab, succeeded_trial
 
 SPEC = {
     "name": "viser frame bench",
@@ -49,28 +47,33 @@ UNSANDBOX = f"""() => {{
   const frame = document.querySelector('{FRAME}'); const src = frame.src;
   frame.removeAttribute("sandbox"); frame.src = "about:blank"; frame.src = src;
 }}"""
+VISER_PAGES = "**/viser/?*"
+CSP_SANDBOX = "; sandbox allow-scripts"
 
 
-def succeeded_trial(lab: Lab) -> int:
-    with httpx.Client(
-        base_url=lab.url, headers={"Authorization": f"Bearer {lab.api_token()}"}
-    ) as api:
-        campaign = api.post("/api/campaigns", json=SPEC, params={"start": True}).json()
-        while True:
-            trials = api.get(f"/api/campaigns/{campaign['id']}/trials").json()
-            done = [t["id"] for t in trials if t["status"] == "succeeded"]
-            if done:
-                return int(done[0])
-            time.sleep(0.5)
+def without_csp_sandbox(route: Route) -> None:
+    """viser's page as the server sends it, less its policy's ``sandbox`` directive."""
+    answer = route.fetch()
+    headers = dict(answer.headers)
+    headers["content-security-policy"] = headers["content-security-policy"].replace(CSP_SANDBOX, "")
+    route.fulfill(response=answer, headers=headers)
 
 
 def page_lag(page: Page, url: str, sandboxed: bool) -> dict[str, Any]:
+    """The page's lag with the frame sandboxed (as shipped), or same-origin (neither the frame's
+    attribute nor the page's policy)."""
+    if not sandboxed:
+        page.route(VISER_PAGES, without_csp_sandbox)
     page.goto(url)
     page.locator(FRAME).wait_for()
     if not sandboxed:
         page.evaluate(UNSANDBOX)
-    page.frame_locator(FRAME).locator("canvas").first.wait_for(state="attached", timeout=120_000)
+    frame = page.frame_locator(FRAME)
+    frame.locator("canvas").first.wait_for(state="attached", timeout=120_000)
+    origin = frame.locator(":root").evaluate("() => window.origin")
+    assert (origin == "null") == sandboxed, origin
     lag: dict[str, Any] = page.evaluate(LAG)
+    page.unroute(VISER_PAGES)
     return lag
 
 
@@ -81,7 +84,7 @@ def main() -> None:
     args = parser.parse_args()
     result: dict[str, Any] = {"machine": machine()}
     with tempfile.TemporaryDirectory() as var_dir, running_lab(Path(var_dir)) as lab:
-        url = f"{lab.url}/trials/{succeeded_trial(lab)}"
+        url = f"{lab.url}/trials/{succeeded_trial(lab, SPEC)}"
         with sync_playwright() as playwright:
             browser = playwright.chromium.launch(
                 executable_path=chromium_path(), args=CHROMIUM_ARGS

@@ -16,6 +16,7 @@ from collections.abc import Iterator
 from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import httpx
 
@@ -142,3 +143,20 @@ def running_lab(var_dir: Path, workers: int = 1) -> Iterator[Lab]:
             work = [STRIDELAB, "worker", "--server", url, "--token", token, "--name", f"w{k}"]
             stack.enter_context(_process(work, env, var_dir / f"worker-{k}.log"))
         yield Lab(url, ADMIN_USER, ADMIN_PASSWORD, var_dir)
+
+
+def succeeded_trial(lab: Lab, spec: dict[str, Any], timeout_s: float = 90.0) -> int:
+    """Start a campaign of ``spec`` (the lab's worker runs it); a trial of it that succeeded."""
+    with httpx.Client(
+        base_url=lab.url, headers={"Authorization": f"Bearer {lab.api_token()}"}
+    ) as client:
+        campaign = client.post("/api/campaigns", json=spec, params={"start": True})
+        assert campaign.status_code == 201, campaign.text
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            trials = client.get(f"/api/campaigns/{campaign.json()['id']}/trials").json()
+            done = [t["id"] for t in trials if t["status"] == "succeeded"]
+            if done:
+                return int(done[0])
+            time.sleep(0.5)
+    raise TimeoutError("no trial succeeded")

@@ -7,14 +7,13 @@ import time
 from collections.abc import Iterator
 from io import BytesIO
 
-import httpx
 import numpy as np
 import pytest
 from PIL import Image
 from playwright.sync_api import FloatRect, Page, expect, sync_playwright
 
 from .conftest import log_in
-from .lab import CHROMIUM_ARGS, Lab, chromium_path
+from .lab import CHROMIUM_ARGS, Lab, chromium_path, succeeded_trial
 
 # alone: beside other tests, viser's WebGL page (rendered on the CPU) took minutes to settle
 pytestmark = [pytest.mark.browser, pytest.mark.alone]
@@ -46,23 +45,6 @@ def webgl_page(lab: Lab) -> Iterator[Page]:
             browser.close()
 
 
-def succeeded_trial(lab: Lab, timeout_s: float = 90.0) -> int:
-    """Start a one-iteration campaign (the lab's worker runs it); a trial that succeeded."""
-    with httpx.Client(
-        base_url=lab.url, headers={"Authorization": f"Bearer {lab.api_token()}"}
-    ) as client:
-        campaign = client.post("/api/campaigns", json=SPEC, params={"start": True})
-        assert campaign.status_code == 201, campaign.text
-        deadline = time.monotonic() + timeout_s
-        while time.monotonic() < deadline:
-            trials = client.get(f"/api/campaigns/{campaign.json()['id']}/trials").json()
-            done = [t["id"] for t in trials if t["status"] == "succeeded"]
-            if done:
-                return int(done[0])
-            time.sleep(0.5)
-    raise TimeoutError("no trial succeeded")
-
-
 def orange_pixels(png: bytes) -> int:
     """Pixels of the robot's orange chest and visor (nothing else in the scene is orange)."""
     rgb = np.asarray(Image.open(BytesIO(png)).convert("RGB")).astype(int)
@@ -80,7 +62,7 @@ def most_orange_pixels(page: Page, clip: FloatRect, shots: int) -> int:
 
 
 def test_trial_page_plays_the_walk_in_viser(lab: Lab, webgl_page: Page) -> None:
-    trial_id = succeeded_trial(lab)
+    trial_id = succeeded_trial(lab, SPEC)
     page = webgl_page
     loaded: list[str] = []
     page.on("console", lambda message: loaded.append(message.text))
