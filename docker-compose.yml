@@ -1,3 +1,5 @@
+# Needs Docker Compose v2 (`docker compose`): the top-level `name` and `depends_on` conditions such as
+# service_completed_successfully are Compose-spec features that the old docker-compose v1 lacks.
 # The lab on PostgreSQL with any number of simulation workers:
 #   STRIDELAB_WORKER_TOKEN=sl_$(openssl rand -hex 24) docker compose up --scale worker=8
 # `init` migrates, creates the first admin (password printed once, saved in the var volume) and
