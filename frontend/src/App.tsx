@@ -1,5 +1,4 @@
 /** Routes: everything but the log-in page needs a session; /operator needs the operator role. */
-import { lazy, Suspense } from "react";
 import { Navigate, Route, Routes, useLocation } from "react-router-dom";
 import { can, homeOf, useSession } from "./auth";
 import { Layout } from "./components/Layout";
@@ -14,11 +13,8 @@ import { TrialPage } from "./pages/TrialPage";
 import { AdminPage } from "./pages/AdminPage";
 import { HandoffPage } from "./pages/HandoffPage";
 import { RobotsPage } from "./pages/RobotsPage";
-
-// The pages across campaigns draw SVG charts (recharts): loaded when opened, not with every page.
-const ComparePage = lazy(() => import("./pages/ComparePage").then((m) => ({ default: m.ComparePage })));
-const StudiesPage = lazy(() => import("./pages/StudiesPage").then((m) => ({ default: m.StudiesPage })));
-const StudyPage = lazy(() => import("./pages/StudiesPage").then((m) => ({ default: m.StudyPage })));
+import { ComparePage } from "./pages/ComparePage";
+import { StudiesPage, StudyPage } from "./pages/StudiesPage";
 
 export function App() {
   const { token, me, loading } = useSession();
@@ -34,7 +30,6 @@ export function App() {
   if (loading || !me) return <Loading what="your session" />;
   return (
     <Layout>
-      <Suspense fallback={<Loading what="the page" />}>
       <Routes>
         <Route path="/" element={<CampaignsPage />} />
         <Route path="/login" element={<Navigate to={homeOf(me.role)} replace />} />
@@ -54,7 +49,6 @@ export function App() {
         />
         <Route path="*" element={<Empty title="No such page.">Go back to the campaign list from the menu.</Empty>} />
       </Routes>
-      </Suspense>
     </Layout>
   );
 }

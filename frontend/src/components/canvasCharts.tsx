@@ -14,6 +14,7 @@ import { columns, curveColumns } from "../transforms/columns";
 import { curveDomain, type ScatterPoint, type XPoint } from "../transforms/rewalkCurve";
 import { Figure, HEIGHT } from "./figure";
 import { colour, fmt } from "./format";
+import { IterationChart, type LineSpec } from "./iterationChart";
 import { parameterColour } from "./palette";
 import { CURSOR, drawRule, iterationAxis, UPlot, valueAxis, type ChartOptions } from "./uplot";
 
@@ -167,23 +168,16 @@ export const RewalkCurveChart = memo(function RewalkCurveChart({
 
 /** Cumulative experiments used against PG's Lambda k per iteration (eqs. 3 and 4). */
 export const ExperimentsChart = memo(function ExperimentsChart({ rows, usedName }: { rows: ExperimentsRow[]; usedName: string }) {
-  const options = useMemo<ChartOptions>(() => ({
-    cursor: CURSOR,
-    scales: { x: { time: false } },
-    axes: [iterationAxis(), valueAxis(false, (v) => fmt(v, 0))],
-    series: [
-      { label: "iteration", value: iterationValue },
-      line(usedName, colour(2), { width: 2, points: { show: true, size: 4, fill: colour(2) }, value: (_u, v) => fmt(v, 0) }),
-      line("PG (eq. 3)", "#6b7280", { width: 1, dash: [5, 4], value: (_u, v) => fmt(v, 0) }),
-    ],
-  }), [usedName]);
-  const data = useMemo(() => columns(rows, ["used", "pg"]) as uPlot.AlignedData, [rows]);
+  const lines = useMemo<LineSpec[]>(() => [
+    { key: "used", label: usedName, stroke: colour(2), dots: 4 },
+    { key: "pg", label: "PG (eq. 3)", stroke: "#6b7280", width: 1, dash: [5, 4] },
+  ], [usedName]);
   return (
-    <Figure title="Experiments used" note="cumulative; PG needs Λ·k per iteration (eq. 3), PGPR Λ·|J^i| (eq. 4)">
-      <UPlot options={options} data={data} height={HEIGHT} />
-    </Figure>
+    <IterationChart title="Experiments used" note="cumulative; PG needs Λ·k per iteration (eq. 3), PGPR Λ·|J^i| (eq. 4)"
+      rows={rows} lines={lines} format={whole} />
   );
 });
+const whole = (v: number) => fmt(v, 0);
 
 /** One small chart of a parameter's series (its path, or its relevance on a log axis). */
 const SmallChart = memo(function SmallChart({

@@ -1,36 +1,22 @@
-/** The SVG charts (recharts) of the pages across campaigns; each takes the output of a transform in ../transforms. */
-import type { ReactNode } from "react";
-import {
-  Area,
-  CartesianGrid,
-  ComposedChart,
-  Legend,
-  Line,
-  LineChart,
-  ResponsiveContainer,
-  Tooltip,
-  XAxis,
-  YAxis,
-} from "recharts";
+/**
+ * The charts read across campaigns (compare, studies, a campaign's repeats and split runs), each
+ * a set of series in the one chart frame (./iterationChart); each takes the output of a
+ * transform in ../transforms.
+ */
 import type { BandPoint } from "../transforms/learningCurve";
-import { Figure, HEIGHT, tick, tooltipNumber } from "./figure";
-import { colour } from "./format";
+import type { SessionsPoint } from "../transforms/rewalkCurve";
+import { colour, plural, withAlpha } from "./format";
+import { IterationChart, type LineSpec } from "./iterationChart";
 
-/** A recharts chart in a Figure, as wide as its container. */
-export function Frame({ children, height = HEIGHT, ...figure }: Omit<Parameters<typeof Figure>[0], "children"> & { children: ReactNode; height?: number }) {
-  return (
-    <Figure {...figure}>
-      <ResponsiveContainer width="100%" height={height}>
-        {children as React.ReactElement}
-      </ResponsiveContainer>
-    </Figure>
-  );
-}
+const X_COLOUR = "#0072B2";
+const RUN_COLOUR = "#9ca3af";
+const SESSION_COLOUR = "#6b7280";
 
-export const iterationAxis = (
-  <XAxis dataKey="iteration" type="number" domain={["dataMin", "dataMax"]} allowDecimals={false}
-    label={{ value: "iteration", position: "insideBottomRight", offset: -4 }} />
-);
+type Rows = Record<string, number | [number, number] | null>[];
+
+/** Each run as a thin grey line under its key, named in the legend. */
+const thinRuns = (keys: string[], names: string[], stroke: string, width: number): LineSpec[] =>
+  keys.map((key, k) => ({ key, label: names[k] ?? key, stroke, width, spanGaps: true }));
 
 /** Repeated runs as mean and one-standard-deviation band, with each run drawn thin beneath. */
 export function BandChart({
@@ -44,54 +30,65 @@ export function BandChart({
   runs: Record<string, number | null>[];
 }) {
   const names = [...new Set(runs.flatMap((row) => Object.keys(row)))].filter((k) => k !== "iteration");
-  const rows = band.map((b) => ({
-    ...runs.find((r) => r.iteration === b.iteration),
-    iteration: b.iteration,
-    mean: b.mean,
-    band: b.band,
-  }));
+  const rows = band.map((b) => ({ ...runs.find((r) => r.iteration === b.iteration), iteration: b.iteration, mean: b.mean, band: b.band }));
   return (
-    <Frame title={title} note={`mean ± std over ${Math.max(0, ...band.map((b) => b.runs))} runs`}>
-      <ComposedChart data={rows} margin={{ top: 8, right: 16, bottom: 8, left: 0 }}>
-        <CartesianGrid strokeDasharray="3 3" />
-        {iterationAxis}
-        <YAxis domain={["auto", "auto"]} tickFormatter={tick} />
-        <Tooltip formatter={tooltipNumber} labelFormatter={(i) => `iteration ${i}`} />
-        <Legend />
-        <Area dataKey="band" name="± std" stroke="none" fill={colour(0)} fillOpacity={0.2} isAnimationActive={false} />
-        {names.map((name) => (
-          <Line key={name} dataKey={name} stroke="#9ca3af" strokeWidth={1} dot={false} legendType="none" isAnimationActive={false} connectNulls />
-        ))}
-        <Line dataKey="mean" name="mean" stroke={colour(0)} strokeWidth={2.5} dot={false} isAnimationActive={false} />
-      </ComposedChart>
-    </Frame>
+    <IterationChart title={title} note={`mean ± std over ${Math.max(0, ...band.map((b) => b.runs))} runs`} rows={rows}
+      bands={[{ key: "band", label: "± std", fill: withAlpha(X_COLOUR, 0.2) }]}
+      lines={[...thinRuns(names, names, RUN_COLOUR, 1), { key: "mean", label: "mean", stroke: colour(0), width: 2.5 }]} />
   );
 }
 
 /** Named series joined on the iteration axis (campaigns compared, or a run tree's branches). */
-export function OverlayChart({
-  title,
-  note,
-  rows,
-  names,
-}: {
-  title: string;
-  note?: string;
-  rows: Record<string, number | null>[];
-  names: string[];
-}) {
+export function OverlayChart({ title, note, rows, names }: { title: string; note?: string; rows: Record<string, number | null>[]; names: string[] }) {
   return (
-    <Frame title={title} note={note}>
-      <LineChart data={rows} margin={{ top: 8, right: 16, bottom: 8, left: 0 }}>
-        <CartesianGrid strokeDasharray="3 3" />
-        {iterationAxis}
-        <YAxis domain={["auto", "auto"]} tickFormatter={tick} />
-        <Tooltip formatter={tooltipNumber} labelFormatter={(i) => `iteration ${i}`} />
-        <Legend />
-        {names.map((name, k) => (
-          <Line key={name} dataKey={name} stroke={colour(k)} strokeWidth={2} dot={false} isAnimationActive={false} connectNulls />
-        ))}
-      </LineChart>
-    </Frame>
+    <IterationChart title={title} note={note} rows={rows}
+      lines={names.map((name, k) => ({ key: name, label: name, stroke: colour(k), spanGaps: true }))} />
   );
 }
+
+/** Campaigns' re-walked curves overlaid, each with its own ± sd band (rows from overlayRewalks). */
+export function RewalkOverlayChart({ title, note, rows, names }: { title: string; note?: string; rows: Rows; names: string[] }) {
+  return (
+    <IterationChart title={title} note={note} testId="compare-x-curve" rows={rows}
+      bands={names.map((name, k) => ({ key: `s${k}_band`, label: `${name} ± sd`, fill: withAlpha(colour(k), 0.15), testId: "compare-x-band", series: name }))}
+      lines={names.map((name, k) => ({ key: `s${k}`, label: name, stroke: colour(k), dots: 4 }))} />
+  );
+}
+
+/**
+ * A study's sessions: the mean ± sd across sessions of F of X^i per iteration (the band), each
+ * session's own re-walked curve thin beneath (rows from overlayRewalks, keys s0, s1, ...); each
+ * mean is a marked point with its mean, sd and number of sessions.
+ */
+export function SessionsChart({
+  band,
+  rows,
+  names,
+  testId = "sessions-curve",
+  title = "Sessions: F of X^i re-walked",
+}: {
+  testId?: string;
+  title?: string;
+  band: SessionsPoint[];
+  rows: Rows;
+  names: string[];
+}) {
+  const data = band.map((b) => ({ ...rows.find((r) => r.iteration === b.iteration), iteration: b.iteration, mean: b.mean, sd: b.sd, band: b.band, sessions: b.sessions }));
+  return (
+    <IterationChart title={title} testId={testId} rows={data}
+      note={`mean ± sd across ${plural(Math.max(0, ...band.map((b) => b.sessions)), "session")} per iteration (sample sd); grey: each session`}
+      bands={[{ key: "band", label: "± sd across sessions", fill: withAlpha(X_COLOUR, 0.2), testId: "sessions-band" }]}
+      lines={[
+        ...thinRuns(names.map((_, k) => `s${k}`), names, SESSION_COLOUR, 1.2),
+        { key: "mean", label: "mean of the sessions", stroke: X_COLOUR, width: 2.5 },
+      ]}
+      marks={[{ key: "mean", fill: X_COLOUR, testId: "sessions-mean-point", attributes: meanAttributes }]} />
+  );
+}
+
+const meanAttributes = (row: Record<string, unknown>) => ({
+  "data-iteration": String(row.iteration),
+  "data-mean": String(row.mean),
+  "data-sd": String(row.sd),
+  "data-sessions": String(row.sessions),
+});

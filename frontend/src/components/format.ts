@@ -23,3 +23,11 @@ const PALETTE = [
 export function colour(index: number): string {
   return PALETTE[index % PALETTE.length]!;
 }
+
+/** A "#rrggbb" colour at this opacity (a band's fill in its line's colour). */
+export function withAlpha(hex: string, alpha: number): string {
+  const [r, g, b] = [1, 3, 5].map((at) => parseInt(hex.slice(at, at + 2), 16));
+  return `rgba(${r}, ${g}, ${b}, ${alpha})`;
+}
+
+export const plural = (n: number, word: string) => `${n} ${word}${n === 1 ? "" : "s"}`;

@@ -1,11 +1,12 @@
 /** One campaign: its learning, parameters, relevance, run tree, experiments, iterations and trials. */
-import { lazy, memo, Suspense, useDeferredValue, useMemo, useState } from "react";
+import { memo, useDeferredValue, useMemo, useState } from "react";
 import { Link, useParams } from "react-router-dom";
 import { parameterBoxes, runSummaries, trialPoint } from "../api/adapters";
 import { useCampaign, useCampaigns, useLearning, useLearningOf, useLive, usePagedTrials, usePrefetchCampaignLists, useTrialPoints } from "../api/queries";
 import type { Campaign, Iteration, Run } from "../api/types";
 import { LiveDot, Progress, StatusBadge } from "../components/bits";
 import { ExperimentsChart, ParameterPathMultiples, RelevanceMultiples, RewalkCurveChart } from "../components/canvasCharts";
+import { BandChart, OverlayChart, SessionsChart } from "../components/charts";
 import { Controls } from "../components/Controls";
 import { fmt, fmtDate, fmtPercent } from "../components/format";
 import { StaleBanner, useStaleFlags } from "../components/Stale";
@@ -19,11 +20,6 @@ import { branchFreezes, frozenParameters, relevanceRows } from "../transforms/re
 import { repeatsOf } from "../transforms/repeats";
 import { runTree } from "../transforms/runTree";
 import type { RunSummary } from "../transforms/types";
-
-// SVG charts (recharts) of a campaign's repeats and split runs: loaded only for such a campaign.
-const BandChart = lazy(() => import("../components/charts").then((m) => ({ default: m.BandChart })));
-const OverlayChart = lazy(() => import("../components/charts").then((m) => ({ default: m.OverlayChart })));
-const SessionsChart = lazy(() => import("../components/learningCharts").then((m) => ({ default: m.SessionsChart })));
 
 export function CampaignPage() {
   const id = Number(useParams().campaignId);
@@ -222,10 +218,8 @@ function RepeatsSection({ campaign }: { campaign: Campaign }) {
     <section>
       <h2>Repeated runs: {repeats.length} campaigns of this set-up, other seeds</h2>
       <div className="grid grid-2">
-        <Suspense fallback={null}>
-          <SessionsChart band={sessionsBand(curves.map((c) => c.x))} rows={overlayRewalks(curves.map((c) => c.x))} names={curves.map((c) => c.name)} testId="repeats-x-curve" title="F of X^i re-walked, repeated runs" />
-          <BandChart title="Mean fitness per iteration" band={meanStdBand(curves.map((c) => c.points), "mean")} runs={overlay(curves, "mean")} />
-        </Suspense>
+        <SessionsChart band={sessionsBand(curves.map((c) => c.x))} rows={overlayRewalks(curves.map((c) => c.x))} names={curves.map((c) => c.name)} testId="repeats-x-curve" title="F of X^i re-walked, repeated runs" />
+        <BandChart title="Mean fitness per iteration" band={meanStdBand(curves.map((c) => c.points), "mean")} runs={overlay(curves, "mean")} />
       </div>
     </section>
   );
@@ -237,9 +231,7 @@ function RunTreeSection({ campaignId, runs, summaries }: { campaignId: number; r
   const rows = overlay(nodes.map((n) => ({ name: n.run.label, points: n.curve })), "mean");
   return (
     <section className="grid grid-2">
-      <Suspense fallback={null}>
-        <OverlayChart title="Split runs: mean fitness per iteration" note="each branch from the iteration it split off" rows={rows} names={nodes.map((n) => n.run.label)} />
-      </Suspense>
+      <OverlayChart title="Split runs: mean fitness per iteration" note="each branch from the iteration it split off" rows={rows} names={nodes.map((n) => n.run.label)} />
       <div className="card scroll-x">
         <h2>Run tree (Table 3)</h2>
         <table>

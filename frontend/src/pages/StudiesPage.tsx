@@ -8,8 +8,8 @@ import { keys, useLearningOf, useLive, useStudies, useStudy } from "../api/queri
 import type { Campaign } from "../api/types";
 import { can, useSession } from "../auth";
 import { LiveDot, Progress, StatusBadge } from "../components/bits";
-import { fmt, fmtDate } from "../components/format";
-import { plural, SessionsChart } from "../components/learningCharts";
+import { SessionsChart } from "../components/charts";
+import { fmt, fmtDate, plural } from "../components/format";
 import { Empty, ErrorState, Loading, QueryView } from "../components/States";
 import { overlayRewalks, rewalkCurve, sessionsBand, type SessionsPoint, type XPoint } from "../transforms/rewalkCurve";
 import { problem } from "./RobotsPage";

@@ -1,5 +1,5 @@
 import { describe, expect, it } from "vitest";
-import { columns, curveColumns } from "./columns";
+import { chartColumns, columns, curveColumns } from "./columns";
 import { rewalkCurve } from "./rewalkCurve";
 
 describe("columns", () => {
@@ -28,5 +28,22 @@ describe("curveColumns", () => {
       ],
     });
     expect(curveColumns(points)).toEqual([[0, 1], [1, 1.5], [0.9, null], [1.1, null], [null, 0.9]]);
+  });
+});
+
+describe("chartColumns", () => {
+  it("gives the iterations, each band's low and high edge, then each line, null for a gap", () => {
+    const rows = [
+      { iteration: 0, s0: 1, s0_band: [0.9, 1.1] as const },
+      { iteration: 1, s0: Number.NaN, s0_band: null },
+      { iteration: 2, s1: 2 },
+    ];
+    expect(chartColumns(rows, ["s0_band"], ["s0", "s1"])).toEqual([
+      [0, 1, 2],
+      [0.9, null, null],
+      [1.1, null, null],
+      [1, null, null],
+      [null, null, 2],
+    ]);
   });
 });

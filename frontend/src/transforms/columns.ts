@@ -29,3 +29,21 @@ export function curveColumns(points: readonly XPoint[]): Columns {
     points.map((p) => p.policyMean),
   ];
 }
+
+/** A chart's row: its `iteration`, a value per line's key, a [low, high] per band's key (read by key). */
+export type ChartRow = object;
+
+/**
+ * Named rows as a chart's columns: the iterations, each band's low and high edge, then each
+ * line; null where a row has no finite value (a gap).
+ */
+export function chartColumns(rows: readonly ChartRow[], bands: readonly string[], lines: readonly string[]): Columns {
+  const at = (row: ChartRow, key: string): unknown => (row as Record<string, unknown>)[key];
+  const finite = (v: unknown) => (typeof v === "number" && Number.isFinite(v) ? v : null);
+  const edge = (v: unknown, side: 0 | 1) => (Array.isArray(v) ? finite(v[side]) : null);
+  return [
+    rows.map((r) => Number(at(r, "iteration"))),
+    ...bands.flatMap((key) => [rows.map((r) => edge(at(r, key), 0)), rows.map((r) => edge(at(r, key), 1))]),
+    ...lines.map((key) => rows.map((r) => finite(at(r, key)))),
+  ];
+}
