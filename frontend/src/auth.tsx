@@ -2,6 +2,7 @@
 import { useQuery, useQueryClient } from "@tanstack/react-query";
 import { createContext, useContext, useEffect, useState, type ReactNode } from "react";
 import { api, getToken, setToken, unwrap } from "./api/client";
+import { queryKeys } from "./api/queryKeys";
 import type { Me } from "./api/types";
 
 /** Who may do what in the dashboard; the server checks the same rules on every write. */
@@ -40,7 +41,7 @@ export function SessionProvider({ children }: { children: ReactNode }) {
     };
   }, []);
   const me = useQuery({
-    queryKey: ["me", token],
+    queryKey: queryKeys.me(token),
     queryFn: async () => unwrap(await api.GET("/api/auth/me")),
     enabled: token !== null,
     retry: false,

@@ -18,6 +18,7 @@ import {
   type TrialFilter,
 } from "../transforms/liveEvents";
 import { api, unwrap } from "./client";
+import { queryKeys, type CampaignPart } from "./queryKeys";
 import type { Iteration, Run, Trial, TrialPointRow } from "./types";
 
 export interface Learning {
@@ -32,7 +33,7 @@ export interface TrialPage {
 }
 type TrialData = Trial[] | TrialPage;
 /** The parts of a campaign's cache that live events patch: trial lists, the scatter's points, runs and iterations. */
-type Part = "trials" | "points" | "learning";
+type Part = Exclude<CampaignPart, "summary">;
 const PARTS: readonly Part[] = ["trials", "points", "learning"];
 
 /** A trial status after which a fresh trial of the same policy is queued. */
@@ -67,11 +68,11 @@ export class LiveCache {
   }
 
   private get prefix() {
-    return ["campaign", this.campaignId] as const;
+    return queryKeys.campaign(this.campaignId);
   }
 
   private queries(...parts: readonly Part[]): Query[] {
-    return parts.flatMap((part) => this.client.getQueryCache().findAll({ queryKey: [...this.prefix, part] }));
+    return parts.flatMap((part) => this.client.getQueryCache().findAll({ queryKey: queryKeys.part(this.campaignId, part) }));
   }
 
   /** The trials (whole, or as points) that the lists hold. */
@@ -87,15 +88,15 @@ export class LiveCache {
     if (events.some((e) => e.kind === "campaign")) {
       // Start, pause, resume, cancel, finish: rare, and they touch many rows (a cancel).
       void client.invalidateQueries({ queryKey: this.prefix });
-      void client.invalidateQueries({ queryKey: ["campaigns"] });
+      void client.invalidateQueries({ queryKey: queryKeys.campaigns });
       return;
     }
-    void client.invalidateQueries({ queryKey: [...this.prefix, "summary"] });
+    void client.invalidateQueries({ queryKey: queryKeys.summary(this.campaignId) });
     for (const query of this.queries(...PARTS)) this.patch(query, events, true);
     const trials = events.filter((e): e is TrialEvent => e.kind === "trial");
-    for (const e of trials) void client.invalidateQueries({ queryKey: ["trial", e.trial_id], exact: true });
+    for (const e of trials) void client.invalidateQueries({ queryKey: queryKeys.trial(e.trial_id), exact: true });
     const iterations = events.some((e) => e.kind === "iteration");
-    if (iterations) void client.invalidateQueries({ queryKey: ["campaigns"], exact: true });
+    if (iterations) void client.invalidateQueries({ queryKey: queryKeys.campaigns, exact: true });
     const newest = newestTrialId(this.held(this.queries("trials", "points").filter((q) => q.state.data !== undefined)));
     if (iterations || trials.some((e) => e.trial_id > newest || REPROPOSED.has(e.status))) this.fetchNew(iterations);
   }

@@ -4,6 +4,7 @@
  * log-in token, but a short-lived one from POST /api/playback/links that opens that one file. */
 import { useQuery } from "@tanstack/react-query";
 import { api, unwrap } from "./client";
+import { queryKeys } from "./queryKeys";
 import type { Camera } from "../components/CameraSelect";
 
 /** Refresh a link well before its token expires (the server's default lifetime is 10 minutes). */
@@ -26,7 +27,7 @@ export async function fetchPlaybackUrl({ trialIds, camera, offsetM = 0 }: Playba
 export function usePlaybackUrl(request: PlaybackRequest, enabled = true): string | undefined {
   const { trialIds, camera, offsetM = 0 } = request;
   const query = useQuery({
-    queryKey: ["playback-link", trialIds, camera ?? null, offsetM],
+    queryKey: queryKeys.playbackLink(trialIds, camera ?? null, offsetM),
     queryFn: () => fetchPlaybackUrl(request),
     enabled,
     staleTime: LINK_STALE_MS,

@@ -1,8 +1,7 @@
 /** The flag of a real-robot trial left waiting for the operator past the lab's limit. */
-import { useQuery } from "@tanstack/react-query";
 import { Link } from "react-router-dom";
-import { api, unwrap } from "../api/client";
 import { can, useSession } from "../auth";
+import { useStaleTrials } from "../operator/api";
 import { fmtWaited, staleByCampaign, type StaleFlag } from "../transforms/stale";
 
 /** Waiting grows with time, not with events: poll. */
@@ -11,12 +10,7 @@ const STALE_POLL_MS = 15_000;
 /** Stale flags per campaign id (GET /api/operator/stale needs the operator role or higher). */
 export function useStaleFlags(): Map<number, StaleFlag> {
   const { me } = useSession();
-  const stale = useQuery({
-    queryKey: ["operator", "stale"],
-    queryFn: async () => unwrap(await api.GET("/api/operator/stale")),
-    enabled: can.operate(me?.role),
-    refetchInterval: STALE_POLL_MS,
-  });
+  const stale = useStaleTrials(can.operate(me?.role), STALE_POLL_MS);
   return staleByCampaign(stale.data ?? [], stale.dataUpdatedAt);
 }
 

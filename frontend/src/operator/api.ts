@@ -1,6 +1,7 @@
 /** The operator's reads and writes: each robot's queue, one trial, and the three kinds of entry. */
 import { useMutation, useQuery, useQueryClient } from "@tanstack/react-query";
 import { ApiError, api, unwrap } from "../api/client";
+import { queryKeys } from "../api/queryKeys";
 import type { components } from "../api/schema";
 import { explainDetail } from "../transforms/entry";
 
@@ -16,12 +17,7 @@ export type RobotCampaign = Schemas["RobotCampaignOut"];
 /** Another operator (or a robot-side script) may move the queue: poll it. */
 const QUEUE_POLL_MS = 3_000;
 
-const operatorKeys = {
-  all: ["operator"] as const,
-  queues: ["operator", "queues"] as const,
-  queue: (robotId: number) => ["operator", "queue", robotId] as const,
-  trial: (trialId: number) => ["operator", "trial", trialId] as const,
-};
+const operatorKeys = queryKeys.operator;
 
 export function useRobotQueues() {
   return useQuery({
@@ -53,6 +49,16 @@ export type Entry =
   | { action: "score"; trialId: number; body: ScoreEntry }
   | { action: "correct"; trialId: number; body: ScoreEntry }
   | { action: "invalidate"; trialId: number; body: InvalidEntry };
+
+/** Real-robot trials left waiting past the lab's limit (the operator role or higher); waiting grows with time: polled. */
+export function useStaleTrials(enabled: boolean, pollMs: number) {
+  return useQuery({
+    queryKey: operatorKeys.stale,
+    queryFn: async () => unwrap(await api.GET("/api/operator/stale")),
+    enabled,
+    refetchInterval: pollMs,
+  });
+}
 
 /** Sends one entry; the server takes each idempotency key once, so a retry is harmless. */
 export function useEntry(robotId: number) {

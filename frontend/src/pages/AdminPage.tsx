@@ -1,20 +1,16 @@
 /** The admin's page: users (create, role, disable) and tokens (create and see once, revoke),
  * with the open log-in sessions, which can be ended the same way. */
-import { useMutation, useQuery, useQueryClient } from "@tanstack/react-query";
-import { useState, type FormEvent } from "react";
-import { api, unwrap } from "../api/client";
+import { useState } from "react";
+import { useCreateToken, useCreateUser, useRevokeToken, useTokens, useUpdateUser, useUsers } from "../api/queries";
 import type { components } from "../api/schema";
 import type { Role } from "../api/types";
 import { can, useSession } from "../auth";
+import { ActionForm, problem, RoleSelect } from "../components/forms";
 import { fmtDate } from "../components/format";
 import { Empty, QueryView } from "../components/States";
-import { problem } from "./RobotsPage";
 
 type User = components["schemas"]["UserOut"];
 type Token = components["schemas"]["TokenOut"];
-
-const ROLES: Role[] = ["admin", "scientist", "operator", "viewer", "worker"];
-const keys = { users: ["admin", "users"] as const, tokens: ["admin", "tokens"] as const };
 
 export function AdminPage() {
   const { me } = useSession();
@@ -34,57 +30,35 @@ export function AdminPage() {
 }
 
 function UsersSection({ myId }: { myId: number }) {
-  const client = useQueryClient();
-  const users = useQuery({ queryKey: keys.users, queryFn: async () => unwrap(await api.GET("/api/users")) });
+  const users = useUsers();
+  const create = useCreateUser();
   const [username, setUsername] = useState("");
   const [password, setPassword] = useState("");
   const [role, setRole] = useState<Role>("operator");
-  const [message, setMessage] = useState<string | null>(null);
-  const create = useMutation({
-    mutationFn: async () =>
-      unwrap(await api.POST("/api/users", { body: { username: username.trim(), role, password: password === "" ? null : password } })),
-    onSuccess: (user) => {
-      setMessage(`Created ${user.role} ${user.username}${password === "" ? " (token-only: no password)" : ""}.`);
-      setUsername("");
-      setPassword("");
-      void client.invalidateQueries({ queryKey: keys.users });
-    },
-    onError: (error) => setMessage(problem(error)),
-  });
-  function submit(event: FormEvent) {
-    event.preventDefault();
-    if (username.trim() === "") setMessage("Enter a user name.");
-    else create.mutate();
-  }
   return (
     <section>
       <h2>Users</h2>
-      <form className="card" onSubmit={submit} aria-label="Create a user">
-        <div className="form-grid">
-          <label>
-            User name
-            <input name="new-username" value={username} onChange={(e) => setUsername(e.target.value)} autoComplete="off" />
-          </label>
-          <label>
-            Password <span className="hint">(8 or more characters; empty: token-only)</span>
-            <input name="new-password" type="password" value={password} onChange={(e) => setPassword(e.target.value)} autoComplete="new-password" />
-          </label>
-          <label>
-            Role
-            <select name="new-role" value={role} onChange={(e) => setRole(e.target.value as Role)}>
-              {ROLES.map((r) => (
-                <option key={r}>{r}</option>
-              ))}
-            </select>
-          </label>
-        </div>
-        <div className="form-actions" style={{ marginTop: "0.75rem" }}>
-          <button type="submit" className="primary" disabled={create.isPending}>
-            Create user
-          </button>
-          {message && <span role="status">{message}</span>}
-        </div>
-      </form>
+      <ActionForm label="Create a user" submit="Create user" mutation={create}
+        variables={{ username: username.trim(), role, password: password === "" ? null : password }}
+        check={() => (username.trim() === "" ? "Enter a user name." : null)}
+        done={(user) => {
+          setUsername("");
+          setPassword("");
+          return `Created ${user.role} ${user.username}${password === "" ? " (token-only: no password)" : ""}.`;
+        }}>
+        <label>
+          User name
+          <input name="new-username" value={username} onChange={(e) => setUsername(e.target.value)} autoComplete="off" />
+        </label>
+        <label>
+          Password <span className="hint">(8 or more characters; empty: token-only)</span>
+          <input name="new-password" type="password" value={password} onChange={(e) => setPassword(e.target.value)} autoComplete="new-password" />
+        </label>
+        <label>
+          Role
+          <RoleSelect name="new-role" value={role} onChange={setRole} />
+        </label>
+      </ActionForm>
       <QueryView query={users} what="the users">
         {(rows) => (
           <div className="table-wrap" style={{ marginTop: "1rem" }}>
@@ -113,17 +87,7 @@ function UsersSection({ myId }: { myId: number }) {
 }
 
 function UserRow({ user, self }: { user: User; self: boolean }) {
-  const client = useQueryClient();
-  const [error, setError] = useState<string | null>(null);
-  const update = useMutation({
-    mutationFn: async (body: { role?: Role; active?: boolean }) =>
-      unwrap(await api.PATCH("/api/users/{user_id}", { params: { path: { user_id: user.id } }, body })),
-    onSuccess: () => {
-      setError(null);
-      void client.invalidateQueries({ queryKey: keys.users });
-    },
-    onError: (e) => setError(problem(e)),
-  });
+  const update = useUpdateUser(user.id);
   return (
     <tr data-username={user.username}>
       <td className="num">{user.id}</td>
@@ -132,11 +96,7 @@ function UserRow({ user, self }: { user: User; self: boolean }) {
         {self && <span className="muted"> (you)</span>}
       </td>
       <td>
-        <select aria-label={`role of ${user.username}`} value={user.role} disabled={self} onChange={(e) => update.mutate({ role: e.target.value as Role })}>
-          {ROLES.map((r) => (
-            <option key={r}>{r}</option>
-          ))}
-        </select>
+        <RoleSelect label={`role of ${user.username}`} value={user.role} disabled={self} onChange={(r) => update.mutate({ role: r })} />
       </td>
       <td>{user.active ? "active" : <span className="badge status-cancelled">disabled</span>}</td>
       <td>{fmtDate(user.created_at)}</td>
@@ -146,76 +106,46 @@ function UserRow({ user, self }: { user: User; self: boolean }) {
             {user.active ? "Disable" : "Enable"}
           </button>
         )}
-        {error && <div className="field-error">{error}</div>}
+        {update.error && <div className="field-error">{problem(update.error)}</div>}
       </td>
     </tr>
   );
 }
 
 function TokensSection() {
-  const client = useQueryClient();
-  const tokens = useQuery({ queryKey: keys.tokens, queryFn: async () => unwrap(await api.GET("/api/tokens")) });
+  const tokens = useTokens();
+  const create = useCreateToken();
+  const revoke = useRevokeToken();
   const [name, setName] = useState("");
   const [forNewUser, setForNewUser] = useState("");
   const [role, setRole] = useState<Role>("worker");
   const [secret, setSecret] = useState<{ token: string; info: Token } | null>(null);
-  const [message, setMessage] = useState<string | null>(null);
-  const create = useMutation({
-    mutationFn: async () =>
-      unwrap(
-        await api.POST("/api/tokens", {
-          body: { name: name.trim(), ...(forNewUser.trim() ? { for_new_user: forNewUser.trim(), role } : {}) },
-        }),
-      ),
-    onSuccess: (made) => {
-      setSecret(made);
-      setMessage(null);
-      setName("");
-      setForNewUser("");
-      void client.invalidateQueries({ queryKey: keys.tokens });
-      void client.invalidateQueries({ queryKey: keys.users });
-    },
-    onError: (error) => setMessage(problem(error)),
-  });
-  const revoke = useMutation({
-    mutationFn: async (id: number) => unwrap(await api.DELETE("/api/tokens/{token_id}", { params: { path: { token_id: id } } })),
-    onSuccess: () => void client.invalidateQueries({ queryKey: keys.tokens }),
-    onError: (error) => setMessage(problem(error)),
-  });
-  function submit(event: FormEvent) {
-    event.preventDefault();
-    if (name.trim() === "") setMessage("Name the token (what uses it: nao-34-script, lab-node-2).");
-    else create.mutate();
-  }
   return (
     <section>
       <h2>API tokens and log-in sessions</h2>
-      <form className="card" onSubmit={submit} aria-label="Create a token">
-        <div className="form-grid">
-          <label>
-            Token name
-            <input name="token-name" value={name} onChange={(e) => setName(e.target.value)} autoComplete="off" />
-          </label>
-          <label>
-            For a new token-only user <span className="hint">(empty: for you)</span>
-            <input name="token-user" value={forNewUser} onChange={(e) => setForNewUser(e.target.value)} autoComplete="off" />
-          </label>
-          <label>
-            Their role
-            <select name="token-role" value={role} disabled={forNewUser.trim() === ""} onChange={(e) => setRole(e.target.value as Role)}>
-              {ROLES.map((r) => (
-                <option key={r}>{r}</option>
-              ))}
-            </select>
-          </label>
-        </div>
-        <div className="form-actions" style={{ marginTop: "0.75rem" }}>
-          <button type="submit" className="primary" disabled={create.isPending}>
-            Create token
-          </button>
-          {message && <span role="status">{message}</span>}
-        </div>
-      </form>
+      <ActionForm label="Create a token" submit="Create token" mutation={create}
+        variables={{ name: name.trim(), ...(forNewUser.trim() ? { for_new_user: forNewUser.trim(), role } : {}) }}
+        check={() => (name.trim() === "" ? "Name the token (what uses it: nao-34-script, lab-node-2)." : null)}
+        done={(made) => {
+          setSecret(made);
+          setName("");
+          setForNewUser("");
+          return null;
+        }}>
+        <label>
+          Token name
+          <input name="token-name" value={name} onChange={(e) => setName(e.target.value)} autoComplete="off" />
+        </label>
+        <label>
+          For a new token-only user <span className="hint">(empty: for you)</span>
+          <input name="token-user" value={forNewUser} onChange={(e) => setForNewUser(e.target.value)} autoComplete="off" />
+        </label>
+        <label>
+          Their role
+          <RoleSelect name="token-role" value={role} disabled={forNewUser.trim() === ""} onChange={setRole} />
+        </label>
+      </ActionForm>
+      {revoke.error && <p className="field-error">{problem(revoke.error)}</p>}
       {secret && (
         <div className="notice" role="alert" aria-label="New token">
           <p>

@@ -1,18 +1,16 @@
 /** The sim-to-real hand-off (section 6.2): a real campaign for a robot from a finished simulated one.
  * Choose the robot, the run, which parameters are learned and which are split left / right; the
  * server's preview shows the real campaign's spec before anything is made. */
-import { keepPreviousData, useMutation, useQuery } from "@tanstack/react-query";
 import { useState, type FormEvent } from "react";
 import { Link, useNavigate, useParams } from "react-router-dom";
-import { api, unwrap } from "../api/client";
 import type { components } from "../api/schema";
-import { useCampaign, useLearning } from "../api/queries";
+import { useCampaign, useHandoff, useHandoffPreview, useLearning, useRobots } from "../api/queries";
 import type { Campaign } from "../api/types";
 import { can, useSession } from "../auth";
+import { problem } from "../components/forms";
 import { fmt } from "../components/format";
 import { Empty, ErrorState, Loading, QueryView } from "../components/States";
 import { parseDecimal } from "../transforms/decimal";
-import { problem, useRobots } from "./RobotsPage";
 import { ParameterName } from "../components/ParameterName";
 
 type HandoffIn = components["schemas"]["HandoffIn"];
@@ -81,19 +79,8 @@ function HandoffForm({ source }: { source: Campaign }) {
     ...(name.trim() ? { name: name.trim() } : {}),
     start,
   };
-  const preview = useQuery({
-    queryKey: ["handoff-preview", chosenRobot, body],
-    enabled: chosenRobot !== null && unreadable.length === 0,
-    placeholderData: keepPreviousData,
-    retry: false,
-    queryFn: async () =>
-      unwrap(await api.POST("/api/robots/{robot_id}/handoff/preview", { params: { path: { robot_id: chosenRobot! } }, body })),
-  });
-  const create = useMutation({
-    mutationFn: async () =>
-      unwrap(await api.POST("/api/robots/{robot_id}/handoff", { params: { path: { robot_id: chosenRobot! } }, body })),
-    onSuccess: (made) => navigate(`/campaigns/${made.id}`),
-  });
+  const preview = useHandoffPreview(chosenRobot, body, unreadable.length === 0);
+  const create = useHandoff(chosenRobot);
 
   if (robots.isPending || learning.isPending) return <Loading what="the robots and the source's runs" />;
   if (robots.error) return <ErrorState error={robots.error} retry={() => void robots.refetch()} />;
@@ -106,7 +93,7 @@ function HandoffForm({ source }: { source: Campaign }) {
 
   function submit(event: FormEvent) {
     event.preventDefault();
-    if (chosenRobot !== null) create.mutate();
+    if (chosenRobot !== null) create.mutate(body, { onSuccess: (made) => navigate(`/campaigns/${made.id}`) });
   }
 
   return (

@@ -1,9 +1,7 @@
 /** Create a campaign: every field of the spec, defaults from the server, errors at their fields. */
-import { useQuery } from "@tanstack/react-query";
-import { useEffect, useState, type FormEvent, type ReactNode } from "react";
+import { useEffect, useMemo, useState, type FormEvent, type ReactNode } from "react";
 import { Link, useNavigate, useSearchParams } from "react-router-dom";
-import { api, unwrap } from "../api/client";
-import { createCampaign, useDefaultSpec, useExamples } from "../api/queries";
+import { createCampaign, useCampaignWithRuns, useDefaultSpec, useExamples, useRobots } from "../api/queries";
 import type { CampaignSpec, CampaignSpecIn } from "../api/types";
 import { can, useSession } from "../auth";
 import { ParameterName } from "../components/ParameterName";
@@ -16,25 +14,19 @@ type Errors = Record<string, string>;
 /** The form's starting point: the server's defaults (the paper's PG set-up), or a branch's parent. */
 function useStartingForm(fromId: number | null) {
   const defaults = useDefaultSpec();
-  const parent = useQuery({
-    queryKey: ["branch-source", fromId],
-    enabled: fromId !== null,
-    queryFn: async () => {
-      const path = { campaign_id: fromId! };
-      const [campaign, runs] = await Promise.all([
-        api.GET("/api/campaigns/{campaign_id}", { params: { path } }).then(unwrap),
-        api.GET("/api/campaigns/{campaign_id}/runs", { params: { path } }).then(unwrap),
-      ]);
-      // The campaign's best set is its best re-walked X^i; the best single walk only without re-walks.
-      if (campaign.best_x_values) {
-        const run = runs.find((r) => r.run_key === campaign.best_x_run);
-        return branchForm(formFromSpec(campaign.spec), campaign.name, campaign.best_x_values, Object.keys(run?.frozen ?? {}));
-      }
-      const best = [...runs].sort((a, b) => (b.best_fitness ?? -Infinity) - (a.best_fitness ?? -Infinity))[0];
-      return branchForm(formFromSpec(campaign.spec), campaign.name, best?.best_values ?? {}, Object.keys(best?.frozen ?? {}));
-    },
-  });
-  if (fromId !== null) return { form: parent.data, error: parent.error, retry: parent.refetch };
+  const parent = useCampaignWithRuns(fromId);
+  const branched = useMemo(() => {
+    if (!parent.data) return undefined;
+    const { campaign, runs } = parent.data;
+    // The campaign's best set is its best re-walked X^i; the best single walk only without re-walks.
+    if (campaign.best_x_values) {
+      const run = runs.find((r) => r.run_key === campaign.best_x_run);
+      return branchForm(formFromSpec(campaign.spec), campaign.name, campaign.best_x_values, Object.keys(run?.frozen ?? {}));
+    }
+    const best = [...runs].sort((a, b) => (b.best_fitness ?? -Infinity) - (a.best_fitness ?? -Infinity))[0];
+    return branchForm(formFromSpec(campaign.spec), campaign.name, best?.best_values ?? {}, Object.keys(best?.frozen ?? {}));
+  }, [parent.data]);
+  if (fromId !== null) return { form: branched, error: parent.error, retry: parent.refetch };
   return { form: defaults.data && formFromSpec(defaults.data), error: defaults.error, retry: defaults.refetch };
 }
 
@@ -58,11 +50,7 @@ function SpecEditor({ initial, branchOf, studyId }: { initial: SpecForm; branchO
   const [busy, setBusy] = useState(false);
   // The name follows the algorithm until it is typed by hand (or an example or a branch sets it).
   const [nameTyped, setNameTyped] = useState(false);
-  const robots = useQuery({
-    queryKey: ["robots"],
-    queryFn: async () => unwrap(await api.GET("/api/robots")),
-    enabled: form.scalars.robot_kind === "real",
-  });
+  const robots = useRobots(form.scalars.robot_kind === "real");
   useEffect(() => setForm(initial), [initial]);
 
   const set = (path: string, value: string | boolean) => {

@@ -1,18 +1,16 @@
 /** Studies: groups of campaigns read together (the reproduction's sessions), and one study's page. */
-import { useMutation, useQueryClient } from "@tanstack/react-query";
-import { useState, type FormEvent } from "react";
+import { useState } from "react";
 import { Link, useParams } from "react-router-dom";
 import { runSummaries } from "../api/adapters";
-import { api, unwrap } from "../api/client";
-import { keys, useLearningOf, useLive, useStudies, useStudy } from "../api/queries";
+import { useCreateStudy, useLearningOf, useLive, useStudies, useStudy } from "../api/queries";
 import type { Campaign } from "../api/types";
 import { can, useSession } from "../auth";
 import { LiveDot, Progress, StatusBadge } from "../components/bits";
 import { SessionsChart } from "../components/charts";
+import { ActionForm } from "../components/forms";
 import { fmt, fmtDate, plural } from "../components/format";
 import { Empty, ErrorState, Loading, QueryView } from "../components/States";
 import { overlayRewalks, rewalkCurve, sessionsBand, type SessionsPoint, type XPoint } from "../transforms/rewalkCurve";
-import { problem } from "./RobotsPage";
 
 export function StudiesPage() {
   const studies = useStudies();
@@ -58,37 +56,20 @@ export function StudiesPage() {
 }
 
 function CreateStudy() {
-  const client = useQueryClient();
+  const create = useCreateStudy();
   const [name, setName] = useState("");
   const [description, setDescription] = useState("");
-  const [message, setMessage] = useState<string | null>(null);
-  const create = useMutation({
-    mutationFn: async () => unwrap(await api.POST("/api/studies", { body: { name: name.trim(), description } })),
-    onSuccess: (study) => {
-      setMessage(`Created study #${study.id}, ${study.name}.`);
-      setName("");
-      setDescription("");
-      void client.invalidateQueries({ queryKey: keys.studies });
-    },
-    onError: (error) => setMessage(problem(error)),
-  });
-  function submit(event: FormEvent) {
-    event.preventDefault();
-    if (name.trim() === "") setMessage("Enter the study's name (e.g. Section 6.1.1, PG).");
-    else create.mutate();
-  }
   return (
-    <form className="card form-row" onSubmit={submit} aria-label="Create a study">
-      <h2>Create a study</h2>
-      <div className="form-grid">
-        <label>Name<input name="study-name" value={name} onChange={(e) => setName(e.target.value)} maxLength={200} /></label>
-        <label>Description<input name="study-description" value={description} onChange={(e) => setDescription(e.target.value)} /></label>
-      </div>
-      <div className="form-actions" style={{ marginTop: "0.75rem" }}>
-        <button type="submit" className="primary" disabled={create.isPending}>Create study</button>
-        {message && <span role="status">{message}</span>}
-      </div>
-    </form>
+    <ActionForm label="Create a study" heading submit="Create study" mutation={create} variables={{ name: name.trim(), description }}
+      check={() => (name.trim() === "" ? "Enter the study's name (e.g. Section 6.1.1, PG)." : null)}
+      done={(study) => {
+        setName("");
+        setDescription("");
+        return `Created study #${study.id}, ${study.name}.`;
+      }}>
+      <label>Name<input name="study-name" value={name} onChange={(e) => setName(e.target.value)} maxLength={200} /></label>
+      <label>Description<input name="study-description" value={description} onChange={(e) => setDescription(e.target.value)} /></label>
+    </ActionForm>
   );
 }
 

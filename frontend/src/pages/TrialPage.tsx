@@ -1,10 +1,9 @@
 /** One trial: status, metrics, the parameter set it ran, and its walk in viser's 3D playback. */
-import { useQueryClient } from "@tanstack/react-query";
 import { Fragment, useState } from "react";
 import { Link, useParams } from "react-router-dom";
 import { openPlayback, usePlaybackUrl } from "../api/playback";
 import { CameraSelect, type Camera } from "../components/CameraSelect";
-import { keys, useCampaign, useLive, useTrial, useTrials, useTrialScores } from "../api/queries";
+import { useCampaign, useLive, useTrial, useTrialChanged, useTrials, useTrialScores } from "../api/queries";
 import { realMetrics, simMetrics } from "../api/adapters";
 import type { SimMetrics, Trial } from "../api/types";
 import { can, useSession } from "../auth";
@@ -178,7 +177,7 @@ function RealEntry({ trial }: { trial: Trial }) {
   const operatorTrial = useOperatorTrial(correctable ? trial.id : null);
   const [correcting, setCorrecting] = useState(false);
   const [message, setMessage] = useState<string | null>(null);
-  const client = useQueryClient();
+  const changed = useTrialChanged();
   const entry = realMetrics(trial);
   return (
     <div className="card" aria-label="Operator's entry">
@@ -211,8 +210,7 @@ function RealEntry({ trial }: { trial: Trial }) {
           onDone={(done) => {
             setCorrecting(false);
             setMessage(done.message);
-            void client.invalidateQueries({ queryKey: keys.trials });
-            void client.invalidateQueries({ queryKey: keys.campaign(trial.campaign_id) });
+            changed(trial.campaign_id);
           }}
         />
       )}
