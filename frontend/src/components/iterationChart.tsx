@@ -80,14 +80,17 @@ function bandPath(u: uPlot, xs: readonly number[], low: readonly (number | null)
 }
 
 interface Layout {
-  rows: ChartRow[];
   bands: BandSpec[];
   lines: LineSpec[];
   marks: MarkSpec[];
 }
 
+/** The rows each chart's columns were made of (a mark's attributes come from its row). */
+const rowsOf = new WeakMap<uPlot.AlignedData, ChartRow[]>();
+
 /** Bands beneath the canvas, marks above it: redrawn with the chart. */
-function drawLayers(u: uPlot, { rows, bands, lines, marks }: Layout) {
+function drawLayers(u: uPlot, { bands, lines, marks }: Layout) {
+  const rows = rowsOf.get(u.data) ?? [];
   const xs = u.data[0] as number[];
   const under = layer(u.under);
   bands.forEach((band, b) => {
@@ -135,8 +138,8 @@ export const IterationChart = memo(function IterationChart({
   /** The value axis' ticks and the legend's values. */
   format?: (value: number) => string;
 }) {
-  const latest = useRef<Layout>({ rows, bands, lines, marks });
-  latest.current = { rows, bands, lines, marks };
+  const latest = useRef<Layout>({ bands, lines, marks });
+  latest.current = { bands, lines, marks };
   // Made again only when the series change (names, colours), not with their values.
   const shape = JSON.stringify([lines, bands, marks.map((m) => [m.key, m.fill, m.testId])]);
   const options = useMemo<ChartOptions>(() => {
@@ -171,7 +174,11 @@ export const IterationChart = memo(function IterationChart({
       hooks: { draw: [(u) => drawLayers(u, latest.current)] },
     };
   }, [shape, format]);
-  const data = useMemo(() => chartColumns(rows, bands.map((b) => b.key), lines.map((l) => l.key)) as uPlot.AlignedData, [rows, shape]);
+  const data = useMemo(() => {
+    const columns = chartColumns(rows, bands.map((b) => b.key), lines.map((l) => l.key)) as uPlot.AlignedData;
+    rowsOf.set(columns, rows);
+    return columns;
+  }, [rows, shape]);
   return (
     <Figure title={title} note={note} testId={testId}>
       <UPlot options={options} data={data} height={HEIGHT} />
