@@ -118,6 +118,14 @@ class RobotCampaignOut(BaseModel):
     n_iter: int
 
 
+class LoadedSet(BaseModel):
+    """The parameter set of a robot's latest run: what it has loaded before its next trial."""
+
+    trial_id: int
+    campaign_id: int
+    parameters: dict[str, float]
+
+
 class RobotQueueOut(BaseModel):
     """A robot and its operator queue."""
 
@@ -129,6 +137,10 @@ class RobotQueueOut(BaseModel):
     )
     last_trial: OperatorTrialOut | None = Field(
         description="the trial that took the robot's latest score (to correct it)"
+    )
+    on_robot: LoadedSet | None = Field(
+        description="the set of the robot's latest run, scored or invalid: the next trial's "
+        "changes are marked against it"
     )
 
 

@@ -176,6 +176,22 @@ def last_scored(session: Session, robot_id: int) -> Trial | None:
     ).first()
 
 
+def last_run(session: Session, robot_id: int) -> Trial | None:
+    """The robot's trial run last, scored or invalid (a correction runs nothing): the set the
+    robot has loaded, from which the operator page marks what its next trial changes."""
+    return session.scalars(
+        select(Trial)
+        .join(Campaign, Campaign.id == Trial.campaign_id)
+        .where(
+            Campaign.robot_id == robot_id,
+            Trial.finished_at.is_not(None),
+            Trial.status.in_((TrialStatus.scored, TrialStatus.succeeded, TrialStatus.invalidated)),
+        )
+        .order_by(Trial.finished_at.desc(), Trial.id.desc())
+        .limit(1)
+    ).first()
+
+
 def n_policies(session: Session, trial: Trial) -> int:
     count = session.scalar(
         select(Iteration.n_policies).where(
@@ -206,7 +222,11 @@ def submit_score(
     emit_trial(session, trial)
     closed = _tell_if_complete(session, campaign, trial)
     message = f"trial {trial.id} scored: fitness {fitness:.3f}"
-    if closed:
+    if closed and campaign.status == CampaignStatus.finished:
+        message += (
+            f"; iteration {trial.iteration} is complete and campaign #{campaign.id} is finished"
+        )
+    elif closed:
         message += f"; iteration {trial.iteration} is complete and the campaign advanced"
     return Submission("scored", message, trial, closed)
 

@@ -92,6 +92,16 @@ def test_the_iterations_p_scores_advance_the_campaign(
     third = next_trial(api, operator, robot_id)
     assert third is not None and third["id"] == done["next_trial_id"]
     assert (third["iteration"], third["position"]) == (2, 1)
+    assert "campaign advanced" in done["message"]
+
+    # The last iteration's last score says the campaign is finished, and nothing waits.
+    post(api, operator, robot_id, third["id"], "score", entry()).raise_for_status()
+    fourth = next_trial(api, operator, robot_id)
+    assert fourth is not None and (fourth["iteration"], fourth["position"]) == (2, 2)
+    done = post(api, operator, robot_id, fourth["id"], "score", entry()).json()
+    assert done["iteration_closed"] and done["next_trial_id"] is None
+    assert done["message"].endswith(f"campaign #{campaign_id} is finished")
+    assert next_trial(api, operator, robot_id) is None
 
 
 def test_simulation_workers_never_claim_a_real_trial(
@@ -303,6 +313,9 @@ def test_corrections_keep_an_audit_trail_and_rewrite_only_an_open_iteration(
         (1.4, True),
         (9.0, False),
     ]
+    queue = api.get(f"/api/operator/robots/{robot_id}/next", headers=alice.headers).json()
+    assert queue["last_trial"]["id"] == first["id"]  # the latest entry, to correct again
+    assert queue["on_robot"]["trial_id"] == second["id"]  # a correction runs nothing
     with session_scope(settings.database_url) as session:
         closed = session.scalars(select(Iteration).where(Iteration.iteration == 1)).one()
         assert closed.mean_fitness == pytest.approx((fitness_of(fixed) + fitness_of(last)) / 2)
@@ -322,6 +335,14 @@ def test_an_invalid_run_repeats_the_same_policy(
     same = ("iteration", "policy_index", "parameters")
     assert {k: again[k] for k in same} == {k: head[k] for k in same}
     assert again["proposal"] == 1
+    # The robot has the invalid run's set loaded: the page marks the changes against it.
+    queue = api.get(f"/api/operator/robots/{robot_id}/next", headers=operator.headers).json()
+    assert queue["on_robot"] == {
+        "trial_id": head["id"],
+        "campaign_id": campaign_id,
+        "parameters": head["parameters"],
+    }
+    assert queue["last_trial"] is None  # an invalid run is no score to correct
     with session_scope(settings.database_url) as session:
         assert session.get_one(Campaign, campaign_id).status == CampaignStatus.running
     assert post(api, operator, robot_id, again["id"], "score", entry()).status_code == 200

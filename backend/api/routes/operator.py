@@ -18,6 +18,7 @@ from backend.db.models import Campaign, Robot, Trial, User
 from backend.schemas.campaigns import RobotOut
 from backend.schemas.operator import (
     InvalidIn,
+    LoadedSet,
     OperatorTrialOut,
     ParameterFile,
     RobotCampaignOut,
@@ -80,6 +81,7 @@ def _queue_out(session: Session, robot: Robot, stale_after: timedelta) -> RobotQ
     queue = scoring.queue_of(session, robot.id)
     head = trial_out(session, queue[0], stale_after) if queue else None
     last = scoring.last_scored(session, robot.id)
+    ran = scoring.last_run(session, robot.id)
     return RobotQueueOut(
         robot=RobotOut.model_validate(robot),
         waiting=len(queue),
@@ -89,6 +91,9 @@ def _queue_out(session: Session, robot: Robot, stale_after: timedelta) -> RobotQ
             for c in scoring.robot_campaigns(session, robot.id)
         ],
         last_trial=trial_out(session, last, stale_after) if last is not None else None,
+        on_robot=None
+        if ran is None
+        else LoadedSet(trial_id=ran.id, campaign_id=ran.campaign_id, parameters=dict(ran.values)),
     )
 
 

@@ -3,13 +3,17 @@ import type { components } from "../api/schema";
 
 export type ScoreRow = components["schemas"]["ScoreOut"];
 
+/** The entry in force: the latest that is not an invalid run (a correction supersedes the one before). */
+export function currentEntry(scores: readonly ScoreRow[]): ScoreRow | undefined {
+  return [...scores].reverse().find((s) => !s.invalid);
+}
+
 /** What became of an entry: told to the engine, replaced, waiting for its iteration, or kept aside. */
 export function entryFate(score: ScoreRow, scores: readonly ScoreRow[], trialStatus: string): string {
   if (score.invalid) return "invalid run: the policy runs again";
   if (score.applied) return "learned from";
   if (score.superseded_by_id !== null) return "replaced by a correction";
-  const latest = [...scores].reverse().find((s) => !s.invalid);
-  if (trialStatus === "scored" && latest?.id === score.id) return "current: learned when the iteration closes";
+  if (trialStatus === "scored" && currentEntry(scores)?.id === score.id) return "current: learned when the iteration closes";
   return "recorded only: its iteration had already advanced";
 }
 

@@ -1,8 +1,13 @@
 /** The entry for one trial: distance, stability, fell and a note; or "mark invalid" with a reason.
- * Also the correction form (``mode="correct"``), which says whether it still rewrites history.
- * Numbers take a comma or a point; the form shows what will be recorded before it is sent. */
+ * Also the correction form (``mode="correct"``): it starts from the trial's current entry (so
+ * correcting only the distance keeps a fall), names the trial and its campaign, and says whether
+ * it still rewrites history. Numbers take a comma or a point (the shared NumberInput); the form
+ * shows what will be recorded before it is sent. */
 import { useState, type FormEvent } from "react";
+import { NumberInput } from "../components/NumberInput";
+import { numberText } from "../transforms/decimal";
 import { checkEntry, describeScale } from "../transforms/entry";
+import { currentEntry } from "./AuditTrail";
 import { explain, newKey, useEntry, type OperatorTrial, type Submission } from "./api";
 
 interface Props {
@@ -16,10 +21,12 @@ export function ScoreForm({ trial, mode, onDone, onCancel }: Props) {
   const entry = useEntry(trial.robot_id);
   // One key per entry the operator means: a double click or a retry sends the same key again.
   const [key, setKey] = useState(newKey);
-  const [distance, setDistance] = useState("");
-  const [stability, setStability] = useState("");
-  const [fell, setFell] = useState(false);
-  const [note, setNote] = useState("");
+  // A correction starts from the entry it corrects; a new score from nothing.
+  const [current] = useState(() => (mode === "correct" ? currentEntry(trial.scores) : undefined));
+  const [distance, setDistance] = useState(current?.distance_m != null ? numberText(current.distance_m) : "");
+  const [stability, setStability] = useState(current?.stability != null ? numberText(current.stability) : "");
+  const [fell, setFell] = useState(current?.fell ?? false);
+  const [note, setNote] = useState(current?.note ?? "");
   const [reason, setReason] = useState("");
   const [invalidOpen, setInvalidOpen] = useState(false);
   const [error, setError] = useState<string | null>(null);
@@ -29,7 +36,6 @@ export function ScoreForm({ trial, mode, onDone, onCancel }: Props) {
   const shownErrors = checked.ok ? {} : checked.errors;
   const typed = (field: "distance_m" | "stability") =>
     tried || (field === "distance_m" ? distance.trim() !== "" : stability.trim() !== "");
-  const prefix = `${mode}-${trial.id}`;
 
   async function send(action: "score" | "correct" | "invalidate") {
     setError(null);
@@ -65,10 +71,12 @@ export function ScoreForm({ trial, mode, onDone, onCancel }: Props) {
 
   const busy = entry.isPending;
   return (
-    <section className="card op-card" aria-label={mode === "score" ? "Score" : "Correction"}>
-      <h2>{mode === "score" ? "Score this run" : `Correct trial ${trial.id}`}</h2>
+    <section className={`card op-card${mode === "correct" ? " op-correction" : ""}`} aria-label={mode === "score" ? "Score" : "Correction"}>
+      <h2>{mode === "score" ? "3. Score this run" : `Correcting trial ${trial.id} of campaign #${trial.campaign_id}`}</h2>
       {mode === "correct" && (
         <p className="notice" role="note">
+          “{trial.campaign_name}”, iteration {trial.iteration}, policy {trial.position}.{" "}
+          {current ? "The form starts from its current entry: change only what was wrong. " : ""}
           {trial.correction_rewrites_history
             ? "Its iteration is still open: the correction replaces the score the engine will learn from."
             : "Its iteration has already advanced: the correction is recorded in the audit trail but rewrites no history."}
@@ -77,42 +85,24 @@ export function ScoreForm({ trial, mode, onDone, onCancel }: Props) {
       <form className="op-form" onSubmit={submit} noValidate>
         <label>
           Distance walked (m)
-          <input
+          <NumberInput
             name="distance_m"
-            type="text"
-            inputMode="decimal"
-            autoComplete="off"
-            spellCheck={false}
-            aria-describedby={`${prefix}-distance-help`}
-            aria-invalid={typed("distance_m") && shownErrors.distance_m !== undefined}
             value={distance}
-            onChange={(e) => setDistance(e.target.value)}
+            onChange={setDistance}
+            error={typed("distance_m") ? shownErrors.distance_m : undefined}
+            hint={`0 to ${scale.max_distance_m} m; a comma or a point (0,8 or 0.8)`}
           />
         </label>
-        <span className="muted op-help" id={`${prefix}-distance-help`}>
-          {typed("distance_m") && shownErrors.distance_m ? (
-            <span className="field-error">{shownErrors.distance_m}</span>
-          ) : (
-            `0 to ${scale.max_distance_m} m; a comma or a point (0,8 or 0.8)`
-          )}
-        </span>
         <label>
           Stability ({describeScale(scale)})
-          <input
+          <NumberInput
             name="stability"
-            type="text"
-            inputMode="decimal"
-            autoComplete="off"
-            spellCheck={false}
-            aria-describedby={`${prefix}-stability-help`}
-            aria-invalid={typed("stability") && shownErrors.stability !== undefined}
             value={stability}
-            onChange={(e) => setStability(e.target.value)}
+            onChange={setStability}
+            error={typed("stability") ? shownErrors.stability : undefined}
+            hint="judged by eye"
           />
         </label>
-        <span className="muted op-help" id={`${prefix}-stability-help`}>
-          {typed("stability") && shownErrors.stability ? <span className="field-error">{shownErrors.stability}</span> : "judged by eye"}
-        </span>
         <label className="op-check">
           <input type="checkbox" name="fell" checked={fell} onChange={(e) => setFell(e.target.checked)} />
           The robot fell

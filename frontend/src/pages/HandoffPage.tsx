@@ -4,14 +4,17 @@
 import { keepPreviousData, useMutation, useQuery } from "@tanstack/react-query";
 import { useState, type FormEvent } from "react";
 import { Link, useNavigate, useParams } from "react-router-dom";
-import { api, unwrap } from "../api/client";
+import { ApiError, api, unwrap } from "../api/client";
 import type { components } from "../api/schema";
 import { useCampaign, useLearning } from "../api/queries";
 import type { Campaign } from "../api/types";
 import { can, useSession } from "../auth";
 import { fmt } from "../components/format";
 import { Empty, ErrorState, Loading, QueryView } from "../components/States";
-import { parseDecimal } from "../transforms/decimal";
+import { NumberInput } from "../components/NumberInput";
+import { ScaleFields } from "../components/ScaleFields";
+import { formFromSpec, readNumbers, SCALE_PATHS, type Scalars } from "../transforms/specForm";
+import { fieldErrors } from "../transforms/validation";
 import { problem, useRobots } from "./RobotsPage";
 import { ParameterName } from "../components/ParameterName";
 
@@ -49,35 +52,34 @@ function HandoffForm({ source }: { source: Campaign }) {
   const [learn, setLearn] = useState<string[] | null>(null); // null: the run's relevant ones
   const [split, setSplit] = useState<string[]>([]);
   const [algorithm, setAlgorithm] = useState<"pg" | "pgpr">("pg");
-  const [nIter, setNIter] = useState("6");
-  const [lambda, setLambda] = useState("2");
-  const [duration, setDuration] = useState("20");
-  const [eta, setEta] = useState(String(source.spec.eta ?? ""));
+  // Numbers as typed (a comma or a point), by body path; the scale starts at the source's (the defaults).
+  const [numbers, setNumbers] = useState<Scalars>(() => {
+    const scalars = formFromSpec(source.spec).scalars;
+    return { n_iter: "6", Lambda: "2", eta: scalars.eta ?? "", "task.duration_s": "20", ...Object.fromEntries(SCALE_PATHS.map((p) => [p, scalars[p] ?? ""])) };
+  });
+  const setNumber = (path: string, text: string) => setNumbers((n) => ({ ...n, [path]: text }));
   const [name, setName] = useState("");
   const [start, setStart] = useState(true);
   const inService = (robots.data ?? []).filter((r) => r.retired_at === null);
   const chosenRobot = robotId ?? inService[0]?.id ?? null;
 
-  // Numbers as typed (a comma or a point); one that cannot be read stops the preview and says why.
-  const numbers = { n_iter: nIter, Lambda: lambda, eta, duration_s: duration };
-  const parsed = Object.fromEntries(Object.entries(numbers).map(([k, v]) => [k, parseDecimal(v)]));
-  const unreadable = Object.entries(parsed).flatMap(([k, p]) => (p.ok ? [] : [`${k}: ${p.message}`]));
-  const value = (k: keyof typeof numbers) => {
-    const p = parsed[k];
-    return p && p.ok ? p.value : Number.NaN;
-  };
+  // A number that cannot be read stops the preview and says why at its field; an empty one is the server's default.
+  const read = readNumbers(numbers, ["n_iter", "Lambda", "eta", "task.duration_s", ...SCALE_PATHS]);
+  const unreadable = Object.keys(read.problems);
+  const typed = read.body as Pick<HandoffIn, "n_iter" | "Lambda" | "eta" | "real"> & { task?: { duration_s?: number } };
   const body: HandoffIn = {
     source_campaign_id: source.id,
     run_key: runKey === "" ? null : Number(runKey),
     learn,
     split,
     algorithm,
-    n_iter: value("n_iter"),
-    Lambda: value("Lambda"),
-    eta: value("eta"),
+    n_iter: typed.n_iter,
+    Lambda: typed.Lambda,
+    eta: typed.eta,
+    ...(typed.real ? { real: typed.real } : {}),
     seed: source.seed,
     // noise: the server's default (the generated type marks it required); a real robot has no simulation noise
-    task: { kind: "line", duration_s: value("duration_s"), noise: "sim" },
+    ...(typed.task?.duration_s !== undefined ? { task: { kind: "line", duration_s: typed.task.duration_s, noise: "sim" } } : {}),
     ...(name.trim() ? { name: name.trim() } : {}),
     start,
   };
@@ -98,6 +100,14 @@ function HandoffForm({ source }: { source: Campaign }) {
   if (robots.isPending || learning.isPending) return <Loading what="the robots and the source's runs" />;
   if (robots.error) return <ErrorState error={robots.error} retry={() => void robots.refetch()} />;
   const runs = learning.data?.runs ?? [];
+  // The server's refusal of the preview, at the fields it names.
+  const refused = preview.error instanceof ApiError && preview.error.status === 422 ? fieldErrors(preview.error.detail) : {};
+  const number = (path: string, label: string, hint?: string) => (
+    <label data-field={path}>
+      {label}
+      <NumberInput name={path} integer={path === "n_iter" || path === "Lambda"} hint={hint} error={refused[path]} value={String(numbers[path] ?? "")} onChange={(text) => setNumber(path, text)} />
+    </label>
+  );
   const spec = preview.data;
   const parameters = spec?.parameters ?? [];
   const names = [...new Set(parameters.map((p) => base(p.name)))];
@@ -162,22 +172,10 @@ function HandoffForm({ source }: { source: Campaign }) {
                   <option value="pgpr">PGPR</option>
                 </select>
               </label>
-              <label>
-                Iterations N
-                <input name="n_iter" inputMode="numeric" value={nIter} onChange={(e) => setNIter(e.target.value)} />
-              </label>
-              <label>
-                Λ (policies per parameter)
-                <input name="Lambda" inputMode="numeric" value={lambda} onChange={(e) => setLambda(e.target.value)} />
-              </label>
-              <label>
-                η (step size)
-                <input name="eta" inputMode="decimal" value={eta} onChange={(e) => setEta(e.target.value)} />
-              </label>
-              <label>
-                Straight walk (s)
-                <input name="duration_s" inputMode="decimal" value={duration} onChange={(e) => setDuration(e.target.value)} />
-              </label>
+              {number("n_iter", "Iterations N")}
+              {number("Lambda", "Λ (policies per parameter)")}
+              {number("eta", "η (step size)")}
+              {number("task.duration_s", "Straight walk (s)")}
               <label style={{ gridColumn: "1 / -1" }}>
                 Name <span className="hint">(empty: named from what it runs)</span>
                 <input name="name" value={name} placeholder={spec?.name ?? ""} onChange={(e) => setName(e.target.value)} />
@@ -220,11 +218,15 @@ function HandoffForm({ source }: { source: Campaign }) {
               </table>
             </div>
           </fieldset>
+          <div style={{ gridColumn: "1 / -1" }}>
+            <ScaleFields values={numbers} errors={refused} onChange={setNumber} />
+          </div>
           <fieldset style={{ gridColumn: "1 / -1" }} aria-label="Preview">
             <legend>Preview of the real campaign</legend>
             {unreadable.length > 0 ? (
               <p className="field-error" role="alert">
-                {unreadable.join(" ")}
+                Nothing is previewed or sent while {unreadable.length === 1 ? "a number" : `${unreadable.length} numbers`} cannot be read:{" "}
+                {Object.entries(read.problems).map(([path, message]) => `${path}: ${message}`).join(" ")}
               </p>
             ) : preview.error ? (
               <p className="field-error" role="alert">

@@ -6,9 +6,11 @@ import { api, unwrap } from "../api/client";
 import { createCampaign, useDefaultSpec, useExamples } from "../api/queries";
 import type { CampaignSpec, CampaignSpecIn } from "../api/types";
 import { can, useSession } from "../auth";
+import { NumberInput } from "../components/NumberInput";
 import { ParameterName } from "../components/ParameterName";
+import { ScaleFields } from "../components/ScaleFields";
 import { Empty, ErrorState, Loading } from "../components/States";
-import { branchForm, formFromSpec, nameForAlgorithm, specFromForm, TASK_FIELDS, withTaskKind, type SpecForm } from "../transforms/specForm";
+import { branchForm, formFromSpec, INTEGER_PATHS, nameForAlgorithm, specFromForm, TASK_FIELDS, withTaskKind, type SpecForm } from "../transforms/specForm";
 import { FORM, fieldErrors } from "../transforms/validation";
 
 type Errors = Record<string, string>;
@@ -56,6 +58,8 @@ function SpecEditor({ initial, branchOf, studyId }: { initial: SpecForm; branchO
   const [errors, setErrors] = useState<Errors>({});
   const [startNow, setStartNow] = useState(true);
   const [busy, setBusy] = useState(false);
+  // Set when numbers typed cannot be read: nothing was sent (else the errors are the server's).
+  const [unsent, setUnsent] = useState(false);
   // The name follows the algorithm until it is typed by hand (or an example or a branch sets it).
   const [nameTyped, setNameTyped] = useState(false);
   const robots = useQuery({
@@ -85,10 +89,13 @@ function SpecEditor({ initial, branchOf, studyId }: { initial: SpecForm; branchO
 
   async function submit(event: FormEvent) {
     event.preventDefault();
+    const read = specFromForm(form);
+    setUnsent(Object.keys(read.problems).length > 0);
+    setErrors(read.problems);
+    if (Object.keys(read.problems).length > 0) return;
     setBusy(true);
-    setErrors({});
     try {
-      const result = await createCampaign(specFromForm(form) as CampaignSpecIn, startNow, studyId);
+      const result = await createCampaign(read.body as CampaignSpecIn, startNow, studyId);
       if (result.data) {
         navigate(`/campaigns/${result.data.id}`);
         return;
@@ -102,11 +109,16 @@ function SpecEditor({ initial, branchOf, studyId }: { initial: SpecForm; branchO
     }
   }
 
-  const field = (path: string, label: ReactNode, hint?: string, props: { type?: string; step?: string } = { type: "number", step: "any" }) => (
-    <Field path={path} label={label} hint={hint} error={errors[path]}>
-      <input name={path} {...props} value={String(form.scalars[path] ?? "")} onChange={(e) => set(path, e.target.value)} aria-invalid={!!errors[path]} />
-    </Field>
-  );
+  const field = (path: string, label: ReactNode, hint?: string) =>
+    path === "name" ? (
+      <Field path={path} label={label} hint={hint} error={errors[path]}>
+        <input name={path} type="text" value={String(form.scalars[path] ?? "")} onChange={(e) => set(path, e.target.value)} aria-invalid={!!errors[path]} />
+      </Field>
+    ) : (
+      <Field path={path} label={label}>
+        <NumberInput name={path} integer={INTEGER_PATHS.has(path)} hint={hint} error={errors[path]} value={String(form.scalars[path] ?? "")} onChange={(text) => set(path, text)} />
+      </Field>
+    );
   const select = (path: string, label: ReactNode, options: [string, string][]) => (
     <Field path={path} label={label} error={errors[path]}>
       <select name={path} value={String(form.scalars[path] ?? "")} onChange={(e) => set(path, e.target.value)} aria-invalid={!!errors[path]}>
@@ -115,7 +127,7 @@ function SpecEditor({ initial, branchOf, studyId }: { initial: SpecForm; branchO
     </Field>
   );
   const taskKind = String(form.scalars["task.kind"] ?? "circle");
-  const shownErrors = new Set([...Object.keys(form.scalars), ...form.parameters.flatMap((p) => ["name", "lower", "upper", "initial", "eps", "learned"].map((k) => `parameters.${p.name}.${k}`))]);
+  const shownErrors = new Set([...Object.keys(form.scalars).filter((path) => !path.startsWith("real.") || form.scalars.robot_kind === "real"), ...form.parameters.flatMap((p) => ["name", "lower", "upper", "initial", "eps", "learned"].map((k) => `parameters.${p.name}.${k}`))]);
   const elsewhere = Object.entries(errors).filter(([key]) => key !== FORM && !shownErrors.has(key));
   const learnedCount = form.parameters.filter((p) => p.learned).length;
 
@@ -144,7 +156,7 @@ function SpecEditor({ initial, branchOf, studyId }: { initial: SpecForm; branchO
       </div>
       {(errors[FORM] || elsewhere.length > 0 || Object.keys(errors).length > 0) && (
         <div className="state state-error" role="alert" style={{ marginBottom: "1rem" }}>
-          <strong>The server refused the campaign{Object.keys(errors).length > 1 ? `: ${Object.keys(errors).length} problems` : ""}.</strong>
+          <strong>{unsent ? "Nothing was sent: some numbers cannot be read" : "The server refused the campaign"}{Object.keys(errors).length > 1 ? `: ${Object.keys(errors).length} problems` : ""}.</strong>
           <div className="state-next">{errors[FORM] ?? "Fix the fields marked in red below and create it again."}</div>
           {elsewhere.map(([key, msg]) => <div key={key} className="field-error">{key}: {msg}</div>)}
         </div>
@@ -152,12 +164,12 @@ function SpecEditor({ initial, branchOf, studyId }: { initial: SpecForm; branchO
       <fieldset>
         <legend>Campaign</legend>
         <div className="form-grid">
-          {field("name", "Name", undefined, { type: "text" })}
+          {field("name", "Name")}
           {select("algorithm", "Algorithm", [["pg", "PG (section 4.1)"], ["pgpr", "PGPR (section 4.2, Fig. 5)"]])}
           <Field path="split" label="Split runs" hint="section 6.1.2: fork a branch at each freeze" error={errors.split}>
             <input type="checkbox" name="split" checked={form.scalars.split === true} onChange={(e) => set("split", e.target.checked)} />
           </Field>
-          {field("seed", "Seed", "same seed, same campaign", { type: "number", step: "1" })}
+          {field("seed", "Seed", "same seed, same campaign")}
           {select("robot_kind", "Robot", [["simulated", "simulated (MuJoCo)"], ["real", "real NAO (operator scores)"]])}
           {form.scalars.robot_kind === "real" && (
             <Field path="robot_name" label="Robot name" error={errors.robot_name}>
@@ -177,12 +189,12 @@ function SpecEditor({ initial, branchOf, studyId }: { initial: SpecForm; branchO
         <div className="form-grid">
           {field("eta", "Step size η", "Fig. 5 line 19")}
           {select("eta_mode", "η is", [["fraction", "a fraction of each range Δj"], ["absolute", "absolute (parameter units)"]])}
-          {field("Lambda", "Λ", `p = Λ·k = ${Number(form.scalars.Lambda) * learnedCount || "?"} policies`, { type: "number", step: "1" })}
-          {field("n_iter", "N_iter", "iterations", { type: "number", step: "1" })}
+          {field("Lambda", "Λ", `p = Λ·k = ${Number(form.scalars.Lambda) * learnedCount || "?"} policies`)}
+          {field("n_iter", "N_iter", "iterations")}
           {field("T_r", "Relevance threshold T_r", "PGPR freezes below it")}
-          {field("PR_start", "PR_start", "no freeze before this iteration", { type: "number", step: "1" })}
+          {field("PR_start", "PR_start", "no freeze before this iteration")}
           {field("forgetting", "Forgetting factor λ", "in ]0, 1[")}
-          {field("rewalks", "Re-walks of each X^i", "held-out seeds, counted apart; empty: 4 simulated, 0 real", { type: "number", step: "1" })}
+          {field("rewalks", "Re-walks of each X^i", "held-out seeds, counted apart; empty: 4 simulated, 0 real")}
         </div>
       </fieldset>
       <fieldset>
@@ -197,6 +209,9 @@ function SpecEditor({ initial, branchOf, studyId }: { initial: SpecForm; branchO
           {field("weights.lambda_P", "Weight λ_P")}
         </div>
       </fieldset>
+      {form.scalars.robot_kind === "real" && (
+        <ScaleFields values={form.scalars} errors={errors} onChange={(path, text) => set(path, text)} />
+      )}
       <fieldset>
         <legend>Parameters (k = {learnedCount} learned)</legend>
         <table className="params-table symbols" data-testid="parameter-table">
@@ -210,9 +225,8 @@ function SpecEditor({ initial, branchOf, studyId }: { initial: SpecForm; branchO
                   <td className="mono"><ParameterName name={p.name} />{error("name") && <p className="field-error">{error("name")}</p>}</td>
                   {(["lower", "upper", "initial", "eps"] as const).map((key) => (
                     <td key={key}>
-                      <input type="number" step="any" name={`parameters.${p.name}.${key}`} aria-label={`${p.name} ${key}`} value={p[key]}
-                        onChange={(e) => setParam(index, key, e.target.value)} aria-invalid={!!error(key)} />
-                      {error(key) && <p className="field-error">{error(key)}</p>}
+                      <NumberInput name={`parameters.${p.name}.${key}`} aria-label={`${p.name} ${key}`} value={p[key]}
+                        onChange={(text) => setParam(index, key, text)} error={error(key)} />
                     </td>
                   ))}
                 </tr>

@@ -1,5 +1,5 @@
 import { describe, expect, it } from "vitest";
-import { formatRecorded, onStep, parseDecimal } from "./decimal";
+import { formatRecorded, numberText, onStep, parseDecimal, readNumber } from "./decimal";
 
 const value = (text: string) => {
   const parsed = parseDecimal(text);
@@ -56,5 +56,32 @@ describe("onStep", () => {
     expect(onStep(0.3, 0, 0.1)).toBe(true);
     expect(onStep(3, 1, 2)).toBe(true);
     expect(onStep(2, 1, 2)).toBe(false);
+  });
+});
+
+describe("readNumber", () => {
+  it("refuses a fraction where a whole number is asked", () => {
+    expect(readNumber("3", true)).toMatchObject({ ok: true, value: 3 });
+    const half = readNumber("2,5", true);
+    expect(!half.ok && half.message).toContain("not a whole number");
+    expect(readNumber("2,5")).toMatchObject({ ok: true, value: 2.5 });
+  });
+});
+
+describe("numberText", () => {
+  it.each([0.005000000000000001, 1.234, 12.5, -1.571, 0.135, 1e-7, 2.5e-9, 1234.567, 20, -0.0125])(
+    "writes %d so that the reader reads it back",
+    (value) => {
+      const text = numberText(value);
+      expect(text).not.toMatch(/e/i);
+      const back = parseDecimal(text);
+      expect(back.ok && back.value).toBeCloseTo(value, 15);
+    },
+  );
+
+  it("adds a fourth decimal only where three would read as a thousands group", () => {
+    expect(numberText(1.234)).toBe("1.2340");
+    expect(numberText(0.135)).toBe("0.135");
+    expect(numberText(0.005000000000000001)).toBe("0.005");
   });
 });

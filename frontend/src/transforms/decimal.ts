@@ -39,6 +39,25 @@ export function parseDecimal(raw: string): Parsed {
   return { ok: true, value, text, decimals: fraction.length };
 }
 
+/** ``parseDecimal``, and for a whole-number field (a seed, Λ, N_iter) a fraction refused too. */
+export function readNumber(raw: string, integer = false): Parsed {
+  const parsed = parseDecimal(raw);
+  if (parsed.ok && integer && !Number.isInteger(parsed.value))
+    return refuse(`“${raw.trim()}” is not a whole number; type one without decimals (${Math.round(parsed.value)}).`);
+  return parsed;
+}
+
+/**
+ * A stored number as form text that ``parseDecimal`` reads back to the same value: without float
+ * noise (0.005000000000000001 -> "0.005"), never in exponent form, and with a fourth decimal where
+ * three after a non-zero whole part would read as a thousands group ("1.234" -> "1.2340").
+ */
+export function numberText(value: number): string {
+  let text = String(Number(value.toPrecision(12)));
+  if (/e/i.test(text)) text = Number(value.toPrecision(12)).toFixed(20).replace(/\.?0+$/, "");
+  return /^-?[1-9]\d{0,2}\.\d{3}$/.test(text) ? `${text}0` : text;
+}
+
 function refuse(message: string): Parsed {
   return { ok: false, empty: false, message };
 }

@@ -21,7 +21,8 @@ const spec = {
 
 describe("specForm", () => {
   it("round-trips a spec, leaving out empty optional fields", () => {
-    const body = specFromForm(formFromSpec(spec));
+    const { body, problems } = specFromForm(formFromSpec(spec));
+    expect(problems).toEqual({});
     expect(body).toMatchObject({ name: spec.name, eta: 0.05, Lambda: 2, split: false, seed: 1 });
     expect(body.task).toEqual({ kind: "circle", duration_s: 20, radius_m: 1 });
     expect(body.parameters).toEqual(spec.parameters);
@@ -33,19 +34,37 @@ describe("specForm", () => {
     expect(form.parameters[0]!.eps).toBe("0.005");
   });
 
-  it("sends a non-numeric entry as typed, so the server names the field", () => {
+  it("reads a decimal comma, and names each field it cannot read", () => {
     const form = formFromSpec(spec);
-    form.scalars.eta = "fast";
-    form.parameters[0]!.eps = "-0.01";
-    const body = specFromForm(form);
-    expect(body.eta).toBe("fast");
+    form.scalars.eta = "0,05";
+    form.scalars["task.duration_s"] = "7,5";
+    form.scalars.n_iter = "1,000";
+    form.scalars.seed = "2.5";
+    form.parameters[0]!.eps = "-0,01";
+    form.parameters[1]!.upper = "1.000,5";
+    const { body, problems } = specFromForm(form);
+    expect(body.eta).toBe(0.05);
+    expect(body.task).toMatchObject({ duration_s: 7.5 });
     expect((body.parameters as { eps: unknown }[])[0]!.eps).toBe(-0.01);
+    expect(Object.keys(problems).sort()).toEqual(["n_iter", "parameters.K_S.upper", "seed"]);
+    expect(problems.n_iter).toContain("thousands separator");
+    expect(problems.seed).toContain("whole number");
+    expect(problems["parameters.K_S.upper"]).toContain("mixes a comma and a point");
+  });
+
+  it("sends the real scale only for a real robot", () => {
+    const form = formFromSpec({ ...spec, real: { stability_step: 0.5, fall_penalty: 10 } });
+    expect(form.scalars["real.stability_step"]).toBe("0.5");
+    expect("real" in specFromForm(form).body).toBe(false);
+    form.scalars.robot_kind = "real";
+    form.scalars["real.fall_penalty"] = "12,5";
+    expect(specFromForm(form).body.real).toEqual({ stability_step: 0.5, fall_penalty: 12.5 });
   });
 
   it("clears task fields the chosen kind does not use", () => {
     const turn = withTaskKind(formFromSpec(spec), "turn");
     expect(turn.scalars["task.radius_m"]).toBe("");
-    expect(specFromForm(turn).task).toEqual({ kind: "turn", duration_s: 20 });
+    expect(specFromForm(turn).body.task).toEqual({ kind: "turn", duration_s: 20 });
   });
 
   it("branches from the best values, unlearning the frozen parameters", () => {

@@ -1,7 +1,9 @@
 /**
  * The create-campaign form's state and the spec body it sends. Numbers are kept as the text the
- * user typed, so a bad entry reaches the server as typed and its message lands at the field.
+ * user typed and read by the one locale-safe reader (``readNumber``: a comma or a point); a text
+ * that cannot be read is a problem at its field, and the form sends nothing until it is fixed.
  */
+import { numberText, readNumber } from "./decimal";
 
 export interface ParameterRow {
   name: string;
@@ -28,12 +30,21 @@ export const SCALAR_PATHS = [
   "weights.lambda_L", "weights.lambda_P",
 ] as const;
 
+/** A real robot's scoring scale (``real``: RealScoring), sent with a real-robot campaign only. */
+export const SCALE_PATHS = [
+  "real.stability_min", "real.stability_max", "real.stability_step",
+  "real.distance_weight_per_m", "real.stability_weight", "real.fall_penalty", "real.max_distance_m",
+] as const;
+
 const TEXT_PATHS = new Set(["name", "algorithm", "robot_kind", "robot_name", "eta_mode", "task.kind"]);
 
-/** A value as form text; numbers lose float noise (0.005000000000000001 -> "0.005"). */
+/** The fields that take whole numbers. */
+export const INTEGER_PATHS = new Set(["seed", "Lambda", "n_iter", "PR_start", "rewalks"]);
+
+/** A value as form text; numbers as ``numberText`` writes them, which the reader reads back. */
 const text = (value: unknown): string => {
   if (value === null || value === undefined) return "";
-  return typeof value === "number" ? String(Number(value.toPrecision(12))) : String(value);
+  return typeof value === "number" ? numberText(value) : String(value);
 };
 
 function read(spec: Record<string, unknown>, path: string): unknown {
@@ -42,7 +53,7 @@ function read(spec: Record<string, unknown>, path: string): unknown {
 
 export function formFromSpec(spec: Record<string, unknown>): SpecForm {
   const scalars: Scalars = {};
-  for (const path of SCALAR_PATHS) {
+  for (const path of [...SCALAR_PATHS, ...SCALE_PATHS]) {
     const value = read(spec, path);
     scalars[path] = typeof value === "boolean" ? value : text(value);
   }
@@ -57,14 +68,6 @@ export function formFromSpec(spec: Record<string, unknown>): SpecForm {
   return { scalars, parameters };
 }
 
-/** "" -> null (the server's default), a number -> number, anything else as typed (the server says why). */
-function numberOrText(value: string): number | string | null {
-  const trimmed = value.trim();
-  if (trimmed === "") return null;
-  const number = Number(trimmed);
-  return Number.isFinite(number) ? number : trimmed;
-}
-
 function put(body: Record<string, unknown>, path: string, value: unknown): void {
   const keys = path.split(".");
   let node = body;
@@ -72,24 +75,44 @@ function put(body: Record<string, unknown>, path: string, value: unknown): void 
   node[keys.at(-1)!] = value;
 }
 
-/** The request body: empty optional fields left out, so the server fills its defaults. */
-export function specFromForm(form: SpecForm): Record<string, unknown> {
-  const body: Record<string, unknown> = {};
+/** A request body and the fields whose text cannot be read (path -> why), where nothing is sent. */
+export interface ReadForm {
+  body: Record<string, unknown>;
+  problems: Record<string, string>;
+}
+
+/**
+ * The numbers at ``paths`` of ``values`` as a nested body ("task.duration_s" -> {task: {duration_s}}):
+ * an empty field is left out (the server's default), a text ``readNumber`` refuses is a problem.
+ */
+export function readNumbers(values: Scalars, paths: readonly string[], into: ReadForm = { body: {}, problems: {} }): ReadForm {
+  for (const path of paths) {
+    const value = values[path];
+    if (typeof value !== "string" || value.trim() === "") continue;
+    const parsed = readNumber(value, INTEGER_PATHS.has(path));
+    if (parsed.ok) put(into.body, path, parsed.value);
+    else into.problems[path] = parsed.message;
+  }
+  return into;
+}
+
+/** The request body (empty optional fields left out, so the server fills its defaults) and its problems. */
+export function specFromForm(form: SpecForm): ReadForm {
+  const read: ReadForm = { body: {}, problems: {} };
   for (const path of SCALAR_PATHS) {
     const value = form.scalars[path];
-    if (typeof value === "boolean") put(body, path, value);
-    else if (value !== undefined && value.trim() !== "")
-      put(body, path, TEXT_PATHS.has(path) ? value.trim() : numberOrText(value));
+    if (typeof value === "boolean") put(read.body, path, value);
+    else if (TEXT_PATHS.has(path) && value !== undefined && value.trim() !== "") put(read.body, path, value.trim());
   }
-  body.parameters = form.parameters.map((p) => {
-    const row: Record<string, unknown> = { name: p.name, learned: p.learned };
-    for (const key of ["lower", "upper", "initial", "eps"] as const) {
-      const value = numberOrText(p[key]);
-      if (value !== null) row[key] = value;
-    }
-    return row;
+  readNumbers(form.scalars, SCALAR_PATHS.filter((path) => !TEXT_PATHS.has(path)), read);
+  if (form.scalars.robot_kind === "real") readNumbers(form.scalars, SCALE_PATHS, read);
+  read.body.parameters = form.parameters.map((p) => {
+    const row: Scalars = { lower: p.lower, upper: p.upper, initial: p.initial, eps: p.eps };
+    const cells = readNumbers(row, ["lower", "upper", "initial", "eps"]);
+    for (const [key, message] of Object.entries(cells.problems)) read.problems[`parameters.${p.name}.${key}`] = message;
+    return { name: p.name, learned: p.learned, ...cells.body };
   });
-  return body;
+  return read;
 }
 
 /** The fields a task kind uses (the server refuses the others). */
@@ -122,7 +145,7 @@ export function branchForm(
     scalars: { ...parent.scalars, name: `${parentName} (branch)` },
     parameters: parent.parameters.map((p) => ({
       ...p,
-      initial: bestValues[p.name] !== undefined ? String(bestValues[p.name]) : p.initial,
+      initial: bestValues[p.name] !== undefined ? numberText(bestValues[p.name]!) : p.initial,
       learned: p.learned && !frozen.includes(p.name),
     })),
   };
