@@ -76,7 +76,9 @@ def test_an_operator_scores_an_iteration_and_gets_the_next_one(
     page.get_by_role("link", name=made["robot"]["name"]).click()
     trial = page.get_by_role("region", name="Trial")
     expect(trial).to_contain_text("iteration 1 of 2, policy 1 of 2")
-    expect(trial).to_contain_text("Walk straight for 20 s")
+    expect(page.get_by_role("region", name="Step 2: walk")).to_contain_text(
+        "Walk straight for 20 s"
+    )
     first_heading = trial.get_by_role("heading").inner_text()
 
     page.get_by_role("button", name="Start").click()

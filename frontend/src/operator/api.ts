@@ -12,6 +12,7 @@ export type ScoreEntry = Schemas["ScoreIn"];
 export type InvalidEntry = Schemas["InvalidIn"];
 export type Scoring = Schemas["RealScoring-Output"];
 export type RobotCampaign = Schemas["RobotCampaignOut"];
+export type LoadedSet = Schemas["LoadedSet"];
 
 /** Another operator (or a robot-side script) may move the queue: poll it. */
 const QUEUE_POLL_MS = 3_000;
