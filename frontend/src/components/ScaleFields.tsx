@@ -8,7 +8,7 @@ const LABELS: Record<(typeof SCALE_PATHS)[number], [label: string, hint: string]
   "real.stability_step": ["Stability step", "0.5: 7 or 7.5, not 7.3; empty: any value"],
   "real.distance_weight_per_m": ["Weight per metre walked", "w_d"],
   "real.stability_weight": ["Weight per stability point", "w_s"],
-  "real.fall_penalty": ["Fall penalty", "subtracted when the robot fell"],
+  "real.fall_penalty": ["Fall penalty", "subtracted after a fall"],
   "real.max_distance_m": ["Largest distance (m)", "a longer one is refused as implausible"],
 };
 
@@ -18,7 +18,7 @@ export function ScaleFields({ values, errors, onChange }: {
   onChange: (path: string, text: string) => void;
 }) {
   return (
-    <fieldset aria-label="Scoring on the real robot">
+    <fieldset>
       <legend>Scoring on the real robot: F = w_d · distance + w_s · stability − penalty · fell</legend>
       <div className="form-grid">
         {SCALE_PATHS.map((path) => (
