@@ -7,27 +7,19 @@ from __future__ import annotations
 
 import re
 import secrets
-import time
 from collections.abc import Iterator
 from typing import Any
 
-import httpx
 import pytest
 from playwright.sync_api import Browser, Page, expect
 
 from .conftest import log_in
 from .lab import Lab
+from .operators import OPERATOR_PASSWORD, admin_api, finished_simulated_campaign, prepare
 
 pytestmark = pytest.mark.browser
 
 LOCALES = ["it-IT", "en-US"]
-PASSWORD = "number-entry-password"
-
-
-def admin_api(lab: Lab) -> httpx.Client:
-    return httpx.Client(
-        base_url=lab.url, headers={"Authorization": f"Bearer {lab.api_token()}"}, timeout=30
-    )
 
 
 @pytest.fixture(params=LOCALES)
@@ -50,24 +42,8 @@ def robot(lab: Lab) -> str:
 
 @pytest.fixture(scope="module")
 def finished_simulated(lab: Lab) -> int:
-    """A finished simulated campaign to hand off: 1 learned parameter, 1 iteration of 2 s walks."""
-    spec = {
-        "name": f"PG sim {secrets.token_hex(2)}",
-        "algorithm": "pg",
-        "parameters": [{"name": "X_tot"}],
-        "n_iter": 1,
-        "task": {"kind": "line", "duration_s": 2.0},
-    }
-    with admin_api(lab) as api:
-        made = api.post("/api/campaigns", params={"start": True}, json=spec)
-        made.raise_for_status()
-        campaign_id: int = made.json()["id"]
-        deadline = time.monotonic() + 180
-        while time.monotonic() < deadline:
-            if api.get(f"/api/campaigns/{campaign_id}").json()["status"] == "finished":
-                return campaign_id
-            time.sleep(0.5)
-    raise AssertionError("the simulated campaign did not finish")
+    campaign_id: int = finished_simulated_campaign(lab)["id"]
+    return campaign_id
 
 
 def stored_spec(lab: Lab, campaign_id: int) -> dict[str, Any]:
@@ -202,24 +178,10 @@ def test_the_hand_off_reads_a_decimal_comma_and_sets_the_scale(
 def test_the_score_form_reads_a_comma_and_refuses_a_thousands_group(
     lab: Lab, localised: Page
 ) -> None:
-    suffix = secrets.token_hex(3)
-    with admin_api(lab) as api:
-        user = {"username": f"op-num-{suffix}", "password": PASSWORD, "role": "operator"}
-        api.post("/api/users", json=user).raise_for_status()
-        robot = api.post("/api/robots", json={"name": f"Nao-sc-{suffix}"}).json()
-        spec = {
-            "name": f"score {suffix}",
-            "algorithm": "pg",
-            "parameters": [{"name": "X_tot"}],
-            "n_iter": 1,
-            "task": {"kind": "line", "duration_s": 20},
-            "robot_kind": "real",
-            "robot_name": robot["name"],
-        }
-        api.post("/api/campaigns", params={"start": True}, json=spec).raise_for_status()
+    made = prepare(lab)
     page = localised
-    log_in(page, lab, user["username"], PASSWORD)
-    page.get_by_role("link", name=robot["name"]).click()
+    log_in(page, lab, made["user"]["username"], OPERATOR_PASSWORD)
+    page.get_by_role("link", name=made["robot"]["name"]).click()
     heading = page.get_by_role("region", name="Trial").get_by_role("heading").inner_text()
     trial_id = int(heading.split()[1])
     form = page.get_by_role("region", name="Score")

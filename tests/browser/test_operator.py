@@ -6,49 +6,22 @@ from __future__ import annotations
 import json
 import os
 import re
-import secrets
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import Any
 
-import httpx
 import pytest
 from playwright.sync_api import Browser, ConsoleMessage, Page, ViewportSize, expect
 
 from .conftest import log_in
 from .lab import Lab
+from .operators import OPERATOR_PASSWORD, admin_api, prepare
 
 pytestmark = pytest.mark.browser
 
 TABLET: ViewportSize = {"width": 800, "height": 1200}
 PHONE: ViewportSize = {"width": 420, "height": 900}
 COMMANDED_LABEL = "Commanded gait (kinematic preview, no physics)"
-OPERATOR_PASSWORD = "operator-password"
-
-
-def prepare(lab: Lab) -> dict[str, Any]:
-    """An operator, a robot and a started real campaign: 1 learned parameter, Lambda 2."""
-    suffix = secrets.token_hex(3)
-    with httpx.Client(
-        base_url=lab.url, headers={"Authorization": f"Bearer {lab.api_token()}"}, timeout=30
-    ) as admin:
-        user = {"username": f"op-{suffix}", "password": OPERATOR_PASSWORD, "role": "operator"}
-        admin.post("/api/users", json=user).raise_for_status()
-        robot = admin.post("/api/robots", json={"name": f"Nao-{suffix}"}).json()
-        spec = {
-            "name": f"real walk {suffix}",
-            "algorithm": "pg",
-            "parameters": [{"name": "X_tot"}],
-            "Lambda": 2,
-            "n_iter": 2,
-            "task": {"kind": "line", "duration_s": 20},
-            "robot_kind": "real",
-            "robot_name": robot["name"],
-        }
-        campaign = admin.post("/api/campaigns", params={"start": True}, json=spec)
-        campaign.raise_for_status()
-    return {"user": user, "robot": robot, "campaign": campaign.json()}
 
 
 @pytest.fixture
@@ -104,9 +77,8 @@ def test_an_operator_scores_an_iteration_and_gets_the_next_one(
     expect(page.get_by_role("region", name="Last entry")).to_contain_text("campaign advanced")
     expect(trial).to_contain_text("iteration 2 of 2, policy 1 of 2")
 
-    with httpx.Client(base_url=lab.url, timeout=30) as client:
-        token = {"Authorization": f"Bearer {lab.api_token()}"}
-        campaign = client.get(f"/api/campaigns/{made['campaign']['id']}", headers=token).json()
+    with admin_api(lab) as api:
+        campaign = api.get(f"/api/campaigns/{made['campaign']['id']}").json()
     assert (campaign["experiments"], campaign["iteration"]) == (2, 1)
 
 

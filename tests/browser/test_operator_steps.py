@@ -7,49 +7,22 @@ campaign's end said as such, and no last entry of another campaign after a reloa
 from __future__ import annotations
 
 import os
-import secrets
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
 
-import httpx
 import pytest
 from playwright.sync_api import Browser, Locator, Page, ViewportSize, expect
 
 from .conftest import log_in
 from .lab import Lab
+from .operators import OPERATOR_PASSWORD, admin_api, prepare, start_real_campaign
 
 pytestmark = pytest.mark.browser
 
-PASSWORD = "operator-steps-password"
 VIEWPORTS: dict[str, tuple[ViewportSize, str]] = {
     "1024x768": ({"width": 1024, "height": 768}, "en-US"),
     "768x1024": ({"width": 768, "height": 1024}, "it-IT"),
 }
-
-
-def admin_api(lab: Lab) -> httpx.Client:
-    return httpx.Client(
-        base_url=lab.url, headers={"Authorization": f"Bearer {lab.api_token()}"}, timeout=30
-    )
-
-
-def real_campaign(api: httpx.Client, robot: str) -> dict[str, Any]:
-    """PG on X_tot with Lambda 2 (p = 2), 2 iterations of a 1 s straight walk, started."""
-    spec = {
-        "name": f"steps {secrets.token_hex(2)}",
-        "algorithm": "pg",
-        "parameters": [{"name": "X_tot"}],
-        "Lambda": 2,
-        "n_iter": 2,
-        "task": {"kind": "line", "duration_s": 1},
-        "robot_kind": "real",
-        "robot_name": robot,
-    }
-    made = api.post("/api/campaigns", params={"start": True}, json=spec)
-    made.raise_for_status()
-    campaign: dict[str, Any] = made.json()
-    return campaign
 
 
 @pytest.fixture(params=list(VIEWPORTS))
@@ -110,13 +83,10 @@ def shot(page: Page, name: str) -> None:
 
 def test_the_operator_page_goes_step_by_step(lab: Lab, tablet: Page) -> None:
     page = tablet
-    suffix = secrets.token_hex(3)
-    with admin_api(lab) as api:
-        user = {"username": f"op-steps-{suffix}", "password": PASSWORD, "role": "operator"}
-        api.post("/api/users", json=user).raise_for_status()
-        robot = api.post("/api/robots", json={"name": f"Nao-st-{suffix}"}).json()
-        campaign = real_campaign(api, robot["name"])
-    log_in(page, lab, user["username"], PASSWORD)
+    # Two iterations of p = 2 trials of a 1 s walk.
+    made = prepare(lab, task={"kind": "line", "duration_s": 1})
+    robot, campaign = made["robot"], made["campaign"]
+    log_in(page, lab, made["user"]["username"], OPERATOR_PASSWORD)
     page.get_by_role("link", name=robot["name"]).click()
     answer = page.get_by_role("region", name="Last entry")
     step1 = page.get_by_role("region", name="Step 1: load the set")
@@ -200,8 +170,7 @@ def test_the_operator_page_goes_step_by_step(lab: Lab, tablet: Page) -> None:
     expect(page.get_by_role("region", name="Trial")).to_have_count(0)
 
     # A new campaign on the robot: after a reload, no last entry of the finished one.
-    with admin_api(lab) as api:
-        newer = real_campaign(api, robot["name"])
+    newer = start_real_campaign(lab, robot["name"])
     page.reload()
     expect(page.get_by_role("region", name="Trial")).to_contain_text(f"(#{newer['id']})")
     expect(answer).to_have_count(0)

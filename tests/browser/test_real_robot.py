@@ -6,7 +6,6 @@ paused campaign's message, and the tablet viewport without sideways scrolling.""
 from __future__ import annotations
 
 import secrets
-import time
 from collections.abc import Iterator
 from typing import Any
 
@@ -16,18 +15,12 @@ from playwright.sync_api import Browser, Page, ViewportSize, expect
 
 from .conftest import log_in
 from .lab import Lab
+from .operators import admin_api, finished_simulated_campaign
 
 pytestmark = pytest.mark.browser
 
 TABLET: ViewportSize = {"width": 768, "height": 1024}
 PASSWORD = "operator-password-1"
-SHORT_TASK = {"kind": "circle", "duration_s": 2.0, "radius_m": 1.0, "speed_m_per_s": 0.15}
-
-
-def admin_api(lab: Lab) -> httpx.Client:
-    return httpx.Client(
-        base_url=lab.url, headers={"Authorization": f"Bearer {lab.api_token()}"}, timeout=30
-    )
 
 
 def context_page(browser: Browser, locale: str, viewport: ViewportSize) -> Iterator[Page]:
@@ -59,26 +52,6 @@ def no_sideways_scroll(page: Page) -> None:
         ".filter(w => w.scrollWidth > w.clientWidth).length"
     )
     assert overflowing == 0
-
-
-def finished_simulated_campaign(lab: Lab) -> dict[str, Any]:
-    spec = {
-        "name": f"PG sim {secrets.token_hex(2)}",
-        "algorithm": "pg",
-        "parameters": [{"name": "X_tot"}],
-        "n_iter": 1,
-        "task": SHORT_TASK,
-    }
-    with admin_api(lab) as api:
-        made = api.post("/api/campaigns", params={"start": True}, json=spec)
-        made.raise_for_status()
-        deadline = time.monotonic() + 120
-        while time.monotonic() < deadline:
-            campaign: dict[str, Any] = api.get(f"/api/campaigns/{made.json()['id']}").json()
-            if campaign["status"] == "finished":
-                return campaign
-            time.sleep(0.5)
-    raise AssertionError(f"the simulated campaign did not finish: {campaign['status']}")
 
 
 def trial_metrics(lab: Lab, trial_id: int) -> dict[str, Any]:
