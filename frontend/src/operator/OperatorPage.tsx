@@ -90,7 +90,7 @@ function RobotQueuePage() {
           const atHand = trial?.campaign_id ?? campaigns[0]?.id;
           const showLast = shown && (last?.trial.id === shown.id || shown.campaign_id === atHand);
           // The trial just entered stays in the cache until the queue is read again: not shown as next.
-          const next = trial !== null && (last === null || last.trial.id !== trial.id || last.effect === "corrected" || last.effect === "recorded_only") ? trial : null;
+          const next = trial !== null && last?.trial.id !== trial.id ? trial : null;
           return (
             <>
               <h1>{robot.name}</h1>
