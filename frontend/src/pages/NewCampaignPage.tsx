@@ -28,8 +28,11 @@ function useStartingForm(fromId: number | null) {
     const best = [...runs].sort((a, b) => (b.best_fitness ?? -Infinity) - (a.best_fitness ?? -Infinity))[0];
     return branchForm(formFromSpec(campaign.spec), campaign.name, best?.best_values ?? {}, Object.keys(best?.frozen ?? {}));
   }, [parent.data]);
+  // One form object per fetched spec: the editor resets to `initial` when it changes, so a re-render
+  // must not hand it a new (equal) object and wipe what was typed.
+  const fromDefaults = useMemo(() => defaults.data && formFromSpec(defaults.data), [defaults.data]);
   if (fromId !== null) return { form: branched, error: parent.error, retry: parent.refetch };
-  return { form: defaults.data && formFromSpec(defaults.data), error: defaults.error, retry: defaults.refetch };
+  return { form: fromDefaults, error: defaults.error, retry: defaults.refetch };
 }
 
 export function NewCampaignPage() {
