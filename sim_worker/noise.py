@@ -13,6 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from sim_worker.robot import NAO
+from sim_worker.servo import DAMPING_RATIO_RANGE, TIME_CONSTANT_RANGE_S, JointResponse
 from sim_worker.tasks import NoiseLevel
 
 FloatArray = npt.NDArray[np.float64]
@@ -27,6 +29,7 @@ class NoiseSpread:
     initial_position_sd_m: float
     friction_range: tuple[float, float] | None  # uniform draw of the sliding friction (None: fixed)
     floor_tilt_sd_rad: float  # the floor's slope, about each horizontal axis
+    servo_range: bool = False  # each leg joint's response drawn inside the evidence's range
 
 
 NOISE_LEVELS: dict[NoiseLevel, NoiseSpread] = {
@@ -35,8 +38,11 @@ NOISE_LEVELS: dict[NoiseLevel, NoiseSpread] = {
     # the paper's simulator: an exact robot placed by hand to within a millimetre and 0.1 degree
     "sim": NoiseSpread(0.0, math.radians(0.1), 0.001, None, 0.0),
     # a lab robot: joint calibration to 0.5 degree, placement to 1 degree and 5 mm, a floor whose
-    # friction lies anywhere from smooth lino to carpet and that slopes by about 0.3 degree
-    "real": NoiseSpread(math.radians(0.5), math.radians(1.0), 0.005, (0.6, 1.0), math.radians(0.3)),
+    # friction lies anywhere from smooth lino to carpet and that slopes by about 0.3 degree, and
+    # each leg servo's response anywhere in the range of B-Human's fits of a real NAO's joints
+    "real": NoiseSpread(
+        math.radians(0.5), math.radians(1.0), 0.005, (0.6, 1.0), math.radians(0.3), True
+    ),
 }
 
 
@@ -49,10 +55,13 @@ class Variation:
     initial_position_m: tuple[float, float]
     friction: float | None  # None: the model's own
     gravity_m_per_s2: tuple[float, float, float] | None  # None: a level floor
+    servo_responses: dict[str, JointResponse] | None = None  # by leg joint; None: the fit's
 
     @property
     def changes_model(self) -> bool:
-        return self.friction is not None or self.gravity_m_per_s2 is not None
+        return any(
+            x is not None for x in (self.friction, self.gravity_m_per_s2, self.servo_responses)
+        )
 
 
 def draw_variation(level: NoiseLevel, seed: int, n_actuators: int) -> Variation:
@@ -73,4 +82,16 @@ def draw_variation(level: NoiseLevel, seed: int, n_actuators: int) -> Variation:
         g = 9.81
         gx, gy = g * math.sin(tilt[0]), g * math.sin(tilt[1])
         gravity = (gx, gy, -math.sqrt(g * g - gx * gx - gy * gy))
-    return Variation(offsets, heading, (float(position[0]), float(position[1])), friction, gravity)
+    responses = None
+    if spread.servo_range:  # drawn last: the other sources keep their draws
+        draws = rng.uniform(size=(len(NAO.leg_joints), 2))
+        responses = {
+            joint: JointResponse(_within(TIME_CONSTANT_RANGE_S, t), _within(DAMPING_RATIO_RANGE, d))
+            for joint, (t, d) in zip(NAO.leg_joints, draws, strict=True)
+        }
+    position_m = (float(position[0]), float(position[1]))
+    return Variation(offsets, heading, position_m, friction, gravity, responses)
+
+
+def _within(bounds: tuple[float, float], share: float) -> float:
+    return bounds[0] + (bounds[1] - bounds[0]) * float(share)

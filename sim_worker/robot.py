@@ -57,10 +57,15 @@ class Drive:
         """Rotor inertia reflected through the gears."""
         return self.motor.rotor_inertia_kg_m2 * self.gear_ratio**2
 
-    @property
-    def servo_kp_n_m_per_rad(self) -> float:
-        """The stiffest P gain that the back-EMF still damps critically on the reflected rotor."""
-        return self.back_emf_damping_n_m_s**2 / (4.0 * self.armature_kg_m2)
+
+
+@dataclass(frozen=True)
+class Servo:
+    """The motor board's position law, ``u = kp (target - q) - kv qdot``, clipped at the stall
+    torque (full voltage); the back-EMF damping acts on top (the torque-speed line)."""
+
+    kp_n_m_per_rad: float
+    kv_n_m_s_per_rad: float
 
 
 # [DS] Aldebaran NAO H25 V3.3 motors page; rotor inertias [EST] (sim_worker/model/README.md)
@@ -71,6 +76,16 @@ LEG_A = Drive(RE_MAX_24, 201.3, GEAR_EFFICIENCY)
 LEG_B = Drive(RE_MAX_24, 130.85, GEAR_EFFICIENCY)
 ARM_A = Drive(RE_MAX_17, 150.27, GEAR_EFFICIENCY)
 ARM_B = Drive(RE_MAX_17, 173.22, GEAR_EFFICIENCY)
+# The boards' position law, fitted on the rig of sim_worker/servo.py to B-Human's measured joint
+# response of the real NAO [BH] (bench/servo_fit.py; docs/nao-model.md): ratio A on LHipRoll,
+# ratio B on LKneePitch; the arms' drives take the same closed-loop time constant [EST].
+LEG_A_SERVO = Servo(74.82, 0.3646)
+LEG_B_SERVO = Servo(29.14, 0.04098)
+ARM_A_SERVO = Servo(87.97, 2.208)
+ARM_B_SERVO = Servo(422.1, 4.611)
+# [DCM] the NAO's Device Communication Manager writes joint targets to the boards once a cycle
+# (10 ms on NAO V4 and later; B-Human's fit [BH] runs on the same 10 ms frame)
+DCM_CYCLE_S = 0.01
 
 
 @dataclass(frozen=True)
@@ -84,12 +99,22 @@ class Robot:
     floor_geom: str
     coupled_joints: tuple[tuple[str, str], ...]  # (follower, leader): one motor drives both
     drives: dict[str, Drive]  # by actuated joint (= actuator) name
+    servos: dict[str, Servo]  # by actuated joint: the board's position law
     leg_joints: tuple[str, ...]
+    dcm_cycle_s: float  # a joint target is held this long (the controller's cycle)
 
 
 _LEG_DRIVES = {"HipYawPitch": LEG_A, "HipRoll": LEG_A, "HipPitch": LEG_B, "KneePitch": LEG_B}
 _LEG_DRIVES |= {"AnklePitch": LEG_B, "AnkleRoll": LEG_A}
 _ARM_DRIVES = {"ShoulderPitch": ARM_A, "ShoulderRoll": ARM_B, "ElbowYaw": ARM_A, "ElbowRoll": ARM_B}
+_SERVOS = {LEG_A: LEG_A_SERVO, LEG_B: LEG_B_SERVO, ARM_A: ARM_A_SERVO, ARM_B: ARM_B_SERVO}
+
+_DRIVES = {
+    "HeadYaw": ARM_A,
+    "HeadPitch": ARM_B,
+    **{f"{s}{j}": d for s in "LR" for j, d in _ARM_DRIVES.items()},
+    **{f"{s}{j}": d for s in "LR" for j, d in _LEG_DRIVES.items() if f"{s}{j}" != "RHipYawPitch"},
+}
 
 NAO = Robot(
     name="stridelab-nao",
@@ -98,17 +123,9 @@ NAO = Robot(
     sole_geoms=("l_sole", "r_sole"),
     floor_geom="floor",
     coupled_joints=(("RHipYawPitch", "LHipYawPitch"),),
-    drives={
-        "HeadYaw": ARM_A,
-        "HeadPitch": ARM_B,
-        **{f"{s}{j}": d for s in "LR" for j, d in _ARM_DRIVES.items()},
-        **{
-            f"{s}{j}": d
-            for s in "LR"
-            for j, d in _LEG_DRIVES.items()
-            if f"{s}{j}" != "RHipYawPitch"
-        },
-    },
+    drives=_DRIVES,
+    servos={name: _SERVOS[drive] for name, drive in _DRIVES.items()},
     leg_joints=tuple(f"{s}{j}" for s in "LR" for j in _LEG_DRIVES if f"{s}{j}" != "RHipYawPitch"),
+    dcm_cycle_s=DCM_CYCLE_S,
 )
 ROBOTS: dict[str, Robot] = {NAO.name: NAO}

@@ -19,6 +19,7 @@ from sim_worker.model import actuator_names, hinge_joint_names, model_hash, mode
 from sim_worker.noise import Variation, draw_variation
 from sim_worker.recording import Recording
 from sim_worker.robot import NAO
+from sim_worker.servo import held, servo_for_response, set_servo
 from sim_worker.tasks import Task
 
 FloatArray = npt.NDArray[np.float64]
@@ -50,8 +51,9 @@ class Rollout:
 def control_sequence(
     model: mujoco.MjModel, params: Mapping[str, float], command: tuple[float, float], n_steps: int
 ) -> FloatArray:
-    """Joint targets per physics step for the gait command (v, omega), shape (n_steps, nu)."""
-    time_s = (np.arange(n_steps) + 1) * model.opt.timestep
+    """Joint targets per physics step for the gait command (v, omega), shape (n_steps, nu): each
+    held for the controller's cycle (the DCM updates a target once every ``NAO.dcm_cycle_s``)."""
+    time_s = held((np.arange(n_steps) + 1) * model.opt.timestep, NAO.dcm_cycle_s)
     targets = joint_targets(params, command[0], command[1], time_s)
     return np.stack([targets[name] for name in actuator_names(model)], axis=-1)
 
@@ -146,7 +148,7 @@ def trial_model(
     friction: float | None, variation: Variation, base: mujoco.MjModel | None = None
 ) -> mujoco.MjModel:
     """The model one trial walks: ``base`` (else the scene) with the given friction, else the
-    variation's friction and floor slope."""
+    variation's friction, and the variation's floor slope and leg servos."""
     model = model_with_friction(friction) if base is None else base
     if not variation.changes_model and (base is None or friction is None):
         return model
@@ -156,6 +158,8 @@ def trial_model(
         varied.geom_friction[:, 0] = chosen
     if variation.gravity_m_per_s2 is not None:
         varied.opt.gravity[:] = variation.gravity_m_per_s2
+    for joint, response in (variation.servo_responses or {}).items():
+        set_servo(varied, [varied.actuator(joint).id], servo_for_response(joint, response))
     return varied
 
 

@@ -2,7 +2,8 @@
   StrideLab NAO: the robot alone (the floor and light are in scene.xml). A datasheet in MJCF, written
   from public figures; no third-party model or mesh is copied. Every number's source is in README.md
   beside this file: [DS] the Aldebaran NAO H25 V3.3 documentation (link offsets, masses, joint ranges,
-  motors and gear ratios), [EST] an estimate
+  motors and gear ratios), [BH] B-Human's measured joint response of the real NAO (the servo law),
+  [EST] an estimate
   with its reasoning in README.md. SI units; angles in radians.
   Frames: x forward, y left, z up; at zero angles the legs hang straight and the arms point forward.
 -->
@@ -22,34 +23,36 @@
         forcerange = eta * N * stall torque            (the motor at full voltage, at rest)
         damping    = forcerange / no-load joint speed  (the back-EMF: torque falls to 0 at no-load speed)
         armature   = rotor inertia * N^2               (the rotor as seen at the joint)
-        kp         = damping^2 / (4 armature)          (the stiffest P gain the back-EMF damps critically)
-      so that the joint torque is clip(kp (target - q), +-forcerange) - damping * qdot: the motor's
-      torque-speed line once the servo saturates. eta = 0.9^3 = 0.729 [EST: README.md]. Derivations of each figure
-      in README.md; sim_worker/robot.py holds the same datasheet and tests/sim/test_model.py checks that
-      the two agree.
+        kp, kv     = the boards' position law, fitted to B-Human's measured joint response of the
+                     real NAO [BH] on the rig of sim_worker/servo.py (bench/servo_fit.py)
+      so that the joint torque is clip(kp (target - q) - kv qdot, +-forcerange) - damping * qdot:
+      the motor's torque-speed line once the servo saturates. eta = 0.9^3 = 0.729 [EST: README.md].
+      Targets are held for the DCM's 10 ms cycle (sim_worker/trial.py). Derivations of each figure
+      in README.md; sim_worker/robot.py holds the same datasheet and tests/sim/test_model.py checks
+      that the two agree.
     -->
     <!-- RE-max 24 [DS] (stall 59.5 mN m, 8,000 rpm; rotor 4.0 g cm^2 [EST]), ratio A 201.3 [DS]:
          stall 8.731 N m, no-load 4.162 rad/s, armature 0.01621 kg m^2, continuous 1.805 N m -->
     <default class="leg_a">
       <joint damping="2.098" armature="0.016209"/>
-      <position kp="67.89" forcerange="-8.731 8.731"/>
+      <position kp="74.82" kv="0.3646" forcerange="-8.731 8.731"/>
     </default>
     <!-- RE-max 24, ratio B 130.85 [DS]: stall 5.676 N m, no-load 6.402 rad/s, armature 0.006849 kg m^2,
          continuous 1.173 N m -->
     <default class="leg_b">
       <joint damping="0.88649" armature="0.0068487"/>
-      <position kp="28.69" forcerange="-5.676 5.676"/>
+      <position kp="29.14" kv="0.04098" forcerange="-5.676 5.676"/>
     </default>
     <!-- RE-max 17 [DS] (stall 15.1 mN m, 11,900 rpm; rotor 0.86 g cm^2 [EST]), ratio A 150.27 [DS]:
          stall 1.654 N m, no-load 8.293 rad/s, armature 0.001942 kg m^2 -->
     <default class="arm_a">
       <joint damping="0.19947" armature="0.001942"/>
-      <position kp="5.122" forcerange="-1.654 1.654"/>
+      <position kp="87.97" kv="2.208" forcerange="-1.654 1.654"/>
     </default>
     <!-- RE-max 17, ratio B 173.22 [DS]: stall 1.907 N m, no-load 7.194 rad/s, armature 0.00258 kg m^2 -->
     <default class="arm_b">
       <joint damping="0.26505" armature="0.0025804"/>
-      <position kp="6.806" forcerange="-1.907 1.907"/>
+      <position kp="422.1" kv="4.611" forcerange="-1.907 1.907"/>
     </default>
     <!-- the right HipYawPitch has no motor of its own: it follows the left one (equality below) -->
     <default class="follower">

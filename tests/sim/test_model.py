@@ -10,7 +10,15 @@ import pytest
 
 from sim_worker.model import load_model, mjcf_hash, model_hash, robot_for, scene_path
 from sim_worker.recording import recording_model_name
-from sim_worker.robot import NAO
+from sim_worker.robot import NAO, Servo
+from sim_worker.servo import (
+    EVIDENCE,
+    TIME_CONSTANT_RANGE_S,
+    JointResponse,
+    fit_error,
+    rig_model,
+    servo_for_response,
+)
 from sim_worker.tasks import Task
 from sim_worker.trial import run_trial
 
@@ -27,7 +35,9 @@ def test_every_drive_in_the_mjcf_is_the_descriptor_s_motor_and_gears() -> None:
         )
         assert model.dof_damping[dof] == pytest.approx(drive.back_emf_damping_n_m_s, rel=1e-3)
         assert model.dof_armature[dof] == pytest.approx(drive.armature_kg_m2, rel=1e-3)
-        assert actuator.gainprm[0] == pytest.approx(drive.servo_kp_n_m_per_rad, rel=1e-3)
+        servo = NAO.servos[name]
+        assert actuator.gainprm[0] == pytest.approx(servo.kp_n_m_per_rad, rel=1e-3)
+        assert -actuator.biasprm[2] == pytest.approx(servo.kv_n_m_s_per_rad, rel=1e-3)
         # the torque-speed line: zero torque at the no-load speed
         speed = drive.stall_torque_n_m / model.dof_damping[dof]
         assert speed == pytest.approx(drive.no_load_speed_rad_per_s, rel=1e-3)
@@ -35,6 +45,36 @@ def test_every_drive_in_the_mjcf_is_the_descriptor_s_motor_and_gears() -> None:
         dof = model.joint(follower).dofadr[0]
         assert model.dof_armature[dof] == model.dof_damping[dof] == 0.0  # driven by the leader
         assert leader in NAO.drives and follower not in NAO.drives
+
+
+# The pooled RMS residuals bench/servo_fit.py reports for the fitted gains (docs/nao-model.md).
+FIT_RESIDUAL_RAD = {"LHipRoll": 0.0079, "LKneePitch": 0.0076}
+
+
+@pytest.mark.parametrize("joint", sorted(FIT_RESIDUAL_RAD))
+def test_the_leg_servos_answer_a_step_and_the_gait_as_the_real_nao_s_joints(joint: str) -> None:
+    """The model's own gains reproduce B-Human's measured response of this joint to within the
+    fit's residual, and they are the fit: a 20 % softer or stiffer servo, or more or less
+    velocity feedback, answers worse."""
+    model = rig_model()
+    own = NAO.servos[joint]
+    error = fit_error(joint, own, model)
+    assert error <= FIT_RESIDUAL_RAD[joint] * 1.02
+    for kp, kv in ((1.2, 1.0), (0.8, 1.0), (1.0, 2.0), (1.0, 0.5)):
+        other = Servo(own.kp_n_m_per_rad * kp, own.kv_n_m_s_per_rad * kv + 0.02 * (kv - 1))
+        assert fit_error(joint, other, model) > error
+
+
+def test_the_servo_range_spans_the_evidence_and_scales_the_fit() -> None:
+    """The `real` level's servo range is the evidence's; its middle is near the fit."""
+    low, high = TIME_CONSTANT_RANGE_S
+    assert low == min(e.time_constant_s for e in EVIDENCE.values()) < high
+    fitted = EVIDENCE["LKneePitch"]
+    same = servo_for_response("LKneePitch", fitted)
+    assert same.kp_n_m_per_rad == pytest.approx(NAO.servos["LKneePitch"].kp_n_m_per_rad)
+    assert same.kv_n_m_s_per_rad == pytest.approx(NAO.servos["LKneePitch"].kv_n_m_s_per_rad)
+    slower = servo_for_response("LKneePitch", JointResponse(high, fitted.damping_ratio))
+    assert slower.kp_n_m_per_rad < NAO.servos["LKneePitch"].kp_n_m_per_rad
 
 
 def test_robot_and_scene_are_separate_files_with_a_readme_and_changelog() -> None:
