@@ -6,9 +6,8 @@ On the rig of sim_worker/servo.py (the robot hung by its torso, the other joints
 pose), one joint per leg drive class (LHipRoll for ratio A, LKneePitch for ratio B) answers a
 0.2 rad step and the gait's own targets (0X, 2 s after its ramp-in); a coarse log grid then a
 shrinking pattern search minimise the pooled RMS error against B-Human's fitted response of that
-joint [BH]. The arm classes are fitted the same way on LShoulderPitch / LShoulderRoll against the
-median of the leg joints' evidence (no arm evidence exists). Prints the fitted gains and residuals;
-the figure shows both responses of both leg joints and the residual.
+joint [BH]. Prints the fitted gains and residuals; the figure shows both responses of both joints
+and the residual. (The arms have no measured response: sim_worker/robot.py's board_servo.)
 """
 
 from __future__ import annotations
@@ -17,22 +16,11 @@ import argparse
 import json
 import math
 from pathlib import Path
-from statistics import median
 
-from sim_worker.servo import EVIDENCE, JointResponse, fit_error, rig_model, rig_runs
 from sim_worker.robot import Servo
+from sim_worker.servo import fit_error, rig_model, rig_runs
 
-ARM_EVIDENCE = JointResponse(
-    median(e.time_constant_s for e in EVIDENCE.values()),
-    median(e.damping_ratio for e in EVIDENCE.values()),
-    math.inf,  # the arm fit keeps the datasheet's own speed limit (the torque-speed line)
-)
-FITS = {
-    "leg_a": "LHipRoll",
-    "leg_b": "LKneePitch",
-    "arm_a": "LShoulderPitch",
-    "arm_b": "LShoulderRoll",
-}
+FITS = {"leg_a": "LHipRoll", "leg_b": "LKneePitch"}
 
 
 def fit(joint: str) -> tuple[Servo, float]:
@@ -49,7 +37,9 @@ def fit(joint: str) -> tuple[Servo, float]:
         improved = False
         for dkp, dkv in ((1, 0), (-1, 0), (0, 1), (0, -1)):
             kp = servo.kp_n_m_per_rad * math.exp(dkp * step_kp)
-            kv = max(0.0, servo.kv_n_m_s_per_rad + dkv * step_kv * max(servo.kv_n_m_s_per_rad, 0.05))
+            kv = max(
+                0.0, servo.kv_n_m_s_per_rad + dkv * step_kv * max(servo.kv_n_m_s_per_rad, 0.05)
+            )
             trial = fit_error(joint, Servo(kp, kv), model)
             if trial < error:
                 error, servo, improved = trial, Servo(kp, kv), True
@@ -92,8 +82,6 @@ def main() -> None:
     args = parser.parse_args()
     fitted, report = {}, {}
     for cls, joint in FITS.items():
-        if cls.startswith("arm"):
-            EVIDENCE[joint] = ARM_EVIDENCE
         servo, error = fit(joint)
         fitted[cls] = servo
         runs = rig_runs(joint, servo)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from typing import Annotated
+from typing import Annotated, Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -20,8 +20,14 @@ MAX_WEIGHT = 1e6  # large enough for any sane scale, small enough to keep F fini
 Weight = Annotated[float, Field(ge=0, le=MAX_WEIGHT, allow_inf_nan=False)]
 
 
+# "paper": eq. (6), the reproduction's. "robot-safe": eq. (6) for a walk that does not fall, less
+# what it costs the drives and the feet; a fall scores 0 (docs/fitness.md).
+FitnessName = Literal["paper", "robot-safe"]
+
+
 class FitnessWeights(BaseModel):
-    """Eq. (6): F = lambda_L L + lambda_P P (lambda_L per second, since L is in seconds)."""
+    """Eq. (6): F = lambda_L L + lambda_P P (lambda_L per second, since L is in seconds), and which
+    fitness scores with them."""
 
     model_config = ConfigDict(
         frozen=True, extra="forbid", json_schema_serialization_defaults_required=True
@@ -29,9 +35,34 @@ class FitnessWeights(BaseModel):
 
     lambda_L: Weight = 0.1
     lambda_P: Weight = 1.0
+    fitness: FitnessName = Field(
+        default="paper", description="paper: eq. (6); robot-safe: a fall fails, drives cost"
+    )
 
 
 DEFAULT_WEIGHTS = FitnessWeights()
+
+# robot-safe's costs, fixed before any run (docs/fitness.md): F loses COST_PER_SHARE_AT_LIMIT per
+# unit share of the walk with some leg servo at its torque limit, COST_PER_RMS_OVER_RATING per unit
+# of each leg joint's RMS torque over its continuous rating (summed over the joints above it), and
+# up to COST_OF_NO_CLEARANCE as the median swing clearance falls from CLEARANCE_FLOOR_M to 0.
+COST_PER_SHARE_AT_LIMIT = 10.0
+COST_PER_RMS_OVER_RATING = 5.0
+COST_OF_NO_CLEARANCE = 2.0
+CLEARANCE_FLOOR_M = 0.010  # half the NAO walk's default StepHeight (0.02 m, NAOqi)
+
+
+def drive_cost(
+    share_at_limit: float, rms_over_rating: list[float], median_clearance_m: float
+) -> float:
+    """robot-safe's cost of a walk (>= 0)."""
+    over = sum(max(0.0, r - 1.0) for r in rms_over_rating)
+    shortfall = max(0.0, 1.0 - median_clearance_m / CLEARANCE_FLOOR_M)
+    return (
+        COST_PER_SHARE_AT_LIMIT * share_at_limit
+        + COST_PER_RMS_OVER_RATING * over
+        + COST_OF_NO_CLEARANCE * min(shortfall, 1.0)
+    )
 
 
 class TrialMetrics(BaseModel):
@@ -48,6 +79,8 @@ class TrialMetrics(BaseModel):
     turned_rad: float
     sim_time_s: float
     wall_time_s: float
+    fitness_name: FitnessName = "paper"  # which fitness scored (walks stored before: the paper's)
+    drive_cost: float | None = None  # robot-safe's cost (null for the paper's fitness)
 
 
 def path_tangent_and_distance(task: Task, xy_m: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -93,14 +126,21 @@ def score(
     fall_time_s: float | None,
     weights: FitnessWeights,
     wall_time_s: float,
+    cost: float | None = None,
 ) -> TrialMetrics:
-    """Metrics at the end of the walk or at the fall (which earns P pro rata of the time walked)."""
+    """Metrics at the end of the walk or at the fall. The paper's fitness credits a fall P pro
+    rata of the time walked; robot-safe (``cost`` given) scores a fall 0 and a walk F - cost."""
     d_re, e, mean_error, scale = path_progress(task, com_xy_m, turned_rad)
     nominal_speed = task.speed if task.kind != "turn" else abs(task.omega) * TURN_REFERENCE_RADIUS_M
     walked_s = task.duration_s if fall_time_s is None else fall_time_s
     length = d_re / nominal_speed
     precision = 1.0 - e / scale
     credited = precision * walked_s / task.duration_s
+    fitness = weights.lambda_L * length + weights.lambda_P * credited
+    if weights.fitness == "robot-safe":
+        if cost is None:
+            raise ValueError("robot-safe needs the walk's drive cost")
+        fitness = 0.0 if fall_time_s is not None else fitness - cost
     return TrialMetrics(
         fell=fall_time_s is not None,
         fall_time_s=fall_time_s,
@@ -109,8 +149,10 @@ def score(
         mean_path_error_m=mean_error,
         L=length,
         P=precision,
-        fitness=weights.lambda_L * length + weights.lambda_P * credited,
+        fitness=fitness,
         turned_rad=turned_rad,
         sim_time_s=walked_s,
         wall_time_s=wall_time_s,
+        fitness_name=weights.fitness,
+        drive_cost=cost if weights.fitness == "robot-safe" else None,
     )

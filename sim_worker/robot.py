@@ -58,7 +58,6 @@ class Drive:
         return self.motor.rotor_inertia_kg_m2 * self.gear_ratio**2
 
 
-
 @dataclass(frozen=True)
 class Servo:
     """The motor board's position law, ``u = kp (target - q) - kv qdot``, clipped at the stall
@@ -78,11 +77,22 @@ ARM_A = Drive(RE_MAX_17, 150.27, GEAR_EFFICIENCY)
 ARM_B = Drive(RE_MAX_17, 173.22, GEAR_EFFICIENCY)
 # The boards' position law, fitted on the rig of sim_worker/servo.py to B-Human's measured joint
 # response of the real NAO [BH] (bench/servo_fit.py; docs/nao-model.md): ratio A on LHipRoll,
-# ratio B on LKneePitch; the arms' drives take the same closed-loop time constant [EST].
+# ratio B on LKneePitch.
 LEG_A_SERVO = Servo(74.82, 0.3646)
 LEG_B_SERVO = Servo(29.14, 0.04098)
-ARM_A_SERVO = Servo(87.97, 2.208)
-ARM_B_SERVO = Servo(422.1, 4.611)
+
+
+def board_servo(drive: Drive) -> Servo:
+    """[EST] The arm and head drives (no measured response exists): the same boards' law in board
+    units, the leg fits' mean gain per unit of stall torque (full duty), times this drive's."""
+    fits = ((LEG_A, LEG_A_SERVO), (LEG_B, LEG_B_SERVO))
+    kp = sum(s.kp_n_m_per_rad / d.stall_torque_n_m for d, s in fits) / len(fits)
+    kv = sum(s.kv_n_m_s_per_rad / d.stall_torque_n_m for d, s in fits) / len(fits)
+    return Servo(kp * drive.stall_torque_n_m, kv * drive.stall_torque_n_m)
+
+
+ARM_A_SERVO = board_servo(ARM_A)
+ARM_B_SERVO = board_servo(ARM_B)
 # [DCM] the NAO's Device Communication Manager writes joint targets to the boards once a cycle
 # (10 ms on NAO V4 and later; B-Human's fit [BH] runs on the same 10 ms frame)
 DCM_CYCLE_S = 0.01

@@ -78,9 +78,7 @@ def servo_for_response(joint: str, response: JointResponse) -> Servo:
     ratio = fitted.time_constant_s / response.time_constant_s
     damping = drive.back_emf_damping_n_m_s + servo.kv_n_m_s_per_rad
     scaled = damping * response.damping_ratio / fitted.damping_ratio * ratio
-    return Servo(
-        servo.kp_n_m_per_rad * ratio**2, max(0.0, scaled - drive.back_emf_damping_n_m_s)
-    )
+    return Servo(servo.kp_n_m_per_rad * ratio**2, max(0.0, scaled - drive.back_emf_damping_n_m_s))
 
 
 def pt2_response(

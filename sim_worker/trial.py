@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
 import time
 from collections.abc import Mapping
@@ -14,13 +15,20 @@ import numpy.typing as npt
 from mujoco import rollout
 
 from sim_worker.gait import joint_targets, resolve_parameters
-from sim_worker.metrics import DEFAULT_WEIGHTS, FitnessWeights, TrialMetrics, score
+from sim_worker.metrics import DEFAULT_WEIGHTS, FitnessWeights, TrialMetrics, drive_cost, score
 from sim_worker.model import actuator_names, hinge_joint_names, model_hash, model_with_friction
 from sim_worker.noise import Variation, draw_variation
 from sim_worker.recording import Recording
 from sim_worker.robot import NAO
 from sim_worker.servo import held, servo_for_response, set_servo
 from sim_worker.tasks import Task
+from sim_worker.walk_load import (
+    LegLoad,
+    leg_load,
+    load_summary,
+    median_clearance_m,
+    swing_clearances_m,
+)
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -46,6 +54,7 @@ class Rollout:
     qpos: FloatArray  # (n_frames, nq)
     com_xy_m: FloatArray  # (n_frames, 2)
     fall_frame: int | None
+    leg: LegLoad  # per physics step stepped (up to where the simulation stopped)
 
 
 def control_sequence(
@@ -105,6 +114,7 @@ def simulate(model: mujoco.MjModel, state: FloatArray, ctrl: FloatArray) -> Roll
     start = 0
     states = np.empty((1, chunk, state.size))
     sensors = np.empty((1, chunk, model.nsensordata))
+    loads = []
     while start < stop_step:
         end = min(start + chunk, stop_step)
         if end - start < chunk:
@@ -120,6 +130,8 @@ def simulate(model: mujoco.MjModel, state: FloatArray, ctrl: FloatArray) -> Roll
             skip_checks=True,
             nstep=end - start,
         )
+        pre_states = np.concatenate([state[None], states[0, :-1]])
+        loads.append(leg_load(model, pre_states, ctrl[start:end]))
         state = states[0, -1].copy()
         picked = slice(stride - 1, None, stride)
         frames_qpos.append(states[0, picked, qpos_slice].copy())  # the buffers are reused
@@ -133,8 +145,17 @@ def simulate(model: mujoco.MjModel, state: FloatArray, ctrl: FloatArray) -> Roll
                 )
         start = end
     n_frames = stop_step // stride + 1  # the last chunk may have run past the stop
+    leg = LegLoad(
+        *(
+            np.concatenate([getattr(load, f.name) for load in loads])[:stop_step]
+            for f in dataclasses.fields(LegLoad)
+        )
+    )
     return Rollout(
-        np.concatenate(frames_qpos)[:n_frames], np.concatenate(frames_com)[:n_frames], fall_frame
+        np.concatenate(frames_qpos)[:n_frames],
+        np.concatenate(frames_com)[:n_frames],
+        fall_frame,
+        leg,
     )
 
 
@@ -170,6 +191,7 @@ class TrialSetup:
     model: mujoco.MjModel
     start: FloatArray
     ctrl: FloatArray  # (n_steps, nu) joint targets, the variation's servo offsets included
+    resolved: Mapping[str, float]  # the parameter set walked
 
 
 def setup_trial(
@@ -189,7 +211,20 @@ def setup_trial(
     start = initial_state(
         model, ctrl[0], variation.initial_heading_rad, variation.initial_position_m
     )
-    return TrialSetup(model, start, ctrl)
+    return TrialSetup(model, start, ctrl, resolved)
+
+
+def walk_cost(setup: TrialSetup, walk: Rollout, end: int, left_first: bool) -> float:
+    """robot-safe's cost of ``walk`` up to recording frame ``end`` (its fall, else its end)."""
+    stride = round(1.0 / (RECORDING_RATE_HZ * setup.model.opt.timestep))
+    load = load_summary(walk.leg, end * stride)
+    time_s = np.arange(1, end + 1) / RECORDING_RATE_HZ
+    frames = walk.qpos[1 : end + 1]
+    ss_ratio = setup.resolved["ss_ratio"]
+    clearances = swing_clearances_m(setup.model, frames, time_s, ss_ratio, left_first)
+    return drive_cost(
+        load.share_any_at_limit, list(load.rms_over_rating), median_clearance_m(clearances)
+    )
 
 
 def trial_meta(seed: int, task: Task, friction: float | None) -> dict[str, str | float | int]:
@@ -224,6 +259,9 @@ def run_trial(
     end = walk.fall_frame if walk.fall_frame is not None else len(walk.qpos) - 1
     fall_time = None if walk.fall_frame is None else walk.fall_frame / RECORDING_RATE_HZ
     yaw = heading(walk.qpos)
+    cost = None
+    if weights.fitness == "robot-safe":
+        cost = walk_cost(setup, walk, end, task.gait_command(setup.resolved["X_tot"])[1] >= 0.0)
     metrics = score(
         task,
         com_xy_m=walk.com_xy_m[: end + 1],
@@ -231,6 +269,7 @@ def run_trial(
         fall_time_s=fall_time,
         weights=weights,
         wall_time_s=time.perf_counter() - started,
+        cost=cost,
     )
     recording = Recording(
         rate_hz=RECORDING_RATE_HZ,

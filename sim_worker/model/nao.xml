@@ -47,12 +47,12 @@
          stall 1.654 N m, no-load 8.293 rad/s, armature 0.001942 kg m^2 -->
     <default class="arm_a">
       <joint damping="0.19947" armature="0.001942"/>
-      <position kp="87.97" kv="2.208" forcerange="-1.654 1.654"/>
+      <position kp="11.334" kv="0.040508" forcerange="-1.654 1.654"/>
     </default>
     <!-- RE-max 17, ratio B 173.22 [DS]: stall 1.907 N m, no-load 7.194 rad/s, armature 0.00258 kg m^2 -->
     <default class="arm_b">
       <joint damping="0.26505" armature="0.0025804"/>
-      <position kp="422.1" kv="4.611" forcerange="-1.907 1.907"/>
+      <position kp="13.065" kv="0.046695" forcerange="-1.907 1.907"/>
     </default>
     <!-- the right HipYawPitch has no motor of its own: it follows the left one (equality below) -->
     <default class="follower">

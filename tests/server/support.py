@@ -51,6 +51,8 @@ def metrics(fitness: float = 1.0, **overrides: Any) -> dict[str, Any]:
         "turned_rad": 0.0,
         "sim_time_s": 2.0,
         "wall_time_s": 0.5,
+        "fitness_name": "paper",
+        "drive_cost": None,
     }
     return {**fields, **overrides}
 

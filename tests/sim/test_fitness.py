@@ -9,7 +9,15 @@ import numpy as np
 import pytest
 from pydantic import ValidationError
 
-from sim_worker.metrics import FitnessWeights, score
+from sim_worker.metrics import (
+    CLEARANCE_FLOOR_M,
+    COST_OF_NO_CLEARANCE,
+    COST_PER_RMS_OVER_RATING,
+    COST_PER_SHARE_AT_LIMIT,
+    FitnessWeights,
+    drive_cost,
+    score,
+)
 from sim_worker.tasks import MIN_RADIUS_M, Task
 from sim_worker.trial import run_trial
 
@@ -55,10 +63,19 @@ def test_d_re_is_signed_and_the_mean_path_error_is_the_mean_distance() -> None:
 
 
 def test_over_turning_does_not_pay_on_the_circle_or_on_the_line() -> None:
-    asked = run_trial({}, CIRCLE, seed=0).metrics
-    tighter = run_trial({}, CIRCLE.model_copy(update={"command_radius_m": 0.6}), seed=0).metrics
-    assert not asked.fell and not tighter.fell
-    assert tighter.fitness < asked.fitness
+    """Of the commanded radii, the one whose walk turns as much as it advances along the circle
+    scores best, and a command that makes the robot turn further than the path scores less (the
+    open-loop 0X under-turns, so the 1 m command is not the one that walks the 1 m circle)."""
+    walks = {
+        r: run_trial({}, CIRCLE.model_copy(update={"command_radius_m": r}), seed=0).metrics
+        for r in (1.0, 0.8, 0.6, 0.4)
+    }
+    assert not any(m.fell for m in walks.values())
+    turn_ratio = {r: m.turned_rad / (m.d_re_m / CIRCLE.radius) for r, m in walks.items()}
+    following = min(walks, key=lambda r: abs(turn_ratio[r] - 1.0))
+    assert walks[following].fitness == max(m.fitness for m in walks.values())
+    over = [r for r in walks if turn_ratio[r] > 1.1]
+    assert over and all(walks[r].fitness < walks[following].fitness for r in over)
     straight = run_trial({}, LINE, seed=0).metrics
     curved = run_trial({}, Task(kind="line", command_radius_m=2.0), seed=0).metrics
     assert curved.fitness < straight.fitness
@@ -89,3 +106,32 @@ def test_noise_levels_order_the_re_walk_spread() -> None:
     assert len(set(sim)) == 4
     assert float(np.std(sim)) <= 0.02 * float(np.mean(sim))
     assert float(np.std(real)) > float(np.std(sim))
+
+
+ROBOT_SAFE = FitnessWeights(fitness="robot-safe")
+
+
+def test_robot_safe_fails_a_fall_and_charges_what_the_walk_costs_the_drives() -> None:
+    """robot-safe: a fall scores 0 however far it got; a walk scores the paper's F less its cost,
+    and a walk that leaves its drives alone (0X) keeps the paper's F."""
+    falls = run_trial({"X_tot": 0.08}, LINE, seed=0, weights=ROBOT_SAFE).metrics
+    assert falls.fell and falls.d_re_m > 0.1 and falls.fitness == 0.0
+    assert run_trial({"X_tot": 0.08}, LINE, seed=0).metrics.fitness > 0.1  # the paper's credits it
+    paper = run_trial({}, CIRCLE, seed=0).metrics
+    safe = run_trial({}, CIRCLE, seed=0, weights=ROBOT_SAFE).metrics
+    assert (paper.fitness_name, safe.fitness_name) == ("paper", "robot-safe")
+    assert paper.drive_cost is None and safe.drive_cost == 0.0 and safe.fitness == paper.fitness
+    long_step = {"X_tot": 0.1, "X_sw0": -0.0575}  # at its box edge: drives past their ratings
+    hard = run_trial(long_step, CIRCLE, seed=0, weights=ROBOT_SAFE).metrics
+    hard_paper = run_trial(long_step, CIRCLE, seed=0).metrics
+    assert not hard.fell and hard.drive_cost is not None and hard.drive_cost > 1.0
+    assert hard.fitness == pytest.approx(hard_paper.fitness - hard.drive_cost)
+
+
+def test_the_drive_cost_is_the_stated_formula() -> None:
+    assert drive_cost(0.0, [0.9, 1.0], 0.02) == 0.0
+    assert drive_cost(0.1, [], 0.02) == pytest.approx(0.1 * COST_PER_SHARE_AT_LIMIT)
+    assert drive_cost(0.0, [1.2, 0.5, 1.1], 0.02) == pytest.approx(0.3 * COST_PER_RMS_OVER_RATING)
+    half = drive_cost(0.0, [], CLEARANCE_FLOOR_M / 2)
+    assert half == pytest.approx(COST_OF_NO_CLEARANCE / 2)
+    assert drive_cost(0.0, [], -0.01) == COST_OF_NO_CLEARANCE

@@ -98,8 +98,8 @@ BASE_SET = {
     "ss_ratio": 0.60, "X_tot": 0.040, "X_sw0": -0.0275, "X_ds": 0.005, "Z_st": 0.185,
     "Z_sw": 0.020, "Y_ft": 0.110, "Y_ss": 0.030, "Y_ds": 0.020, "K_R": 0.050, "K_S": 0.15,
 }  # fmt: skip
-FALLS_EARLY = BASE_SET | {"X_tot": 0.08}  # overstrides: falls after about 2.9 s
-FALLS_LATE = BASE_SET | {"K_R": 0.15}  # rolls the trunk too far: falls after about 12.5 s
+FALLS_EARLY = BASE_SET | {"X_tot": 0.08}  # overstrides: falls after about 3.2 s
+FALLS_LATE = BASE_SET | {"Y_ds": 0.04}  # sways too far: falls after about 6.9 s
 
 
 def test_falls_are_detected_and_a_late_fall_scores_better_than_an_early_one() -> None:
