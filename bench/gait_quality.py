@@ -10,8 +10,13 @@ e, mean path error, mean F, sd F / mean F) with the 20 s walks' diagnostics
 rate over --perturbations random changes of every parameter by up to +-5 % of its value and of its
 range (on the circle); falls over sole friction 0.5 to 1.2 and with the datasheet's stall torques
 (no gear losses) on every task; and the over-turning ratios F(commanded R 0.6 m, scored on 1 m) /
-F(commanded 1 m) and, on the line, F(commanded R 2 m) / F(straight). Trials run in a process
-pool, one per core.
+F(commanded 1 m) and, on the line, F(commanded R 2 m) / F(straight). Per set also: falls and F on
+the circle with every leg servo at each corner of the evidence's range (sim_worker/servo.py),
+falls at `real` noise over --seeds seeds, executed speed against X_tot / T_tot and footprint length
+against X_tot on the line, and each leg joint's torque-limit share, RMS torque over its continuous
+rating and peak speed over its no-load speed. --campaign-seed S first runs a fresh PG campaign
+(examples/paper-pg.yaml, seed S, --campaign-fitness) and evaluates its learned set ("learned").
+Trials run in a process pool, one per core.
 """
 
 from __future__ import annotations
@@ -31,12 +36,20 @@ import mujoco
 import numpy as np
 
 from sim_worker.diagnostics import walk_diagnostics
-from sim_worker.gait import GAIT_PARAMETERS, resolve_parameters
+from sim_worker.gait import GAIT_PARAMETERS, T_TOT_S, resolve_parameters
 from sim_worker.model import load_model
 from sim_worker.parameter_sets import PARAMETER_SETS
-from sim_worker.robot import GEAR_EFFICIENCY
+from sim_worker.robot import GEAR_EFFICIENCY, NAO
+from sim_worker.servo import (
+    DAMPING_RATIO_RANGE,
+    TIME_CONSTANT_RANGE_S,
+    JointResponse,
+    servo_for_response,
+    set_servo,
+)
 from sim_worker.tasks import NoiseLevel, Task
-from sim_worker.trial import run_trial, setup_trial
+from sim_worker.trial import RECORDING_RATE_HZ, run_trial, setup_trial, simulate
+from sim_worker.walk_load import footprints_x_m
 
 TASKS: dict[str, Task] = {
     "circle+1m": Task(kind="circle", radius_m=1.0),
@@ -57,17 +70,60 @@ def stall_model() -> mujoco.MjModel:
     return model
 
 
+SERVO_CORNERS = {
+    f"T{t * 1e3:.1f}ms_D{d:.2f}": (t, d) for t in TIME_CONSTANT_RANGE_S for d in DAMPING_RATIO_RANGE
+}
+
+
+@cache
+def servo_model(corner: str) -> mujoco.MjModel:
+    """The scene with every leg servo at one corner of the evidence's range."""
+    time_constant, damping = SERVO_CORNERS[corner]
+    model = copy.deepcopy(load_model())
+    for joint in NAO.leg_joints:
+        servo = servo_for_response(joint, JointResponse(time_constant, damping))
+        set_servo(model, [model.actuator(joint).id], servo)
+    return model
+
+
 def run_job(job: Job) -> dict[str, Any]:
-    """One trial (or one trial's diagnostics): its metrics as a dict."""
+    """One trial (or one trial's diagnostics or gait geometry): its figures as a dict."""
     kind, params, spec = job
     task = Task.model_validate(spec["task"])
+    resolved = resolve_parameters(params)
     if kind == "diagnostics":
-        resolved = resolve_parameters(params)
         setup = setup_trial(resolved, task, seed=spec["seed"])
         return walk_diagnostics(setup, resolved, task.omega >= 0.0).model_dump()
+    if kind == "geometry":
+        return geometry(resolved, task, spec["seed"])
     base = stall_model() if spec.get("stall") else None
+    base = servo_model(spec["servo"]) if "servo" in spec else base
     outcome = run_trial(params, task, seed=spec["seed"], friction=spec.get("friction"), base=base)
     return outcome.metrics.model_dump()
+
+
+def geometry(resolved: dict[str, float], task: Task, seed: int) -> dict[str, Any]:
+    """A line walk's executed speed (centre of mass, after the ramp-in) and footprint length (the
+    median advance between consecutive landings), against X_tot / T_tot and X_tot."""
+    setup = setup_trial(resolved, task, seed=seed)
+    walk = simulate(setup.model, setup.start, setup.ctrl)
+    end = walk.fall_frame if walk.fall_frame is not None else len(walk.qpos) - 1
+    start = round(5.0 * RECORDING_RATE_HZ)
+    speed = (walk.com_xy_m[end, 0] - walk.com_xy_m[start, 0]) * RECORDING_RATE_HZ / (end - start)
+    time_s = np.arange(1, end + 1) / RECORDING_RATE_HZ
+    landings = footprints_x_m(
+        setup.model, walk.qpos[1 : end + 1], time_s, resolved["ss_ratio"], True
+    )
+    footprint = float(np.median(np.diff(landings))) if landings.size > 1 else float("nan")
+    return {
+        "executed_speed_m_per_s": float(speed),
+        "X_tot_over_T_tot_m_per_s": resolved["X_tot"] / T_TOT_S,
+        "speed_ratio": float(speed) / (resolved["X_tot"] / T_TOT_S),
+        "footprint_length_m": footprint,
+        "X_tot_m": resolved["X_tot"],
+        "footprint_over_X_tot": footprint / resolved["X_tot"],
+        "fell": walk.fall_frame is not None,
+    }
 
 
 def perturbed(
@@ -131,6 +187,13 @@ def plan(params: dict[str, float], seeds: int, perturbations: int) -> dict[str, 
         groups[f"noise/{level}"] = [
             ("trial", params, {"task": noisy, "seed": s}) for s in range(seeds)
         ]
+    groups["servo_range"] = [
+        ("trial", params, {"task": circle.model_dump(), "seed": 0, "servo": corner})
+        for corner in SERVO_CORNERS
+    ]
+    groups["geometry/line"] = [
+        ("geometry", params, {"task": TASKS["line"].model_dump(), "seed": 0})
+    ]
     rng = np.random.default_rng(2009)
     for label, of_range in (("value", False), ("range", True)):
         groups[f"perturbed/{label}"] = [
@@ -189,6 +252,25 @@ def evaluate(params: dict[str, float], results: dict[str, list[dict[str, Any]]])
         level: spread(r["fitness"] for r in results[f"noise/{level}"])
         for level in ("none", "sim", "real")
     }
+    report["falls_at_real_noise"] = sum(r["fell"] for r in results["noise/real"])
+    report["servo_range_circle"] = {
+        corner: {"fell": r["fell"], "F": r["fitness"]}
+        for corner, r in zip(SERVO_CORNERS, results["servo_range"], strict=True)
+    }
+    report["falls_across_servo_range"] = sum(r["fell"] for r in results["servo_range"])
+    report["line_geometry"] = results["geometry/line"][0]
+    line_diagnostics = results["line/diagnostics"]
+    report["leg_joints_line"] = {
+        joint: {
+            key: max(r[f"{key}_by_joint"][i] for r in line_diagnostics)
+            for key in (
+                "share_at_torque_limit",
+                "rms_torque_over_continuous",
+                "peak_speed_over_no_load",
+            )
+        }
+        for i, joint in enumerate(NAO.leg_joints)
+    }
     for label in ("value", "range"):
         rows = results[f"perturbed/{label}"]
         report[f"fall_rate_perturbed_5pct_of_{label}"] = sum(r["fell"] for r in rows) / len(rows)
@@ -211,6 +293,20 @@ def run_groups(groups: dict[str, list[Job]], workers: int) -> dict[str, list[dic
     return results
 
 
+def fresh_campaign(seed: int, fitness: str, workers: int) -> dict[str, Any]:
+    """A PG campaign with the paper's settings (examples/paper-pg.yaml), seed ``seed``, scored by
+    ``fitness``: its root run's figures (bench/paper_campaigns.py), on-bound parameters included."""
+    from bench.paper_campaigns import check_fitness, load_spec, root_result, run_campaign
+
+    spec = load_spec("paper-pg.yaml", seed, {"weights": {"fitness": fitness}})
+    result = root_result(spec, run_campaign(spec, workers))
+    x0 = {p.name: p.initial for p in spec.complete_parameters() if p.initial is not None}
+    result["x0_check_fitness"] = check_fitness(spec, x0)
+    result["fitness_name"] = fitness
+    result["on_bound"] = spec.on_bound(result["final_values"])
+    return result
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--seeds", type=int, default=8)
@@ -226,11 +322,16 @@ def main() -> None:
         help="also a JSON file of parameter values (e.g. a campaign's best_values), by its stem",
     )
     parser.add_argument("--workers", type=int, default=len(os.sched_getaffinity(0)))
+    parser.add_argument("--campaign-seed", type=int, help="run a fresh PG campaign first")
+    parser.add_argument("--campaign-fitness", default="paper", choices=("paper", "robot-safe"))
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     args = parser.parse_args()
     report: dict[str, Any] = {"seeds": args.seeds, "perturbations": args.perturbations}
     sets = {name: dict(PARAMETER_SETS[name]) for name in args.sets.split(",") if name}
     sets |= {path.stem: resolve_parameters(json.loads(path.read_text())) for path in args.params}
+    if args.campaign_seed is not None:
+        report["campaign"] = fresh_campaign(args.campaign_seed, args.campaign_fitness, args.workers)
+        sets["learned"] = resolve_parameters(report["campaign"]["final_values"])
     for name, params in sets.items():
         groups = plan(params, args.seeds, args.perturbations)
         report[name] = evaluate(params, run_groups(groups, args.workers))

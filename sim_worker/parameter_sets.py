@@ -15,8 +15,9 @@ from sim_worker.gait import DEFAULT_PARAMETERS
 # Two runs of bench/tune_gait.py (seed 1, 2026-12-15, docs/gait.md): 30 iterations x 14 from 0X
 # (about 3,300 walks), then, its best touching its soles in turns, 12 x 12 from that best with the
 # self-contact penalty (`--start search-reference --iterations 12 --population 12 --spread 0.02`).
+# Found on model 2's servo in the old box; X_tot (0.0802) clipped to the sourced box's 0.08 m.
 SEARCH_REFERENCE: dict[str, float] = {
-    "ss_ratio": 0.5925, "X_tot": 0.0802, "X_sw0": -0.0569, "X_ds": 0.0015, "Z_st": 0.1862,
+    "ss_ratio": 0.5925, "X_tot": 0.0800, "X_sw0": -0.0569, "X_ds": 0.0015, "Z_st": 0.1862,
     "Z_sw": 0.0213, "Y_ft": 0.1090, "Y_ss": 0.0300, "Y_ds": 0.0208, "K_R": 0.0496, "K_S": 0.1689,
 }  # fmt: skip
 

@@ -114,3 +114,23 @@ def load_summary(leg: LegLoad, steps: int) -> LoadSummary:
 
 def median_clearance_m(clearances: list[float]) -> float:
     return float(np.median(clearances)) if clearances else 0.0
+
+
+def footprints_x_m(
+    model: mujoco.MjModel, frames: FloatArray, time_s: FloatArray, ss_ratio: float, left_first: bool
+) -> FloatArray:
+    """Per step after the ramp-in, the world x of the swing sole's centre where it landed (the
+    last frame of its single support)."""
+    data = mujoco.MjData(model)
+    soles = [model.geom(g).id for g in NAO.sole_geoms]
+    phase = step_phase(time_s, ss_ratio, left_first)
+    ramped = time_s > STAND_S + RAMP_S
+    landings = []
+    for step in np.unique(phase.step_index[ramped]):
+        swing = np.flatnonzero((phase.step_index == step) & phase.single_support & ramped)
+        if swing.size:
+            data.qpos[:] = frames[swing[-1]]
+            mujoco.mj_kinematics(model, data)
+            side = 0 if phase.left_swings[swing[-1]] else 1
+            landings.append(float(data.geom_xpos[soles[side]][0]))
+    return np.array(landings)

@@ -20,6 +20,7 @@ from backend.engine import IterationReport
 from backend.schemas.common import Line, OrmModel, Text
 from backend.schemas.metrics import TrialMetricsOut
 from backend.schemas.spec import CampaignSpec
+from sim_worker.metrics import FitnessName
 
 
 class CampaignOut(OrmModel):
@@ -53,6 +54,16 @@ class CampaignOut(OrmModel):
     @computed_field(description="walks of each X^i on held-out seeds: the spec's, or the default")
     def rewalks(self) -> int:
         return self.spec.rewalk_count
+
+    @computed_field(description="the fitness that scores the campaign's walks (spec.weights)")
+    def fitness_name(self) -> FitnessName:
+        return self.spec.weights.fitness
+
+    @computed_field(
+        description="learned parameters of best_x_values that ended on an edge of their box"
+    )
+    def best_x_on_bound(self) -> dict[str, Literal["lower", "upper"]]:
+        return self.spec.on_bound(self.best_x_values or {})
 
 
 class CampaignAction(BaseModel):

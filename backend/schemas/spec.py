@@ -31,6 +31,7 @@ MAX_REWALKS = 32
 MAX_ETA = 1e3  # a step of a thousand boxes (fraction) or metres (absolute) is more than enough
 MAX_PR_START = 10_000
 MAX_T_R = 1e6
+BOUND_TOLERANCE = 1e-3  # a value within 0.1 % of the box from an edge is on that edge
 
 
 class SpecError(BodyError):
@@ -202,6 +203,20 @@ class CampaignSpec(BaseModel):
     @property
     def rewalk_count(self) -> int:
         return rewalk_count(self.model_dump(include={"rewalks"}), self.robot_kind)
+
+    def on_bound(self, values: dict[str, float]) -> dict[str, Literal["lower", "upper"]]:
+        """The learned parameters of ``values`` that sit on their box's edge (within
+        BOUND_TOLERANCE of the box), and which edge."""
+        found: dict[str, Literal["lower", "upper"]] = {}
+        for p in self.complete_parameters():
+            if not p.learned or p.name not in values or p.lower is None or p.upper is None:
+                continue
+            tolerance = BOUND_TOLERANCE * (p.upper - p.lower)
+            if values[p.name] <= p.lower + tolerance:
+                found[p.name] = "lower"
+            elif values[p.name] >= p.upper - tolerance:
+                found[p.name] = "upper"
+        return found
 
     def complete_parameters(self) -> list[ParameterIn]:
         """The given parameters, then every other gait parameter fixed at its default."""

@@ -22,6 +22,7 @@ TRIAL_COLUMNS = (
     "status",
     "attempts",
     "fitness",
+    "on_bound",
 )
 
 
@@ -50,8 +51,10 @@ def as_json(session: Session, campaign: Campaign) -> dict[str, Any]:
 
 
 def as_csv(session: Session, campaign: Campaign) -> str:
-    """Trial columns, then one column per parameter value and per metric (sorted names)."""
+    """Trial columns (``on_bound``: its learned parameters on a box edge, ``name:edge``), then one
+    column per parameter value and per metric (sorted names)."""
     trials = _trials(session, campaign.id)
+    spec = CampaignOut.model_validate(campaign).spec
     parameters = sorted({name for t in trials for name in t.values})
     metrics = sorted({name for t in trials for name in (t.metrics or {})})
     buffer = io.StringIO()
@@ -68,6 +71,7 @@ def as_csv(session: Session, campaign: Campaign) -> str:
             t.status,
             t.attempts,
             "" if t.fitness is None else repr(t.fitness),
+            " ".join(f"{name}:{edge}" for name, edge in spec.on_bound(t.values).items()),
         ]
         row += [repr(t.values[p]) if p in t.values else "" for p in parameters]
         row += [_cell((t.metrics or {}).get(m)) for m in metrics]

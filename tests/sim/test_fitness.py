@@ -121,7 +121,7 @@ def test_robot_safe_fails_a_fall_and_charges_what_the_walk_costs_the_drives() ->
     safe = run_trial({}, CIRCLE, seed=0, weights=ROBOT_SAFE).metrics
     assert (paper.fitness_name, safe.fitness_name) == ("paper", "robot-safe")
     assert paper.drive_cost is None and safe.drive_cost == 0.0 and safe.fitness == paper.fitness
-    long_step = {"X_tot": 0.1, "X_sw0": -0.0575}  # at its box edge: drives past their ratings
+    long_step = {"X_tot": 0.08, "X_sw0": -0.0475}  # at its box edge: drives past their ratings
     hard = run_trial(long_step, CIRCLE, seed=0, weights=ROBOT_SAFE).metrics
     hard_paper = run_trial(long_step, CIRCLE, seed=0).metrics
     assert not hard.fell and hard.drive_cost is not None and hard.drive_cost > 1.0

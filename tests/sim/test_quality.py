@@ -38,7 +38,7 @@ def test_default_gait_lifts_its_feet_and_stays_inside_its_drives(task: Task) -> 
 def test_saturation_is_counted_from_the_torque_the_servo_applied() -> None:
     """The drives' load of a walk is the actuator force of a plain mj_step loop, step by step:
     the command paired with the state before its step (the state after it is one step late)."""
-    params = resolve_parameters({"X_tot": 0.1, "X_sw0": -0.0575, "Z_sw": 0.05})
+    params = resolve_parameters({"X_tot": 0.08, "X_sw0": -0.0475, "Z_sw": 0.04})
     setup = setup_trial(params, Task(kind="line", duration_s=3.0), seed=0)
     model = setup.model
     walk = simulate(model, setup.start, setup.ctrl)

@@ -41,7 +41,8 @@ export function CampaignPage() {
               <h1>{c.name}</h1>
               <div className="sub">
                 <StatusBadge status={c.status} /> {c.algorithm.toUpperCase()}
-                {c.spec.split ? " with run splitting" : ""} · {c.robot_kind} robot · seed {c.seed} · created{" "}
+                {c.spec.split ? " with run splitting" : ""} · {c.robot_kind} robot · seed {c.seed} ·{" "}
+                <span data-testid="campaign-fitness" title="the fitness that scores this campaign's walks">{c.fitness_name} fitness</span> · created{" "}
                 {fmtDate(c.created_at)}
                 {c.study_id != null && <> · <Link to={`/studies/${c.study_id}`} data-testid="campaign-study">study #{c.study_id}</Link></>}
                 {" · "}<LiveDot state={live} />
@@ -77,6 +78,11 @@ function Stats({ campaign, run }: { campaign: Campaign; run: RunSummary | undefi
             ? campaign.rewalks === 0 ? "no re-walks (a real robot)" : "once X⁰'s re-walks are in"
             : <>X<sup>{campaign.best_x_iteration}</sup>{bestRun}</>}
         </div>
+        {Object.keys(campaign.best_x_on_bound).length > 0 && (
+          <div className="notice" data-testid="campaign-on-bound" title="a learned parameter that ended on an edge of its box: the box, not the walk, stopped it">
+            on a bound: {Object.entries(campaign.best_x_on_bound).map(([name, edge]) => `${name} (${edge})`).join(", ")}
+          </div>
+        )}
         {campaign.best_x_values && (
           <details className="best-set"><summary>values</summary>
             <span className="mono wrap" data-testid="campaign-best-x-values">
