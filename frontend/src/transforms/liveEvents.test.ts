@@ -13,7 +13,7 @@ const walked = (trialId: number, fitness: number, id = 100 + trialId): TrialEven
   policy_index: trialId, purpose: "policy", status: "succeeded", fitness, error: null,
   metrics: {
     fell: false, fall_time_s: null, d_re_m: 1, e_m: 0.1, mean_path_error_m: 0.05, L: 2, P: 0.5, fitness,
-    turned_rad: 0, sim_time_s: 2, wall_time_s: 0.5,
+    turned_rad: 0, sim_time_s: 2, wall_time_s: 0.5, fitness_name: "paper", drive_cost: null,
   },
   attempts: 1, failures: 0, counted: true, finished_at: "2026-01-01T00:00:01Z",
 });
