@@ -296,7 +296,7 @@ def run_groups(groups: dict[str, list[Job]], workers: int) -> dict[str, list[dic
 def fresh_campaign(seed: int, fitness: str, workers: int) -> dict[str, Any]:
     """A PG campaign with the paper's settings (examples/paper-pg.yaml), seed ``seed``, scored by
     ``fitness``: its root run's figures (bench/paper_campaigns.py), on-bound parameters included."""
-    from bench.paper_campaigns import check_fitness, load_spec, root_result, run_campaign
+    from paper_campaigns import check_fitness, load_spec, root_result, run_campaign  # bench/
 
     spec = load_spec("paper-pg.yaml", seed, {"weights": {"fitness": fitness}})
     result = root_result(spec, run_campaign(spec, workers))
