@@ -252,7 +252,40 @@ def evaluate(params: dict[str, float], results: dict[str, list[dict[str, Any]]])
         level: spread(r["fitness"] for r in results[f"noise/{level}"])
         for level in ("none", "sim", "real")
     }
-    report["falls_at_real_noise"] = sum(r["fell"] for r in results["noise/real"])
+    report |= servo_and_load(results)
+    for label in ("value", "range"):
+        rows = results[f"perturbed/{label}"]
+        report[f"fall_rate_perturbed_5pct_of_{label}"] = sum(r["fell"] for r in rows) / len(rows)
+    tight, asked = results["overturn/circle"]
+    report["overturn_circle_F_cmd_0.6m_over_F_cmd_1m"] = tight["fitness"] / asked["fitness"]
+    curved, straight = results["overturn/line"]
+    report["overturn_line_F_cmd_2m_over_F_straight"] = curved["fitness"] / straight["fitness"]
+    return report
+
+
+EVIDENCE_GROUPS = (
+    "circle+1m/20s",
+    "servo_range",
+    "noise/real",
+    "geometry/line",
+    "line/diagnostics",
+)
+
+
+def evidence(params: dict[str, float], results: dict[str, list[dict[str, Any]]]) -> dict[str, Any]:
+    """The figures of issue 20's evidence run (--evidence-only)."""
+    report: dict[str, Any] = {"params": params}
+    report["circle+1m"] = {"20s": summary(results["circle+1m/20s"], TASKS["circle+1m"])}
+    report |= servo_and_load(results)
+    return report
+
+
+def servo_and_load(results: dict[str, list[dict[str, Any]]]) -> dict[str, Any]:
+    """Falls at `real` noise and across the servo range, line geometry, per-joint loads."""
+    report: dict[str, Any] = {}
+    real = results["noise/real"]
+    report["falls_at_real_noise"] = sum(r["fell"] for r in real)
+    report["real_noise_F"] = [fmean(r["fitness"] for r in real), spread(r["fitness"] for r in real)]
     report["servo_range_circle"] = {
         corner: {"fell": r["fell"], "F": r["fitness"]}
         for corner, r in zip(SERVO_CORNERS, results["servo_range"], strict=True)
@@ -260,6 +293,9 @@ def evaluate(params: dict[str, float], results: dict[str, list[dict[str, Any]]])
     report["falls_across_servo_range"] = sum(r["fell"] for r in results["servo_range"])
     report["line_geometry"] = results["geometry/line"][0]
     line_diagnostics = results["line/diagnostics"]
+    report["line_share_any_leg_joint_at_torque_limit"] = max(
+        r["share_any_leg_joint_at_torque_limit"] for r in line_diagnostics
+    )
     report["leg_joints_line"] = {
         joint: {
             key: max(r[f"{key}_by_joint"][i] for r in line_diagnostics)
@@ -271,13 +307,6 @@ def evaluate(params: dict[str, float], results: dict[str, list[dict[str, Any]]])
         }
         for i, joint in enumerate(NAO.leg_joints)
     }
-    for label in ("value", "range"):
-        rows = results[f"perturbed/{label}"]
-        report[f"fall_rate_perturbed_5pct_of_{label}"] = sum(r["fell"] for r in rows) / len(rows)
-    tight, asked = results["overturn/circle"]
-    report["overturn_circle_F_cmd_0.6m_over_F_cmd_1m"] = tight["fitness"] / asked["fitness"]
-    curved, straight = results["overturn/line"]
-    report["overturn_line_F_cmd_2m_over_F_straight"] = curved["fitness"] / straight["fitness"]
     return report
 
 
@@ -298,7 +327,8 @@ def fresh_campaign(seed: int, fitness: str, workers: int) -> dict[str, Any]:
     ``fitness``: its root run's figures (bench/paper_campaigns.py), on-bound parameters included."""
     from paper_campaigns import check_fitness, load_spec, root_result, run_campaign  # bench/
 
-    spec = load_spec("paper-pg.yaml", seed, {"weights": {"fitness": fitness}})
+    # re-walks are held out (they never steer the learning): left out here to save walks
+    spec = load_spec("paper-pg.yaml", seed, {"weights": {"fitness": fitness}, "rewalks": 0})
     result = root_result(spec, run_campaign(spec, workers))
     x0 = {p.name: p.initial for p in spec.complete_parameters() if p.initial is not None}
     result["x0_check_fitness"] = check_fitness(spec, x0)
@@ -324,6 +354,11 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=len(os.sched_getaffinity(0)))
     parser.add_argument("--campaign-seed", type=int, help="run a fresh PG campaign first")
     parser.add_argument("--campaign-fitness", default="paper", choices=("paper", "robot-safe"))
+    parser.add_argument(
+        "--evidence-only",
+        action="store_true",
+        help="only the circle, servo range, real noise, line geometry and line diagnostics",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     args = parser.parse_args()
     report: dict[str, Any] = {"seeds": args.seeds, "perturbations": args.perturbations}
@@ -334,7 +369,11 @@ def main() -> None:
         sets["learned"] = resolve_parameters(report["campaign"]["final_values"])
     for name, params in sets.items():
         groups = plan(params, args.seeds, args.perturbations)
-        report[name] = evaluate(params, run_groups(groups, args.workers))
+        if args.evidence_only:
+            groups = {k: v for k, v in groups.items() if k in EVIDENCE_GROUPS}
+            report[name] = evidence(params, run_groups(groups, args.workers))
+        else:
+            report[name] = evaluate(params, run_groups(groups, args.workers))
     f_0x = report.get("0X", {}).get("circle+1m", {}).get("20s", {}).get("F")
     f_ref = report.get("search-reference", {}).get("circle+1m", {}).get("20s", {}).get("F")
     if f_0x and f_ref:
