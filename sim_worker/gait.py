@@ -41,62 +41,48 @@ class GaitParameter:
     upper: float
     default: float
     description: str
-    source: str
 
     @property
     def box_size(self) -> float:
         return self.upper - self.lower
+
+    @property
+    def source(self) -> str:
+        """What limits the box (BOX_SOURCES)."""
+        return BOX_SOURCES[self.name]
 
 
 # The stance leg's reach: the straight leg (ThighLength + TibiaLength, kinematics.MAX_REACH_M).
 # [NQ] NAOqi's walk (move config, doc.aldebaran.com/2-1/naoqi/motion/control-walk.html; the same
 # figures in the ROS nao_driver's footstep clipping): MaxStepX <= 0.08 m, MaxStepY 0.088..0.16 m
 # (foot separation), StepHeight 0.005..0.04 m. [DS] joint ranges and the 89 mm sole.
+BOX_SOURCES: dict[str, str] = {
+    "ss_ratio": "ours: ]0, 1[ by definition; at least 40 ms (4 DCM cycles) of double support",
+    "X_tot": "[NQ] MaxStepX 0.08 m, the longest step NAOqi's walk takes; 0: no step",
+    "X_sw0": "ours, inside the leg's reach (|x| <= 0.125 m at the shallowest Z_st)",
+    "X_ds": "ours: half the longest step (a share of X_tot, the paper); 0: none",
+    "Z_st": "upper: the straight leg (0.2029 m) less 3 mm; lower: ours (stance knee ~2x rating)",
+    "Z_sw": "[NQ] StepHeight 0.005..0.04 m",
+    "Y_ft": "lower: [DS] the 89 mm soles must not touch; upper: [NQ] MaxStepY 0.16 m",
+    "Y_ss": "ours: the centre of mass just past the stance ankle (55 mm at 0X's Y_ft)",
+    "Y_ds": "ours: below Y_ss's bound (the sway peaks in single support)",
+    "K_R": "ours, well inside [DS] HipRoll's range (-0.379..0.790 rad)",
+    "K_S": "[DS] ShoulderPitch range: pi/2 + K_S <= 2.0857 rad",
+}
 GAIT_PARAMETERS: tuple[GaitParameter, ...] = (
+    GaitParameter("ss_ratio", "1", 0.35, 0.90, 0.60, "single-support share of a step (ss%)"),
+    GaitParameter("X_tot", "m", 0.0, 0.08, 0.040, "step length"),
     GaitParameter(
-        "ss_ratio", "1", 0.35, 0.90, 0.60, "single-support share of a step (ss%)",
-        "ours: ]0, 1[ by definition; at least 40 ms (4 DCM cycles) of double support",
+        "X_sw0", "m", -0.10, 0.04, -0.0275, "swing-foot abscissa at single-support start"
     ),
-    GaitParameter(
-        "X_tot", "m", 0.0, 0.08, 0.040, "step length",
-        "[NQ] MaxStepX 0.08 m, the longest step NAOqi's walk takes; 0: no step",
-    ),
-    GaitParameter(
-        "X_sw0", "m", -0.10, 0.04, -0.0275, "swing-foot abscissa at single-support start",
-        "ours, inside the leg's reach (|x| <= 0.125 m at the shallowest Z_st)",
-    ),
-    GaitParameter(
-        "X_ds", "m", 0.0, 0.04, 0.005, "share of X_tot covered in double support",
-        "ours: half the longest step (a share of X_tot, the paper); 0: none",
-    ),
-    GaitParameter(
-        "Z_st", "m", 0.160, 0.200, 0.185, "stance ankle depth below the hip joint",
-        "upper: the straight leg (0.2029 m) less 3 mm; lower: ours (stance knee ~2x its rating)",
-    ),
-    GaitParameter(
-        "Z_sw", "m", 0.005, 0.040, 0.020, "swing-foot lift",
-        "[NQ] StepHeight 0.005..0.04 m",
-    ),
-    GaitParameter(
-        "Y_ft", "m", 0.090, 0.160, 0.110, "lateral distance between the feet",
-        "lower: [DS] the 89 mm soles must not touch; upper: [NQ] MaxStepY 0.16 m",
-    ),
-    GaitParameter(
-        "Y_ss", "m", 0.0, 0.060, 0.030, "peak lateral foot shift in single support",
-        "ours: the centre of mass just past the stance ankle (55 mm at 0X's Y_ft)",
-    ),
-    GaitParameter(
-        "Y_ds", "m", 0.0, 0.050, 0.020, "lateral foot shift at double-support ends",
-        "ours: below Y_ss's bound (the sway peaks in single support)",
-    ),
-    GaitParameter(
-        "K_R", "rad", 0.0, 0.15, 0.050, "trunk-roll amplitude (stance hip roll)",
-        "ours, well inside [DS] HipRoll's range (-0.379..0.790 rad)",
-    ),
-    GaitParameter(
-        "K_S", "rad", 0.0, 0.5149, 0.150, "shoulder-pitch swing amplitude",
-        "[DS] ShoulderPitch range: pi/2 + K_S <= 2.0857 rad",
-    ),
+    GaitParameter("X_ds", "m", 0.0, 0.04, 0.005, "share of X_tot covered in double support"),
+    GaitParameter("Z_st", "m", 0.160, 0.200, 0.185, "stance ankle depth below the hip joint"),
+    GaitParameter("Z_sw", "m", 0.005, 0.040, 0.020, "swing-foot lift"),
+    GaitParameter("Y_ft", "m", 0.090, 0.160, 0.110, "lateral distance between the feet"),
+    GaitParameter("Y_ss", "m", 0.0, 0.060, 0.030, "peak lateral foot shift in single support"),
+    GaitParameter("Y_ds", "m", 0.0, 0.050, 0.020, "lateral foot shift at double-support ends"),
+    GaitParameter("K_R", "rad", 0.0, 0.15, 0.050, "trunk-roll amplitude (stance hip roll)"),
+    GaitParameter("K_S", "rad", 0.0, 0.5149, 0.150, "shoulder-pitch swing amplitude"),
 )  # fmt: skip
 PARAMETER_NAMES: tuple[str, ...] = tuple(p.name for p in GAIT_PARAMETERS)
 PARAMETERS_BY_NAME: dict[str, GaitParameter] = {p.name: p for p in GAIT_PARAMETERS}
