@@ -87,6 +87,7 @@ def test_results_recordings_and_exports_over_http(
         assert answer.status_code == 200
     campaign = api.get(f"/api/campaigns/{campaign_id}", headers=scientist).json()
     assert campaign["status"] == "finished" and campaign["experiments"] == 4
+    assert campaign["fitness_name"] == "paper" and isinstance(campaign["best_x_on_bound"], dict)
     recording = api.get(f"/api/trials/{first['trial_id']}/recording", headers=scientist)
     assert recording.content == data
     exported = api.get(f"/api/campaigns/{campaign_id}/export.json", headers=scientist).json()
@@ -95,6 +96,7 @@ def test_results_recordings_and_exports_over_http(
     csv_lines = api.get(f"/api/campaigns/{campaign_id}/export.csv", headers=scientist).text
     header, *rows = csv_lines.splitlines()
     assert header.startswith("trial_id,run_key,iteration") and "metric_d_re_m" in header
+    assert "on_bound" in header.split(",") and "metric_fitness_name" in header.split(",")
     assert len(rows) == 4 and "X_tot" in header.split(",")
 
 
