@@ -3,11 +3,13 @@
 # fixed at hand-tuned values; Lambda = 2 so p = Lambda k = 16 policies per iteration; N_iter = 20;
 # a circular task. Bounds and initial values are sim_worker.gait.GAIT_PARAMETERS' defaults;
 # eps is 5% of each parameter's box. Both examples hold the same learning settings; only the
-# algorithm differs. T_r and PR_start (the paper prints neither) were fixed before any
-# reproduction ran, by the rule of bench/relevance_floor.py: PR_start = ceil(2 / (1 - lambda)) = 10
-# (two memory lengths of the forgetting factor), T_r = the largest relevance a null parameter (one
-# the walk ignores) showed at iteration >= PR_start, over 3 PG sessions on seeds 1-3 of their own:
-# 0.135 (docs/learning.md). Each X^i is re-walked on 4 held-out seeds (the spec default).
+# algorithm differs. The relevance test and PR_start (the paper prints neither) are the lab's
+# defaults, fixed before any reproduction ran (docs/engine.md): PR_start = ceil(2 / (1 - lambda))
+# = 10 (two memory lengths of the forgetting factor); rule null-quantile: R^i(j) is kept when above
+# the median of its permutation null, built from the iteration's own policies (the same at any
+# fitness scale). T_r is the `fixed` rule's threshold (the paper's form), unused here: the largest
+# relevance a null parameter showed over 3 PG sessions of model 2 (docs/learning.md). The guards
+# beyond Fig. 5 are off. Each X^i is re-walked on 4 held-out seeds (the spec default).
 name: "PG, paper section 6.1"
 algorithm: pg
 parameters:
@@ -26,8 +28,13 @@ eta: 0.05          # step: 5% of each parameter's box per iteration (eta_mode fr
 eta_mode: fraction
 Lambda: 2
 N_iter: 20
-T_r: 0.135         # relevance threshold (PGPR only), in fitness units: see docs/learning.md
+relevance: null-quantile  # line 15's test (docs/engine.md)
+null_quantile: 0.5 # kept while R^i(j) is above the median of its null
+null_draws: 200
+T_r: 0.135         # the `fixed` rule's threshold, in fitness units: see docs/learning.md
 PR_start: 10       # every parameter is kept while i < PR_start
+one_freeze_per_iteration: false  # guards beyond Fig. 5: off
+min_policies: 0
 lambda: 0.8        # forgetting factor of the relevance
 split: false
 task: {kind: circle, duration_s: 20.0, radius_m: 1.0, speed_m_per_s: 0.15}

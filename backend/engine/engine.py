@@ -9,11 +9,13 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from backend.engine.gradient import component, normalised
+from backend.engine.gradient import Component, component, normalised
 from backend.engine.protocol import EngineError, IterationReport, Policy, RunInfo
+from backend.engine.relevance import forget, null_gradients, null_threshold
 from backend.engine.spec import EngineSpec
 
 STATE_VERSION = 1
+NULL_STREAM = 1  # the permutation null's stream of iteration i: [seed, run, i, NULL_STREAM]
 
 
 @dataclass
@@ -28,6 +30,9 @@ class _Run:
     iteration: int = 0
     relevance_sum: dict[str, float] = field(default_factory=dict)  # sum lambda^(i-t) grad_j^t
     relevance_weight: dict[str, float] = field(default_factory=dict)  # sum lambda^(i-t)
+    # "null-quantile": per null draw b, sum lambda^(i-t) grad_j^t(b); lists are replaced, never
+    # changed in place (state() and a split's child share them)
+    null_sum: dict[str, list[float]] = field(default_factory=dict)
     may_split: bool = False
     told: dict[int, float] = field(default_factory=dict)  # current iteration's fitnesses
     closed: dict[int, list[float]] = field(default_factory=dict)  # past iterations' fitnesses
@@ -86,6 +91,11 @@ class Engine:
             active=[p.name for p in spec.learned],  # line 2: J^0 = {1..k}
             relevance_sum={p.name: 0.0 for p in spec.learned},
             relevance_weight={p.name: 0.0 for p in spec.learned},
+            null_sum={
+                p.name: [0.0] * spec.null_draws
+                for p in spec.learned
+                if spec.relevance == "null-quantile"
+            },
             may_split=spec.split,
         )
         return cls(spec, seed, [root])
@@ -123,9 +133,13 @@ class Engine:
 
     # -- Fig. 5 line 4: p^(i-1) = Lambda |J^(i-1)| random policies near X^(i-1) on J^(i-1) ------
 
+    def _p(self, run: _Run) -> int:
+        """p^(i-1) = Lambda |J^(i-1)|, at least `min_policies` (a guard beyond Fig. 5)."""
+        return max(self.spec.Lambda * len(run.active), self.spec.min_policies)
+
     def _signs(self, run: _Run) -> list[list[int]]:
         stream = np.random.SeedSequence([self.seed, run.run_id, run.iteration + 1])
-        shape = (self.spec.Lambda * len(run.active), len(run.active))
+        shape = (self._p(run), len(run.active))
         signs: list[list[int]] = np.random.default_rng(stream).integers(-1, 2, size=shape).tolist()
         return signs
 
@@ -165,7 +179,7 @@ class Engine:
             or not math.isfinite(fitness)
         ):
             raise EngineError(f"fitness must be a finite number, got {fitness!r}")
-        value, p = float(fitness), self.spec.Lambda * len(run.active)
+        value, p = float(fitness), self._p(run)
         if iteration in run.closed and 0 <= index < len(run.closed[iteration]):
             previous = run.closed[iteration][index]  # a late duplicate of a closed iteration
         elif iteration == run.iteration + 1 and not run.finished and 0 <= index < p:
@@ -184,27 +198,20 @@ class Engine:
         return [
             self._close(run)
             for run in list(self._runs)
-            if not run.finished and len(run.told) == self.spec.Lambda * len(run.active)
+            if not run.finished and len(run.told) == self._p(run)
         ]
 
     def _close(self, run: _Run) -> IterationReport:
         spec, i = self.spec, run.iteration + 1
         signs, fitness = self._signs(run), [run.told[m] for m in range(len(run.told))]
         x_before, policies = dict(run.x), self._policies(run)
-        comps = {
-            j: component([row[k] for row in signs], fitness) for k, j in enumerate(run.active)
-        }  # lines 7-13
-        relevance: dict[str, float | None] = {}
-        for j, c in comps.items():  # line 14, over the iterations that had an estimate of grad_j
-            if c.estimated:
-                run.relevance_sum[j] = spec.forgetting * run.relevance_sum[j] + c.gradient
-                run.relevance_weight[j] = spec.forgetting * run.relevance_weight[j] + 1.0
-            weight = run.relevance_weight[j]
-            relevance[j] = abs(run.relevance_sum[j]) / weight if weight > 0 else None
+        columns = {j: [row[k] for row in signs] for k, j in enumerate(run.active)}
+        comps = {j: component(column, fitness) for j, column in columns.items()}  # lines 7-13
+        relevance, threshold = self._relevance(run, columns, comps, fitness)  # line 14
         relevant = [  # lines 15-16; a parameter never estimated yet is kept
             j
             for j in run.active
-            if (r := relevance[j]) is None or r > spec.T_r or i < spec.PR_start
+            if (r := relevance[j]) is None or r > threshold[j] or i < spec.PR_start
         ]
         direction = normalised([c.gradient for c in comps.values()])  # line 19
         for j, d in zip(run.active, direction, strict=True):  # line 20
@@ -215,7 +222,10 @@ class Engine:
             run.best_fitness, run.best_values = fitness[best], dict(policies[best].values)
         run.experiments += len(fitness)
         run.closed[i], run.told, run.iteration = fitness, {}, i
-        dropped = [j for j in run.active if j not in relevant]
+        known = {j: r for j, r in relevance.items() if r is not None}  # every failing j is here
+        failing = sorted((j for j in run.active if j not in relevant), key=known.__getitem__)
+        one = spec.split or spec.one_freeze_per_iteration  # 6.1.2 fixes one; the guard too
+        dropped = failing[:1] if one else failing
         frozen_now, child = self._drop(run, dropped) if dropped else ([], None)
         run.finished = i >= spec.n_iter or not run.active
         assert run.best_values is not None
@@ -232,12 +242,48 @@ class Engine:
             gradient={j: c.gradient for j, c in comps.items()},
             relevance=relevance,
             relevant=relevant,
+            threshold={j: threshold.get(j) for j in comps},
+            estimated={j: c.estimated for j, c in comps.items()},
             frozen_now=frozen_now,
             best_fitness=run.best_fitness,
             best_values=dict(run.best_values),
             experiments=run.experiments,
             split_into=child,
         )
+
+    def _relevance(
+        self,
+        run: _Run,
+        columns: dict[str, list[int]],
+        comps: dict[str, Component],
+        fitness: list[float],
+    ) -> tuple[dict[str, float | None], dict[str, float]]:
+        """Line 14 over the iterations that had an estimate of grad_j (None before the first),
+        and the threshold of line 15 for each parameter estimated so far."""
+        spec = self.spec
+        stream = np.random.SeedSequence([self.seed, run.run_id, run.iteration + 1, NULL_STREAM])
+        rng = np.random.default_rng(stream)
+        relevance: dict[str, float | None] = {}
+        threshold: dict[str, float] = {}
+        for j, c in comps.items():
+            if c.estimated:
+                run.relevance_sum[j] = forget(run.relevance_sum[j], c.gradient, spec.forgetting)
+                run.relevance_weight[j] = forget(run.relevance_weight[j], 1.0, spec.forgetting)
+            if c.estimated and spec.relevance == "null-quantile":
+                null = null_gradients(columns[j], fitness, spec.null_draws, rng)
+                run.null_sum[j] = [
+                    forget(s, g, spec.forgetting)
+                    for s, g in zip(run.null_sum[j], null, strict=True)
+                ]
+            weight = run.relevance_weight[j]
+            relevance[j] = abs(run.relevance_sum[j]) / weight if weight > 0 else None
+            if weight > 0:
+                threshold[j] = (
+                    spec.T_r
+                    if spec.relevance == "fixed"
+                    else null_threshold(run.null_sum[j], weight, spec.null_quantile)
+                )
+        return relevance, threshold
 
     def _drop(self, run: _Run, dropped: list[str]) -> tuple[list[str], int | None]:
         """Remove J^(i-1) minus J^i: PGPR freezes them; a splitting run forks a child instead."""
@@ -264,6 +310,7 @@ class Engine:
             frozen=frozen,
             relevance_sum=dict(run.relevance_sum),
             relevance_weight=dict(run.relevance_weight),
+            null_sum=dict(run.null_sum),
             may_split=True,
             told={},
             closed={},

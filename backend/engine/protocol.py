@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from typing import Any, ClassVar, Protocol, Self
 
 from backend.engine.spec import EngineSpec
@@ -41,7 +41,13 @@ class RunInfo:
 @dataclass(frozen=True)
 class IterationReport:
     """Everything iteration i of a run used and produced (Fig. 5 lines 4-20); an optimiser
-    without gradient estimates leaves f_minus ... relevance empty."""
+    without gradient estimates leaves f_minus ... relevance, threshold and estimated empty.
+
+    `relevant` is J^i as line 15's test gave it; `frozen_now` what was frozen (all that failed
+    the test, or one of them in split mode or with one_freeze_per_iteration). `threshold[j]` is
+    what R^i(j) was compared with (None before its first estimate); `estimated[j]` whether
+    G_(-eps,j) and G_(+eps,j) both had policies (a gradient estimate along j).
+    """
 
     run_id: int
     iteration: int
@@ -60,6 +66,8 @@ class IterationReport:
     best_values: dict[str, float]
     experiments: int
     split_into: int | None
+    threshold: dict[str, float | None] = field(default_factory=dict)
+    estimated: dict[str, bool] = field(default_factory=dict)
 
     def to_json(self) -> dict[str, Any]:
         return asdict(self)

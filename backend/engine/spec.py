@@ -8,6 +8,19 @@ from typing import Any, Literal
 
 Algorithm = Literal["pg", "pgpr"]
 EtaMode = Literal["absolute", "fraction"]
+RelevanceRule = Literal["fixed", "null-quantile"]
+RELEVANCE_RULES: tuple[RelevanceRule, ...] = ("fixed", "null-quantile")
+
+# The lab's defaults, set here only (the campaign spec takes them from here); docs/engine.md
+# gives the reasoning behind each.
+DEFAULT_LAMBDA = 2
+DEFAULT_N_ITER = 20
+DEFAULT_RELEVANCE: RelevanceRule = "null-quantile"
+DEFAULT_T_R = 0.135  # the `fixed` rule's threshold, fitness units (bench/relevance_floor.py)
+DEFAULT_NULL_QUANTILE = 0.5
+DEFAULT_NULL_DRAWS = 200
+DEFAULT_PR_START = 10  # ceil(2 / (1 - forgetting))
+DEFAULT_FORGETTING = 0.8
 
 
 class EngineSpecError(ValueError):
@@ -88,20 +101,28 @@ class EngineSpec:
 
     eta: step size; with eta_mode="fraction" parameter j moves by eta * Delta_j * g_j / |g|, with
     "absolute" by eta * g_j / |g| (Fig. 5 line 19 literally, in each parameter's own unit).
-    T_r: relevance threshold, in fitness units (R^i(j) averages raw gradient components).
+    relevance: the test of line 15. "fixed": R^i(j) > T_r (fitness units, the paper's form);
+    "null-quantile": R^i(j) > the null_quantile of R^i(j)'s permutation null (null_draws draws).
     PR_start: Fig. 5 line 15, a parameter is kept while i < PR_start. forgetting: lambda in ]0, 1[.
+    Guards beyond Fig. 5 (off by default): one_freeze_per_iteration drops only the least relevant
+    parameter that fails the test; min_policies is a floor on p^i (0: p^i = Lambda |J^i|).
     """
 
     algorithm: Algorithm
     parameters: tuple[ParameterSpec, ...]
     eta: float
-    Lambda: int = 2
-    n_iter: int = 20
-    T_r: float = 0.01
-    PR_start: int = 5
-    forgetting: float = 0.8
+    Lambda: int = DEFAULT_LAMBDA
+    n_iter: int = DEFAULT_N_ITER
+    T_r: float = DEFAULT_T_R
+    PR_start: int = DEFAULT_PR_START
+    forgetting: float = DEFAULT_FORGETTING
     split: bool = False
     eta_mode: EtaMode = "fraction"
+    relevance: RelevanceRule = DEFAULT_RELEVANCE
+    null_quantile: float = DEFAULT_NULL_QUANTILE
+    null_draws: int = DEFAULT_NULL_DRAWS
+    one_freeze_per_iteration: bool = False
+    min_policies: int = 0
 
     def __post_init__(self) -> None:
         _require(self.algorithm in ("pg", "pgpr"), "algorithm", "must be 'pg' or 'pgpr'")
@@ -116,15 +137,25 @@ class EngineSpec:
         _require(
             any(p.learned for p in self.parameters), "parameters", "at least one must be learned"
         )
-        for attr in ("eta", "T_r", "forgetting"):
+        _require(
+            self.relevance in RELEVANCE_RULES, "relevance", "must be 'fixed' or 'null-quantile'"
+        )
+        for attr in ("eta", "T_r", "forgetting", "null_quantile"):
             _finite(attr, getattr(self, attr))
         _require(self.eta > 0, "eta", "must be > 0")
         _require(self.T_r >= 0, "T_r", "must be >= 0")
         _require(0 < self.forgetting < 1, "forgetting", "must satisfy 0 < forgetting < 1")
-        for attr in ("Lambda", "n_iter", "PR_start"):
+        _require(0 < self.null_quantile < 1, "null_quantile", "must satisfy 0 < quantile < 1")
+        for attr in ("Lambda", "n_iter", "PR_start", "null_draws"):
             value = getattr(self, attr)
             _require(type(value) is int and value >= 1, attr, "must be an integer >= 1")
-        _require(isinstance(self.split, bool), "split", "must be a boolean")
+        _require(
+            type(self.min_policies) is int and self.min_policies >= 0,
+            "min_policies",
+            "must be an integer >= 0",
+        )
+        for attr in ("split", "one_freeze_per_iteration"):
+            _require(isinstance(getattr(self, attr), bool), attr, "must be a boolean")
 
     @property
     def learned(self) -> tuple[ParameterSpec, ...]:
@@ -138,6 +169,7 @@ class EngineSpec:
 
     @classmethod
     def from_json(cls, data: dict[str, Any]) -> EngineSpec:
-        fields = dict(data)
+        """The spec of `to_json()`; one stored before relevance rules existed used T_r."""
+        fields = {"relevance": "fixed", **data}
         fields["parameters"] = tuple(ParameterSpec(**p) for p in data["parameters"])
         return cls(**fields)

@@ -6,8 +6,16 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from backend.engine.spec import DEFAULT_NULL_QUANTILE, DEFAULT_RELEVANCE, DEFAULT_T_R
 from backend.schemas.common import Id, Index, Line
-from backend.schemas.spec import MAX_ETA, RealScoring, TaskIn
+from backend.schemas.spec import (
+    MAX_ETA,
+    NullQuantile,
+    RealScoring,
+    Relevance,
+    TaskIn,
+    Threshold,
+)
 
 
 def _straight_walk() -> TaskIn:
@@ -43,6 +51,11 @@ class HandoffIn(BaseModel):
     task: TaskIn = Field(default_factory=_straight_walk)
     real: RealScoring = Field(default_factory=RealScoring)
     seed: int = Field(default=1, ge=0, lt=2**62)
+    relevance: Relevance = DEFAULT_RELEVANCE
+    T_r: Threshold = Field(
+        default=DEFAULT_T_R, description="rule 'fixed', the real fitness's units"
+    )
+    null_quantile: NullQuantile = DEFAULT_NULL_QUANTILE
     start: bool = Field(default=False, description="start the real campaign at once")
 
 

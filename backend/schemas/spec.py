@@ -17,6 +17,17 @@ from pydantic import (
 
 from backend.db.enums import RobotKind
 from backend.engine import EngineSpec, EngineSpecError, ParameterSpec
+from backend.engine.spec import (
+    DEFAULT_FORGETTING,
+    DEFAULT_LAMBDA,
+    DEFAULT_N_ITER,
+    DEFAULT_NULL_DRAWS,
+    DEFAULT_NULL_QUANTILE,
+    DEFAULT_PR_START,
+    DEFAULT_RELEVANCE,
+    DEFAULT_T_R,
+    RelevanceRule,
+)
 from backend.schemas.common import LINE_PATTERN, MAX_WEIGHT, Line, Weight
 from backend.services.errors import BodyError
 from sim_worker.gait import GAIT_PARAMETERS, PARAMETERS_BY_NAME, GaitParameter
@@ -31,6 +42,7 @@ MAX_REWALKS = 32
 MAX_ETA = 1e3  # a step of a thousand boxes (fraction) or metres (absolute) is more than enough
 MAX_PR_START = 10_000
 MAX_T_R = 1e6
+MAX_NULL_DRAWS = 2000  # the state keeps one relevance sum per draw and learned parameter
 
 
 class SpecError(BodyError):
@@ -101,6 +113,26 @@ def paper_parameters() -> list[ParameterIn]:
     return [ParameterIn(name=p.name, learned=p.name not in PAPER_FIXED) for p in GAIT_PARAMETERS]
 
 
+# Line 15's test (the engine's EngineSpec checks the same rules).
+Relevance = Annotated[
+    RelevanceRule,
+    Field(
+        description=(
+            "line 15's test: 'fixed' (R > T_r, in fitness units, the paper's form) or "
+            "'null-quantile' (R above the null_quantile of its permutation null, from the "
+            "campaign's own policies: the same at any fitness scale)"
+        )
+    ),
+]
+Threshold = Annotated[
+    float, Field(ge=0, le=MAX_T_R, allow_inf_nan=False, description="rule 'fixed', fitness units")
+]
+NullQuantile = Annotated[
+    float, Field(gt=0, lt=1, allow_inf_nan=False, description="rule 'null-quantile'")
+]
+NullDraws = Annotated[int, Field(ge=1, le=MAX_NULL_DRAWS, description="rule 'null-quantile'")]
+
+
 # Bounded so that every term of the real fitness stays finite (|F| <= 3e12).
 StabilityBound = Annotated[float, Field(ge=-MAX_WEIGHT, le=MAX_WEIGHT, allow_inf_nan=False)]
 
@@ -155,15 +187,29 @@ class CampaignSpec(BaseModel):
     parameters: list[ParameterIn] = Field(default_factory=paper_parameters, max_length=64)
     eta: float = Field(default=0.05, gt=0, le=MAX_ETA, allow_inf_nan=False)
     eta_mode: Literal["absolute", "fraction"] = "fraction"
-    Lambda: int = Field(default=2, ge=1, le=16)
-    n_iter: int = Field(default=20, ge=1, le=500, validation_alias=AliasChoices("n_iter", "N_iter"))
-    # Defaults: the paper examples (T_r and PR_start by the rule of bench/relevance_floor.py).
-    T_r: float = Field(default=0.135, ge=0, le=MAX_T_R, allow_inf_nan=False)
-    PR_start: int = Field(default=10, ge=1, le=MAX_PR_START)
+    Lambda: int = Field(default=DEFAULT_LAMBDA, ge=1, le=16)
+    n_iter: int = Field(
+        default=DEFAULT_N_ITER, ge=1, le=500, validation_alias=AliasChoices("n_iter", "N_iter")
+    )
+    # Defaults: the engine's (backend/engine/spec.py; reasoning in docs/engine.md).
+    relevance: Relevance = DEFAULT_RELEVANCE
+    T_r: Threshold = DEFAULT_T_R
+    null_quantile: NullQuantile = DEFAULT_NULL_QUANTILE
+    null_draws: NullDraws = DEFAULT_NULL_DRAWS
+    PR_start: int = Field(default=DEFAULT_PR_START, ge=1, le=MAX_PR_START)
     forgetting: float = Field(
-        default=0.8, gt=0, lt=1, validation_alias=AliasChoices("forgetting", "lambda")
+        default=DEFAULT_FORGETTING,
+        gt=0,
+        lt=1,
+        validation_alias=AliasChoices("forgetting", "lambda"),
     )
     split: bool = False
+    one_freeze_per_iteration: bool = Field(
+        default=False, description="guard beyond Fig. 5: freeze at most the least relevant one"
+    )
+    min_policies: int = Field(
+        default=0, ge=0, le=256, description="guard beyond Fig. 5: a floor on p^i (0: none)"
+    )
     task: TaskIn = Field(default_factory=lambda: TaskIn(kind="circle", duration_s=20.0))
     weights: FitnessWeights = Field(default_factory=FitnessWeights)
     seed: int = Field(default=1, ge=0, lt=MAX_SEED)
@@ -223,6 +269,11 @@ class CampaignSpec(BaseModel):
                 PR_start=self.PR_start,
                 forgetting=self.forgetting,
                 split=self.split,
+                relevance=self.relevance,
+                null_quantile=self.null_quantile,
+                null_draws=self.null_draws,
+                one_freeze_per_iteration=self.one_freeze_per_iteration,
+                min_policies=self.min_policies,
             )
         except EngineSpecError as error:
             raise SpecError(self._loc(error.field), error.message) from error

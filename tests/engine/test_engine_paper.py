@@ -21,7 +21,17 @@ def linear_in_x_y(v: dict[str, float]) -> float:
 @pytest.mark.parametrize("seed", SEEDS)
 def test_pgpr_freezes_exactly_the_flat_coordinates(seed: int) -> None:
     params = box("xyabcd", initial=0.2)
-    pgpr_spec = EngineSpec("pgpr", params, eta=0.02, Lambda=4, T_r=0.045, forgetting=0.8, n_iter=20)
+    pgpr_spec = EngineSpec(
+        "pgpr",
+        params,
+        eta=0.02,
+        Lambda=4,
+        relevance="fixed",
+        T_r=0.045,
+        PR_start=5,
+        forgetting=0.8,
+        n_iter=20,
+    )
     pgpr, pgpr_reports = run(pgpr_spec, seed, linear_in_x_y)
     _, pg_reports = run(replace(pgpr_spec, algorithm="pg"), seed, linear_in_x_y)
     assert set(pgpr.runs[0].frozen) == set("abcd")
@@ -33,9 +43,13 @@ def test_pgpr_freezes_exactly_the_flat_coordinates(seed: int) -> None:
 
 def test_pgpr_draws_the_same_policies_as_pg_until_it_freezes() -> None:
     params = box("xyabcd", initial=0.2)
-    pg_spec = EngineSpec("pg", params, eta=0.02, T_r=0.045)
+    pg_spec = EngineSpec("pg", params, eta=0.02, relevance="fixed", T_r=0.045, PR_start=5)
     _, pg = run(pg_spec, 3, linear_in_x_y)
-    _, pgpr = run(EngineSpec("pgpr", params, eta=0.02, T_r=0.045), 3, linear_in_x_y)
+    _, pgpr = run(
+        EngineSpec("pgpr", params, eta=0.02, relevance="fixed", T_r=0.045, PR_start=5),
+        3,
+        linear_in_x_y,
+    )
     first_freeze = next(r.iteration for r in pgpr if r.frozen_now)
     assert [r.x_after for r in pg[:first_freeze]] == [r.x_after for r in pgpr[:first_freeze]]
     assert pg[first_freeze].n_policies > pgpr[first_freeze].n_policies
@@ -52,7 +66,9 @@ def concave(v: dict[str, float]) -> float:
 @pytest.mark.parametrize("seed", range(5))
 def test_both_climb_a_smooth_concave_function(algorithm: Algorithm, seed: int) -> None:
     """From F(X^0) = -1.0, both end within 0.1 of the optimum per coordinate, best F >= -0.005."""
-    spec = EngineSpec(algorithm, box("abcd", 0.1), eta=0.05, T_r=0.005, n_iter=40)
+    spec = EngineSpec(
+        algorithm, box("abcd", 0.1), eta=0.05, relevance="fixed", T_r=0.005, PR_start=5, n_iter=40
+    )
     _, reports = run(spec, seed, concave)
     last = reports[-1]
     assert reports[0].mean_fitness < -0.9
@@ -75,7 +91,9 @@ def test_fig6_right_a_coordinate_frozen_at_a_poor_value() -> None:
     params = (*box("x", 0.0), *box("y", 0.2))
     frozen_runs = 0
     for seed in SEEDS:
-        pgpr_spec = EngineSpec("pgpr", params, eta=0.05, T_r=0.01, n_iter=30)
+        pgpr_spec = EngineSpec(
+            "pgpr", params, eta=0.05, relevance="fixed", T_r=0.01, PR_start=5, n_iter=30
+        )
         pgpr, pgpr_reports = run(pgpr_spec, seed, banana)
         _, pg_reports = run(replace(pgpr_spec, algorithm="pg"), seed, banana)
         frozen = pgpr.runs[0].frozen

@@ -31,7 +31,13 @@ def graded(v: dict[str, float]) -> float:
 
 def spec(**overrides: object) -> EngineSpec:
     fields: dict[str, object] = dict(
-        algorithm="pgpr", parameters=box("abcd", 0.3), eta=0.04, T_r=0.03, n_iter=12
+        algorithm="pgpr",
+        parameters=box("abcd", 0.3),
+        eta=0.04,
+        relevance="fixed",
+        T_r=0.03,
+        PR_start=5,
+        n_iter=12,
     )
     return EngineSpec(**{**fields, **overrides})  # type: ignore[arg-type]
 
