@@ -224,7 +224,9 @@ def test_split_tree_names_and_nesting(seed: int) -> None:
     assert engine.runs[0].name == "PG" and len(engine.runs) >= 2
     for parent, child in zip(engine.runs, engine.runs[1:], strict=False):
         assert child.parent_id == parent.run_id  # a chain: each run splits once
-        assert set(parent.frozen) < set(child.frozen)
+        assert (
+            set(parent.frozen) < set(child.frozen) and len(child.frozen) == len(parent.frozen) + 1
+        )
         assert child.forked_at_iteration is not None
         assert all(v == child.frozen[j] for j, v in parent.frozen.items())
         assert child.name == f"PGPR-{len(child.frozen)}"

@@ -14,8 +14,9 @@ from sqlalchemy.exc import IntegrityError
 
 from backend.db.enums import Role, TrialStatus
 from backend.db.migrate import alembic_config
-from backend.db.models import Base
+from backend.db.models import Base, Campaign
 from backend.db.session import engine_for, session_scope
+from backend.schemas.spec import CampaignSpec
 from backend.services import auth, campaigns
 from server.support import small_spec
 from sim_worker.recording import RecordingKind as SimRecordingKind
@@ -89,3 +90,27 @@ def test_the_enum_migration_keeps_the_rows_a_database_holds(blank_database_url: 
     with engine.begin() as connection:
         connection.execute(text("UPDATE users SET role = 'root'"))
     engine.dispose()
+
+
+def test_the_relevance_migration_marks_older_specs_fixed(blank_database_url: str) -> None:
+    """0011: a spec stored before the rules reads back as the `fixed` rule it ran; going back
+    removes what an older lab would refuse."""
+    config = alembic_config(blank_database_url)
+    command.upgrade(config, "head")
+    with session_scope(blank_database_url) as session:
+        user = auth.create_user(session, "owner", Role.scientist, None)
+        campaign = campaigns.create_from_spec(session, small_spec(), user.id)
+        campaigns.start(session, campaign)
+        campaign_id = campaign.id
+    command.downgrade(config, "0007")
+    with session_scope(blank_database_url) as session:
+        old = session.get_one(Campaign, campaign_id)
+        assert old.spec["T_r"] == small_spec().T_r and "relevance" not in old.spec
+        assert old.engine_state is not None and "relevance" not in old.engine_state["spec"]
+        assert all("null_sum" not in run for run in old.engine_state["runs"])
+    command.upgrade(config, "head")
+    with session_scope(blank_database_url) as session:
+        now = session.get_one(Campaign, campaign_id)
+        assert CampaignSpec.model_validate(now.spec).relevance == "fixed"
+        assert campaigns.load_engine(now).spec.relevance == "fixed"
+    engine_for(blank_database_url).dispose()
