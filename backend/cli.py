@@ -394,6 +394,8 @@ def reproduce(
         "n_iter": first.n_iter,
         "duration_s": first.task.duration_s,
         "T_r": first.T_r,
+        "null_quantile": first.null_quantile,
+        "null_draws": first.null_draws,
         "PR_start": first.PR_start,
         "rewalks": first.rewalk_count,
         "noise": first.task.noise,

@@ -18,6 +18,7 @@ from backend.db.enums import CampaignStatus, Role
 from backend.db.migrate import upgrade
 from backend.db.models import Campaign, Study, Trial, User
 from backend.db.session import session_scope
+from backend.engine.spec import RELEVANCE_RULES, RelevanceRule
 from backend.schemas.spec import CampaignSpec
 from backend.services import auth, campaigns, queue, studies
 from backend.services.local_run import LocalWorkers
@@ -29,14 +30,21 @@ SESSION_SEEDS = (2009, 2010, 2011, 2012, 2013)  # the 5 sessions of 6.1.1, PG an
 # 6.1.2's four initial sets, good and bad (sim_worker/parameter_sets.py), and each tree's seed
 SPLIT_STARTS = ("search-reference", "0X", "bad-short-steps", "bad-no-sway")
 SPLIT_SEED = 2009
+# line 15's rules under test, each at the examples' level (docs/engine.md, fixed before the runs)
+RULES: tuple[RelevanceRule, ...] = RELEVANCE_RULES
 USER = "reproduce"
 
 
 @dataclass(frozen=True)
 class Planned:
-    group: str  # "6.1.1 PG", "6.1.1 PGPR" or "6.1.2"
+    group: str  # "6.1.1 PG", "6.1.1 PGPR <rule>" or "6.1.2 <rule>" (group_of)
     label: str  # the session or the initial set
     spec: CampaignSpec
+
+
+def group_of(section: str, rule: RelevanceRule | None = None) -> str:
+    """A group of the study: "6.1.1 PG", "6.1.1 PGPR fixed", "6.1.2 null-quantile", ..."""
+    return f"{section} {rule}" if rule is not None else section
 
 
 def example(name: str) -> dict[str, Any]:
@@ -45,7 +53,9 @@ def example(name: str) -> dict[str, Any]:
 
 
 def plan(sessions: int, iterations: int | None, duration_s: float | None) -> list[Planned]:
-    """6.1.1: ``sessions`` PG and PGPR sessions from 0X; 6.1.2: split mode from the four sets."""
+    """6.1.1: ``sessions`` PG sessions from 0X and as many PGPR sessions under each rule; 6.1.2:
+    split mode from the four sets under each rule. Same seeds throughout, so PG and each PGPR
+    session draw the same policies until the first freeze."""
 
     def spec(base: dict[str, Any], **fields: Any) -> CampaignSpec:
         data = {**base, **fields}
@@ -57,27 +67,34 @@ def plan(sessions: int, iterations: int | None, duration_s: float | None) -> lis
         return CampaignSpec.model_validate(data)
 
     pg, pgpr = example("paper-pg.yaml"), example("paper-pgpr.yaml")
-    planned = []
-    for algorithm, base in (("PG", pg), ("PGPR", pgpr)):
-        for seed in SESSION_SEEDS[:sessions]:
-            name = f"6.1.1 {algorithm} session {seed}"
-            planned.append(
-                Planned(f"6.1.1 {algorithm}", str(seed), spec(base, name=name, seed=seed))
-            )
-    for index, start in enumerate(SPLIT_STARTS, 1):
-        values = PARAMETER_SETS[start]
-        parameters = [
-            {**p, "initial": values.get(p["name"], DEFAULT_PARAMETERS[p["name"]])}
-            for p in pgpr["parameters"]
-        ]
-        name = f"6.1.2 split, initial set {index} ({start})"
-        planned.append(
+    seeds = SESSION_SEEDS[:sessions]
+    planned = [
+        Planned("6.1.1 PG", str(seed), spec(pg, name=f"6.1.1 PG session {seed}", seed=seed))
+        for seed in seeds
+    ]
+    for rule in RULES:
+        planned += [
             Planned(
-                "6.1.2",
-                f"{index} ({start})",
-                spec(pgpr, name=name, seed=SPLIT_SEED, split=True, parameters=parameters),
+                group_of("6.1.1 PGPR", rule),
+                str(seed),
+                spec(pgpr, name=f"6.1.1 PGPR ({rule}) session {seed}", seed=seed, relevance=rule),
             )
-        )
+            for seed in seeds
+        ]
+    for rule in RULES:
+        for index, start in enumerate(SPLIT_STARTS, 1):
+            values = PARAMETER_SETS[start]
+            parameters = [
+                {**p, "initial": values.get(p["name"], DEFAULT_PARAMETERS[p["name"]])}
+                for p in pgpr["parameters"]
+            ]
+            name = f"6.1.2 split ({rule}), initial set {index} ({start})"
+            fields = dict(seed=SPLIT_SEED, split=True, parameters=parameters, relevance=rule)
+            planned.append(
+                Planned(
+                    group_of("6.1.2", rule), f"{index} ({start})", spec(pgpr, name=name, **fields)
+                )
+            )
     return planned
 
 
@@ -109,7 +126,8 @@ def run(
         study = studies.create(
             session,
             f"Paper section 6.1 reproduction, {date.today().isoformat()}",
-            "stridelab reproduce: 6.1.1 (PG and PGPR sessions from 0X) and 6.1.2 (split mode).",
+            "stridelab reproduce: 6.1.1 (PG and PGPR sessions from 0X) and 6.1.2 (split mode), "
+            f"PGPR under each relevance rule ({', '.join(RULES)}).",
             owner,
         )
         ids: dict[str, list[tuple[str, int]]] = {}

@@ -1,5 +1,6 @@
 """`stridelab campaign run --local SPEC --iterations N --json` for the paper's PG and PGPR
-examples (with shorter walks): the best fitness rises and PGPR uses no more experiments."""
+examples (with shorter walks, PGPR's PR_start below N): the best fitness rises and PGPR, which
+may freeze from PR_start on, uses fewer experiments."""
 
 from __future__ import annotations
 
@@ -15,11 +16,12 @@ from server.support import SHORT_TASK, example_spec
 
 STRIDELAB = Path(__file__).resolve().parents[2] / ".venv" / "bin" / "stridelab"
 ITERATIONS = 6
+PR_START = 3  # below ITERATIONS: line 15's test runs at iterations 3 to 6
 
 
 def run_local(tmp_path: Path, example: str) -> dict[str, Any]:
     spec = tmp_path / example
-    spec.write_text(yaml.safe_dump(example_spec(example, task=SHORT_TASK)))
+    spec.write_text(yaml.safe_dump(example_spec(example, task=SHORT_TASK, PR_start=PR_START)))
     command = ["campaign", "run", "--local", str(spec), "--iterations", str(ITERATIONS)]
     done = subprocess.run(
         [str(STRIDELAB), *command, "--json", "--workers", "2"],
@@ -54,8 +56,11 @@ def test_local_runs_of_the_paper_examples(tmp_path: Path) -> None:
         assert summary["best_x_fitness"] == max(walked)
         assert summary["best_values"] is not None
     assert len(pg["iterations"]) == ITERATIONS and pg["experiments"] == 16 * ITERATIONS
-    assert pgpr["experiments"] <= pg["experiments"]
     relevant = [set(line["relevant"]) for line in pgpr["iterations"]]
+    assert all(len(j) == 8 for j in relevant[: PR_START - 1])  # every parameter kept before
     assert all(later <= earlier for earlier, later in itertools.pairwise(relevant))
+    # the default rule (null-quantile at its median): a parameter is frozen once its relevance is
+    # at or below the median of its own null, which 8 parameters over 4 tests do not all escape
+    assert len(relevant[-1]) < 8 and pgpr["experiments"] < pg["experiments"]
     # eq. (4): p^0 = Lambda k = 16, then p^i = Lambda |J^i|
     assert pgpr["experiments"] == 16 + sum(2 * len(j) for j in relevant[:-1])

@@ -11,6 +11,7 @@ from sqlalchemy import select
 
 from backend.db.models import Campaign, Study
 from backend.db.session import session_scope
+from backend.services.reproduce import RULES
 
 STRIDELAB = Path(__file__).resolve().parents[2] / ".venv" / "bin" / "stridelab"
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -31,20 +32,25 @@ def test_reproduce_runs_the_study_and_writes_the_report(tmp_path: Path) -> None:
     )
     assert done.returncode == 0, done.stderr
     text = report.read_text()
-    for heading in ("Fig. 8", "**Table 1**", "**Table 2**", "(Table 3)", "Against the paper"):
+    headings = ["Fig. 8", "**Table 1**", "(Table 3)", "Against the paper", "beside PG"]
+    headings += [f"**Table 2, rule `{rule}`**" for rule in RULES]
+    headings += [f"### Rule `{rule}`" for rule in RULES]
+    for heading in headings:
         assert heading in text
-    for figure in ("fig8.png", "split.png"):
+    for figure in ("fig8.png", *(f"split-{rule}.png" for rule in RULES)):
         assert (tmp_path / "docs" / "reproduction" / figure).read_bytes().startswith(PNG)
         assert f"reproduction/{figure}" in text
     with session_scope(url) as session:
         study = session.scalars(select(Study)).one()
         members = session.scalars(select(Campaign).where(Campaign.study_id == study.id)).all()
-        # 2 PG and 2 PGPR sessions (6.1.1), 4 split trees (6.1.2), all finished
-        assert len(members) == 8 and {c.status for c in members} == {"finished"}
-        assert sorted(c.algorithm for c in members) == ["pg"] * 2 + ["pgpr"] * 6
+        # 2 PG sessions and 2 PGPR sessions per rule (6.1.1), 4 split trees per rule (6.1.2)
+        assert len(members) == 14 and {c.status for c in members} == {"finished"}
+        assert sorted(c.algorithm for c in members) == ["pg"] * 2 + ["pgpr"] * 12
+        rules = [c.spec["relevance"] for c in members if c.algorithm == "pgpr"]
+        assert sorted(rules) == sorted(list(RULES) * 6)
         assert all(c.best_x_fitness is not None for c in members)
     rows = [line for line in text.splitlines() if line.startswith("| 2009 |")]
-    assert len(rows) == 2  # Table 1 and Table 2 each have the session's row
+    assert len(rows) == 1 + len(RULES)  # Table 1 and each rule's Table 2 have the session's row
     again = tmp_path / "again.md"  # the report of the finished study, written again
     rewritten = subprocess.run(
         [str(STRIDELAB), *command, "--from-study", str(study.id), "--out", str(again)],
