@@ -56,6 +56,7 @@ def spec(algorithm: str, n_iter: int) -> EngineSpec:
         eta=0.04,
         Lambda=2,
         n_iter=n_iter,
+        relevance="fixed",  # the surrogate's T_r, in its fitness units
         T_r=0.01,
         PR_start=5,
         forgetting=0.8,

@@ -22,8 +22,7 @@ from tests.browser.lab import CHROMIUM_ARGS, Lab, chromium_path, running_lab
 
 N_ITER = 10
 WALK_S = 5.0
-T_R = 0.008  # R^i(j) of this simulator's walks is of the order of 0.01 to 0.1 (fitness units)
-PR_START = 4
+PR_START = 4  # the default relevance rule (null-quantile) needs no threshold for short walks
 VIEWPORT: ViewportSize = {"width": 1400, "height": 900}
 PLAYBACK_HEIGHT = 1250
 TABLET: ViewportSize = {"width": 768, "height": 1024}
@@ -43,11 +42,11 @@ def spec(name: str, algorithm: str, seed: int, **extra: Any) -> dict[str, Any]:
 
 
 CAMPAIGNS = [
-    spec("PGPR, paper section 6.1", "pgpr", 1, T_r=T_R, PR_start=PR_START),
+    spec("PGPR, paper section 6.1", "pgpr", 1, PR_start=PR_START),
     spec("PG, paper section 6.1", "pg", 1),
     spec("PG, seed 2", "pg", 2),
     spec("PG, seed 3", "pg", 3),
-    spec("PG with run splitting", "pg", 4, split=True, T_r=T_R, PR_start=PR_START),
+    spec("PG with run splitting", "pg", 4, split=True, PR_start=PR_START),
 ]
 
 
