@@ -47,7 +47,7 @@ describe("live events", () => {
       report: {
         run_id: 0, iteration: 1, n_policies: 2, x_before: { X_tot: 0.04 }, x_after: { X_tot: 0.05 }, mean_fitness: 0.5,
         f_minus: {}, f_zero: {}, f_plus: {}, gradient: {}, relevance: {}, relevant: ["X_tot"], frozen_now: [],
-        best_fitness: 0.8, best_values: { X_tot: 0.05 }, experiments: 2, split_into: null,
+        best_fitness: 0.8, best_values: { X_tot: 0.05 }, experiments: 2, split_into: null, threshold: {}, estimated: {},
       },
     };
     const [next] = applyIterationEvents([open], [closed], [
