@@ -11,7 +11,7 @@ CHROMIUM ?= /usr/bin/chromium
 # pytest processes: the suite mostly waits on the servers, workers and browsers it starts
 PYTEST_WORKERS ?= 3
 
-.PHONY: run test install lint typecheck pytest vitest frontend chromium postgres lock bench fuzz screenshots clean
+.PHONY: run test install lint typecheck pytest vitest frontend chromium postgres lock bench fuzz mutants screenshots clean
 
 install: $(STAMP)
 
@@ -71,6 +71,16 @@ lock:
 FUZZ_EXAMPLES ?= 300
 fuzz: install postgres
 	STRIDELAB_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(BIN)/pytest tests/server/test_fuzz.py -q --timeout 3600
+
+# Mutation testing of backend/engine/ against tests/engine/ ([tool.mutmut] in pyproject.toml). Fails
+# when a mutant survives that docs/engine.md does not list as equivalent.
+MUTANT_WORKERS ?= 2
+mutants: install
+	rm -rf mutants
+	$(BIN)/mutmut run --max-children $(MUTANT_WORKERS) >/dev/null || true
+	$(BIN)/mutmut results | sed 's/^ *//' | sort > mutants/results.txt
+	sed -n 's/^- `\(backend[^`]*\)`.*/\1: survived/p' docs/engine.md | sort > mutants/equivalent.txt
+	diff mutants/equivalent.txt mutants/results.txt && echo "no surviving non-equivalent mutant"
 
 bench: install
 	$(BIN)/python bench/trial_speed.py --json

@@ -53,6 +53,10 @@ class RunData:
     def final(self) -> float:
         return self.curve[max(self.curve)][0]
 
+    def at(self, i: int) -> float:
+        """F of X^i re-walked; a run that stopped before i (every parameter frozen) kept its X."""
+        return self.curve[max(k for k in self.curve if k <= i)][0]
+
     @property
     def best(self) -> tuple[float, int]:
         best = max(self.curve, key=lambda i: self.curve[i][0])
@@ -136,19 +140,17 @@ def _pct(value: float, reference: float) -> float:
     return 100 * (value - reference) / abs(reference)
 
 
-def _band(
-    curves: list[dict[int, tuple[float, float]]],
-) -> tuple[list[int], list[float], list[float]]:
-    common = sorted(set.intersection(*(set(c) for c in curves))) if curves else []
-    means = [fmean(c[i][0] for c in curves) for i in common]
-    sds = [pstdev([c[i][0] for c in curves]) for i in common]
-    return common, means, sds
+def _band(runs: list[RunData]) -> tuple[list[int], list[float], list[float]]:
+    xs = sorted(set().union(*(r.curve for r in runs)))
+    means = [fmean(r.at(i) for r in runs) for i in xs]
+    sds = [pstdev([r.at(i) for r in runs]) for i in xs]
+    return xs, means, sds
 
 
 def figure_8(groups: dict[str, list[CampaignData]], path: Path) -> None:
     fig, ax = plt.subplots(figsize=(7, 4))
     for label, group in groups.items():
-        xs, means, sds = _band([c.root.curve for c in group])
+        xs, means, sds = _band([c.root for c in group])
         line = ax.plot(xs, means, label=f"{label} (mean of {len(group)} sessions)")[0]
         ax.fill_between(
             xs, [m - s for m, s in zip(means, sds, strict=True)],
@@ -226,7 +228,7 @@ def _section_611(
         "|---|---|" + "---|" * len(pgpr) + "---|",
     ]
     for i in sorted({0, last // 4, last // 2, 3 * last // 4, last}):
-        row = [_mean_sd([c.root.curve[i][0] for c in group]) for group in (pg, *pgpr.values())]
+        row = [_mean_sd([c.root.at(i) for c in group]) for group in (pg, *pgpr.values())]
         fig8 = "1.55 +- 0.05 (first)" if i == 0 else ("2.34 +- 0.06" if i == last else "")
         lines.append(f"| {i} | {' | '.join(row)} | {fig8} |")
     pg_final = [c.root.final for c in pg]

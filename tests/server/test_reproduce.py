@@ -12,6 +12,7 @@ from sqlalchemy import select
 from backend.db.models import Campaign, Study
 from backend.db.session import session_scope
 from backend.services.reproduce import RULES
+from backend.services.reproduction_report import RunData
 
 STRIDELAB = Path(__file__).resolve().parents[2] / ".venv" / "bin" / "stridelab"
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -62,3 +63,12 @@ def test_reproduce_runs_the_study_and_writes_the_report(tmp_path: Path) -> None:
     )
     assert rewritten.returncode == 0, rewritten.stderr
     assert again.read_text() == text.replace("reproduction/", "again/")
+
+
+def test_a_run_that_stopped_early_keeps_its_last_x() -> None:
+    """A PGPR run with every parameter frozen stops before N_iter: its X^i stays X^stop."""
+    run = RunData(0, "PGPR", None, None, curve={0: (1.0, 0.0), 1: (1.2, 0.0), 2: (1.5, 0.1)})
+    assert [run.at(i) for i in range(5)] == [1.0, 1.2, 1.5, 1.5, 1.5]
+    assert run.final == 1.5 and run.best == (1.5, 2)
+    run.no_estimate = {1: ["X_tot"], 2: ["X_tot", "K_R"]}
+    assert run.missing == "2 (3)"
