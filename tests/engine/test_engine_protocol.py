@@ -22,6 +22,7 @@ from backend.engine import (
     restore,
 )
 from backend.engine.gradient import component
+from backend.engine.registry import OPTIMIZERS
 
 
 def graded(v: dict[str, float]) -> float:
@@ -182,13 +183,20 @@ def test_state_and_reports_are_plain_json() -> None:
     seed=st.integers(0, 2**32),
     split=st.booleans(),
     algorithm=st.sampled_from(["pg", "pgpr"]),
+    relevance=st.sampled_from(["fixed", "null-quantile"]),
     tells_before_snapshot=st.integers(0, 200),
     order=st.randoms(use_true_random=False),
 )
 def test_a_json_round_trip_at_any_point_resumes_identically(
-    seed: int, split: bool, algorithm: str, tells_before_snapshot: int, order: random.Random
+    seed: int,
+    split: bool,
+    algorithm: str,
+    relevance: str,
+    tells_before_snapshot: int,
+    order: random.Random,
 ) -> None:
-    engine = Engine.create(spec(algorithm=algorithm, split=split, n_iter=8), seed)
+    rule = dict(relevance=relevance, null_draws=20, PR_start=3)
+    engine = Engine.create(spec(algorithm=algorithm, split=split, n_iter=8, **rule), seed)
     tells = 0
     while not engine.finished and tells < tells_before_snapshot:  # stop anywhere, mid-iteration too
         p = order.choice(engine.ask())  # fitnesses arrive in any order
@@ -209,10 +217,32 @@ def test_the_registry_restores_a_state_by_the_optimizer_it_names() -> None:
     assert state["optimizer"] == Engine.name and optimizer_class(Engine.name) is Engine
     unnamed = {k: v for k, v in state.items() if k != "optimizer"}  # stored before the key
     assert restore(unnamed).ask() == restore(state).ask() == engine.ask()
-    with pytest.raises(EngineError, match="unknown optimizer 'simplex'; known: pg-pgpr"):
+    with pytest.raises(EngineError, match=r"^unknown optimizer 'simplex'; known: pg-pgpr$"):
         restore({**state, "optimizer": "simplex"})
-    with pytest.raises(EngineError, match="not a pg-pgpr state"):
+    with pytest.raises(EngineError, match=r"^not a pg-pgpr state: 'simplex'$"):
         Engine.restore({**state, "optimizer": "simplex"})
+    with pytest.raises(EngineError, match=r"^unsupported engine state version 2$"):
+        Engine.restore({**state, "version": 2})
+
+
+def test_an_unknown_optimizer_lists_every_known_one(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setitem(OPTIMIZERS, "annealing", Engine)
+    with pytest.raises(EngineError, match=r"^unknown optimizer 'x'; known: annealing, pg-pgpr$"):
+        optimizer_class("x")
+
+
+def test_a_state_stored_before_the_relevance_rules_resumes_as_stored() -> None:
+    """Its spec has no "relevance" (so `fixed`); state() gives back the stored spec as it was."""
+    engine = Engine.create(spec(relevance="fixed"), seed=3)
+    drive_steps = engine.ask()
+    for p in drive_steps:
+        engine.tell(p.run_id, p.iteration, p.index, graded(p.values))
+    engine.step()
+    old = engine.state()
+    old["spec"] = {k: v for k, v in old["spec"].items() if k != "relevance"}
+    resumed = Engine.restore(json.loads(json.dumps(old)))
+    assert resumed.spec.relevance == "fixed" and resumed.state() == old
+    assert resumed.ask() == engine.ask()
 
 
 # -- the split tree (section 6.1.2) ----------------------------------------------------------
@@ -231,6 +261,15 @@ def test_split_tree_names_and_nesting(seed: int) -> None:
         assert all(v == child.frozen[j] for j, v in parent.frozen.items())
         assert child.name == f"PGPR-{len(child.frozen)}"
     assert all(r.finished and r.iteration == 20 for r in engine.runs)
+    assert all(r["may_split"] is False for r in engine.state()["runs"][:-1])  # each split once
+
+
+def test_no_split_at_the_last_iteration() -> None:
+    """The first failing test comes at i = N_iter: no child (it would have nothing to run)."""
+    engine, reports = run(spec(split=True, T_r=1e6, PR_start=3, n_iter=3), 0, graded)
+    assert [r.split_into for r in reports] == [None] * 3
+    assert [(r.name, r.iteration, r.finished) for r in engine.runs] == [("PG", 3, True)]
+    assert engine.state()["runs"][0]["may_split"] is True
 
 
 def test_a_split_child_does_not_alter_its_parent() -> None:
