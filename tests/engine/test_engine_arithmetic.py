@@ -349,3 +349,40 @@ def test_pg_improves_the_learned_set_on_a_noisy_surrogate(seed: int) -> None:
     start = clean({p.name: p.initial for p in WIDE})
     assert start < -0.05
     assert clean(reports[-1].x_after) > start / 2
+
+
+# -- the report's means and the best policy of the lineage -------------------------------------
+
+
+def test_the_report_holds_the_mean_and_the_best_policy_so_far() -> None:
+    engine = Engine.create(wide(Lambda=2), 4)
+    seen: list[tuple[float, dict[str, float]]] = []
+    for _ in range(3):
+        policies = sorted(engine.ask(), key=lambda p: p.index)
+        told, report = one_iteration(engine, tilted)
+        assert report.mean_fitness == pytest.approx(sum(told) / len(told), rel=1e-12)
+        seen += [(f, p.values) for f, p in zip(told, policies, strict=True)]
+        top = max(f for f, _ in seen)
+        assert report.best_fitness == top
+        assert report.best_values == next(v for f, v in seen if f == top)  # the first of a tie
+
+
+def test_a_tie_keeps_the_first_best_policy() -> None:
+    engine = Engine.create(wide(Lambda=2), 4)
+    first = sorted(engine.ask(), key=lambda p: p.index)[0]
+    one_iteration(engine, lambda v: 1.0)
+    _, second = one_iteration(engine, lambda v: 1.0)
+    assert second.best_fitness == 1.0 and second.best_values == first.values
+
+
+def test_a_split_child_starts_with_its_parents_best_policy() -> None:
+    params = tuple(ParameterSpec(n, 0.0, 1.0, 0.2, 0.05) for n in "xyabcd")
+    spec = EngineSpec("pg", params, eta=0.02, relevance="fixed", T_r=1e6, PR_start=2, split=True)
+    engine = Engine.create(spec, 0)
+    one_iteration(engine, flat_but_two)
+    _, fork = one_iteration(engine, flat_but_two)
+    assert fork.split_into == 1
+    child = next(r for r in engine.runs if r.run_id == 1)
+    assert child.frozen and engine.state()["runs"][1]["best_values"] == fork.best_values
+    reports = drive(engine, lambda v: 0.0)  # nothing beats the fork's best: it stays
+    assert all(r.best_values == fork.best_values for r in reports if r.run_id == 1)

@@ -117,9 +117,19 @@ def test_ask_is_pure_and_a_policy_never_told_blocks_the_iteration() -> None:
     assert all(p.iteration == 2 for p in engine.ask())
 
 
+def test_seed_errors() -> None:
+    for seed in (-1, 1.5, True):
+        with pytest.raises(EngineError, match=r"^seed must be an integer >= 0$"):
+            Engine.create(spec(), seed)  # type: ignore[arg-type]
+    assert Engine.create(spec(), 0).seed == 0
+
+
 def test_tell_errors() -> None:
     engine = Engine.create(spec(), seed=5)
     p = engine.ask()[0]
+    for odd in (True, "1.0"):
+        with pytest.raises(EngineError, match=rf"^fitness must be a finite number, got {odd!r}$"):
+            engine.tell(p.run_id, p.iteration, p.index, odd)  # type: ignore[arg-type]
     for bad in [(9, 1, 0, 1.0), (0, 2, 0, 1.0), (0, 1, 8, 1.0), (0, 1, -1, 1.0)]:
         with pytest.raises(EngineError, match="unknown"):
             engine.tell(*bad)
@@ -134,6 +144,8 @@ def test_tell_errors() -> None:
         engine.tell(q.run_id, q.iteration, q.index, 0.5)
     engine.step()
     engine.tell(p.run_id, p.iteration, p.index, 1.0)  # a late duplicate of a closed iteration
+    with pytest.raises(EngineError, match=r"^unknown policy: run 0, iteration 1, index 8$"):
+        engine.tell(0, 1, 8, 1.0)  # past the closed iteration's p = 8
     with pytest.raises(EngineError, match="already told"):
         engine.tell(p.run_id, p.iteration, p.index, 3.0)
 
