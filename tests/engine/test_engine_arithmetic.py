@@ -386,3 +386,23 @@ def test_a_split_child_starts_with_its_parents_best_policy() -> None:
     assert child.frozen and engine.state()["runs"][1]["best_values"] == fork.best_values
     reports = drive(engine, lambda v: 0.0)  # nothing beats the fork's best: it stays
     assert all(r.best_values == fork.best_values for r in reports if r.run_id == 1)
+
+
+@pytest.mark.parametrize(
+    ("algorithm", "split", "name"),
+    [("pg", False, "PG"), ("pgpr", False, "PGPR"), ("pg", True, "PG"), ("pgpr", True, "PG")],
+)
+def test_the_root_run_is_named_after_what_it_runs(algorithm: str, split: bool, name: str) -> None:
+    engine = Engine.create(wide(algorithm=algorithm, split=split), 0)
+    assert [(r.name, r.parent_id, r.frozen) for r in engine.runs] == [(name, None, {})]
+
+
+def test_the_signs_come_from_the_documented_stream() -> None:
+    """Iteration i of run r draws its p x |J| signs from SeedSequence([seed, r, i])."""
+    engine = Engine.create(wide(Lambda=2), 11)
+    for i in (1, 2):
+        policies = sorted(engine.ask(), key=lambda p: p.index)
+        rng = np.random.default_rng(np.random.SeedSequence([11, 0, i]))
+        expected = rng.integers(-1, 2, size=(6, 3)).tolist()
+        assert [[p.perturbation[j] for j in "abc"] for p in policies] == expected
+        one_iteration(engine, tilted)
