@@ -85,6 +85,8 @@ def test_line_9_is_strict_on_both_sides() -> None:
     assert component([-1, 0, 1], [1.0, 2.5, 2.0]).gradient == 0.0  # F_0 above both: line 10
     assert component([-1, 0, 1], [3.0, 2.5, 2.0]).gradient == -1.0  # F_0 above one only
     assert component([-1, 0, 1], [2.0, 2.5, 3.0]).gradient == 1.0
+    with pytest.raises(ValueError):
+        component([-1, 1], [1.0])  # a sign without its fitness
     no_minus = component([0, 1], [1.0, 2.0])
     no_plus = component([-1, 0], [1.0, 2.0])
     assert (no_minus.gradient, no_minus.estimated) == (no_plus.gradient, no_plus.estimated)
@@ -183,6 +185,17 @@ def test_a_frozen_parameter_keeps_its_value_after_the_step(seed: int) -> None:
     assert set(frozen) == {"a", "b", "c"} and engine.finished
     assert frozen == report.x_after
     assert any(report.x_after[j] != report.x_before[j] for j in frozen)
+
+
+def test_a_frozen_parameter_is_no_longer_perturbed() -> None:
+    spec = wide(algorithm="pgpr", PR_start=1, T_r=1e6, Lambda=4, one_freeze_per_iteration=True)
+    engine = Engine.create(spec, 0)
+    _, first = one_iteration(engine, tilted)
+    (j,) = first.frozen_now
+    later = engine.ask()
+    assert len(later) == 4 * 2
+    assert all(p.perturbation[j] == 0 and p.values[j] == first.x_after[j] for p in later)
+    assert all(set(p.perturbation) == {"a", "b", "c"} for p in later)
 
 
 # -- the null-quantile rule ------------------------------------------------------------------
