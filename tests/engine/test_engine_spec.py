@@ -9,16 +9,7 @@ import pytest
 from engine_drive import box
 
 from backend.engine import EngineSpec, EngineSpecError, ParameterSpec
-from backend.engine.spec import (
-    DEFAULT_FORGETTING,
-    DEFAULT_LAMBDA,
-    DEFAULT_N_ITER,
-    DEFAULT_NULL_DRAWS,
-    DEFAULT_NULL_QUANTILE,
-    DEFAULT_PR_START,
-    DEFAULT_RELEVANCE,
-    DEFAULT_T_R,
-)
+from backend.engine import spec as defaults
 
 
 def spec(**overrides: object) -> EngineSpec:
@@ -168,9 +159,13 @@ def test_the_lab_defaults_are_the_engines() -> None:
         False,
         0,
     )
-    assert (DEFAULT_LAMBDA, DEFAULT_N_ITER, DEFAULT_T_R, DEFAULT_PR_START) == (2, 20, 0.135, 10)
-    assert (DEFAULT_FORGETTING, DEFAULT_RELEVANCE) == (0.8, "null-quantile")
-    assert (DEFAULT_NULL_QUANTILE, DEFAULT_NULL_DRAWS) == (0.5, 200)
+    lab = (defaults.DEFAULT_LAMBDA, defaults.DEFAULT_N_ITER, defaults.DEFAULT_PR_START)
+    assert lab == (2, 20, 10) and (defaults.DEFAULT_T_R, defaults.DEFAULT_FORGETTING) == (
+        0.135,
+        0.8,
+    )
+    rule = (defaults.DEFAULT_RELEVANCE, defaults.DEFAULT_NULL_QUANTILE, defaults.DEFAULT_NULL_DRAWS)
+    assert rule == ("null-quantile", 0.5, 200)
 
 
 def test_json_round_trip_and_a_spec_stored_before_the_rules() -> None:
