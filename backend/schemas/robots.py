@@ -6,7 +6,6 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from backend.engine.spec import DEFAULT_NULL_QUANTILE, DEFAULT_RELEVANCE, DEFAULT_T_R
 from backend.schemas.common import Id, Index, Line
 from backend.schemas.spec import (
     MAX_ETA,
@@ -51,11 +50,13 @@ class HandoffIn(BaseModel):
     task: TaskIn = Field(default_factory=_straight_walk)
     real: RealScoring = Field(default_factory=RealScoring)
     seed: int = Field(default=1, ge=0, lt=2**62)
-    relevance: Relevance = DEFAULT_RELEVANCE
-    T_r: Threshold = Field(
-        default=DEFAULT_T_R, description="rule 'fixed', the real fitness's units"
+    # Left out: the lab's defaults (the campaign spec's), not the source's: a fixed T_r of the
+    # simulated fitness means nothing on the real robot's scale.
+    relevance: Relevance | None = Field(default=None, description="default: the lab's rule")
+    T_r: Threshold | None = Field(
+        default=None, description="rule 'fixed', the real fitness's units"
     )
-    null_quantile: NullQuantile = DEFAULT_NULL_QUANTILE
+    null_quantile: NullQuantile | None = None
     start: bool = Field(default=False, description="start the real campaign at once")
 
 

@@ -14,6 +14,7 @@ from backend.core.config import Settings
 from backend.db.enums import CampaignStatus, Role
 from backend.db.models import Campaign, Iteration, Run
 from backend.db.session import session_scope
+from backend.engine.spec import DEFAULT_RELEVANCE, DEFAULT_T_R
 from backend.schemas.spec import CampaignSpec
 from backend.services import auth, campaigns, queue
 from realrobot.support import Person, next_trial
@@ -28,6 +29,7 @@ SIM_SPEC = {
     "Lambda": 1,
     "n_iter": 2,
     "PR_start": 1,
+    "relevance": "fixed",  # in the simulated fitness's units
     "T_r": 0.05,
     "task": {"kind": "line", "duration_s": 1.5},
     "seed": 5,
@@ -173,6 +175,11 @@ def test_the_preview_is_the_spec_the_hand_off_makes_and_stores_nothing(
     # Named from what it runs (PG on the robot) though its source ran PGPR, then the source.
     assert spec["name"] == f"PG on Nao-34, from campaign #{source_id} (sim)"
     assert {"X_tot_left", "X_tot_right"} <= {p["name"] for p in spec["parameters"]}
+    # the lab's relevance rule, not the source's fixed T_r (in the simulated fitness's units)
+    assert (spec["relevance"], spec["T_r"]) == (DEFAULT_RELEVANCE, DEFAULT_T_R) != ("fixed", 0.05)
+    chosen = {**body, "relevance": "fixed", "T_r": 2.0, "null_quantile": 0.25}
+    fixed = api.post(url, json=chosen, headers=scientist.headers).json()
+    assert (fixed["relevance"], fixed["T_r"], fixed["null_quantile"]) == ("fixed", 2.0, 0.25)
     with session_scope(settings.database_url) as session:
         assert len(session.scalars(select(Campaign.id)).all()) == 1
     made = hand_off(api, scientist, robot_id, body).json()
