@@ -10,6 +10,8 @@ ignores (box [0, 1], X^0 0.5), on --seeds seeds of their own (1, 2, ...; the rep
 onwards); T_r is the largest relevance the null parameter shows at any iteration i >= PR_start.
 A parameter whose relevance stays below it cannot be told from one that does nothing. The figures
 go into the examples by hand, with this command and its output in docs/learning.md.
+T_r is the threshold of the `fixed` relevance rule only; the lab's default rule, `null-quantile`,
+builds its threshold from each iteration's own policies (docs/engine.md).
 """
 
 from __future__ import annotations
