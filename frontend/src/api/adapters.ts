@@ -21,6 +21,7 @@ export function iterationSummary(iteration: Iteration): IterationSummary {
     params: report?.x_before ?? {},
     paramsAfter: report?.x_after ?? {},
     relevance: report ? definedNumbers(report.relevance) : {},
+    threshold: report ? definedNumbers(report.threshold ?? {}) : {},
     relevant: report?.relevant ?? [],
     frozenNow: report?.frozen_now ?? [],
     xFitness: iteration.x_fitness,

@@ -9,7 +9,7 @@ import { memo, useMemo, useRef, useState } from "react";
 import type uPlot from "uplot";
 import type { ExperimentsRow } from "../transforms/experiments";
 import type { PathRow } from "../transforms/parameterPaths";
-import type { FrozenParameter, RelevanceRow } from "../transforms/relevance";
+import { thresholdKey, type FrozenParameter, type RelevanceRow } from "../transforms/relevance";
 import { columns, curveColumns } from "../transforms/columns";
 import { curveDomain, type ScatterPoint, type XPoint } from "../transforms/rewalkCurve";
 import { Figure, HEIGHT } from "./figure";
@@ -188,7 +188,10 @@ const SmallChart = memo(function SmallChart({
 }: {
   name: string;
   data: uPlot.AlignedData;
-  /** A log y axis over this range, with a dashed threshold (T_r); none: 0 to 1. */
+  /**
+   * A log y axis over this range, with a dashed threshold: a constant T_r as a rule, or (data's
+   * third column) the threshold of each iteration; none: 0 to 1.
+   */
   log?: { range: [number, number]; threshold: number };
   /** Iterations marked by a vertical (where the parameter froze). */
   marks: number[];
@@ -205,6 +208,7 @@ const SmallChart = memo(function SmallChart({
     series: [
       {},
       line(name, parameterColour(name), log ? { width: 1, points: { show: true, size: 3, fill: parameterColour(name) } } : { spanGaps: true }),
+      ...(data.length > 2 ? [line("threshold", "#dc2626", { width: 1, dash: [6, 3], spanGaps: true })] : []),
     ],
     hooks: {
       draw: [
@@ -215,7 +219,7 @@ const SmallChart = memo(function SmallChart({
         },
       ],
     },
-  }), [name, log === undefined, view]);
+  }), [name, log === undefined, data.length, view]);
   return <UPlot options={options} data={data} height={SMALL_HEIGHT} />;
 });
 
@@ -253,20 +257,26 @@ export const RelevanceMultiples = memo(function RelevanceMultiples({
   threshold: number;
   frozen: FrozenParameter[];
 }) {
-  // A log axis spans R from early, large gradients down to T_r; R = 0 (no estimate yet) is left out.
+  // A log axis spans R from early, large gradients down to the threshold; R = 0 (no estimate yet) is
+  // left out. Reports that carry each iteration's threshold draw it as a series (a null-quantile
+  // threshold moves); older ones draw the spec's constant T_r.
+  const perIteration = rows.some((row) => names.some((name) => thresholdKey(name) in row));
   const { data, log } = useMemo(() => {
-    const data = names.map((name) => columns(rows, [name], (v) => v > 0) as uPlot.AlignedData);
-    const values = data.flatMap((d) => (d[1] as (number | null)[]).filter((v): v is number => v !== null));
-    const low = Math.min(threshold > 0 ? threshold : Infinity, ...values) / 2;
-    const high = Math.max(threshold, ...values) * 1.5;
+    const data = names.map(
+      (name) => columns(rows, perIteration ? [name, thresholdKey(name)] : [name], (v) => v > 0) as uPlot.AlignedData,
+    );
+    const values = data.flatMap((d) => d.slice(1).flatMap((s) => (s as (number | null)[]).filter((v): v is number => v !== null)));
+    const constant = perIteration ? 0 : threshold;
+    const low = Math.min(constant > 0 ? constant : Infinity, ...values) / 2;
+    const high = Math.max(constant, ...values) * 1.5;
     const range: [number, number] = [Number.isFinite(low) && low > 0 ? low : 1e-3, Number.isFinite(high) && high > 0 ? high : 1];
-    return { data, log: { range, threshold } };
-  }, [rows, names, threshold]);
+    return { data, log: { range, threshold: constant } };
+  }, [rows, names, threshold, perIteration]);
   return (
     <section className="card">
       <h2>Relevance R<sup>i</sup>(j)</h2>
       <p className="muted">
-        Log scale, one axis for all; red dashes: the threshold T<sub>r</sub> = {threshold}; a grey vertical: the iteration the parameter froze (or a split fixed it).
+        Log scale, one axis for all; red dashes: {perIteration ? "the relevance rule's threshold at each iteration" : <>the threshold T<sub>r</sub> = {threshold}</>}; a grey vertical: the iteration the parameter froze (or a split fixed it).
       </p>
       {rows.length === 0 ? (
         <p className="muted">No relevance estimate yet.</p>

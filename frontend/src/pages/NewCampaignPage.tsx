@@ -182,10 +182,25 @@ function SpecEditor({ initial, branchOf, studyId }: { initial: SpecForm; branchO
           {select("eta_mode", "η is", [["fraction", "a fraction of each range Δj"], ["absolute", "absolute (parameter units)"]])}
           {field("Lambda", "Λ", `p = Λ·k = ${Number(form.scalars.Lambda) * learnedCount || "?"} policies`)}
           {field("n_iter", "N_iter", "iterations")}
-          {field("T_r", "Relevance threshold T_r", "PGPR freezes below it")}
+          {field("rewalks", "Re-walks of each X^i", "held-out seeds, counted apart; empty: 4 simulated, 0 real")}
+        </div>
+      </fieldset>
+      <fieldset>
+        <legend>Relevance (PGPR and split mode; docs/engine.md)</legend>
+        <div className="form-grid">
+          {select("relevance", "Relevance rule", [["null-quantile", "null-quantile: against the campaign's own permutation null (any fitness scale)"], ["fixed", "fixed T_r (the paper's form, fitness units)"]])}
+          {form.scalars.relevance === "fixed"
+            ? field("T_r", "Relevance threshold T_r", "PGPR freezes at or below it, in fitness units")
+            : [field("null_quantile", "Null quantile", "freeze at or below this quantile of the null, in ]0, 1["), field("null_draws", "Null draws", "permutations per iteration")]}
           {field("PR_start", "PR_start", "no freeze before this iteration")}
           {field("forgetting", "Forgetting factor λ", "in ]0, 1[")}
-          {field("rewalks", "Re-walks of each X^i", "held-out seeds, counted apart; empty: 4 simulated, 0 real")}
+        </div>
+        <div className="sub">Guards that depart from Fig. 5 (off in the paper's examples):</div>
+        <div className="form-grid">
+          <label className="chip">
+            <input type="checkbox" name="one_freeze_per_iteration" checked={form.scalars.one_freeze_per_iteration === true} onChange={(e) => set("one_freeze_per_iteration", e.target.checked)} /> at most one freeze per iteration
+          </label>
+          {field("min_policies", "Policy floor", "at least this many policies per iteration (0: none)")}
         </div>
       </fieldset>
       <fieldset>
@@ -196,6 +211,7 @@ function SpecEditor({ initial, branchOf, studyId }: { initial: SpecForm; branchO
           {(TASK_FIELDS[taskKind] ?? []).includes("task.speed_m_per_s") && field("task.speed_m_per_s", "Speed (m/s)", "empty: the default")}
           {(TASK_FIELDS[taskKind] ?? []).includes("task.radius_m") && field("task.radius_m", "Radius (m)", "signed: + turns left")}
           {(TASK_FIELDS[taskKind] ?? []).includes("task.omega_rad_per_s") && field("task.omega_rad_per_s", "Yaw rate (rad/s)", "signed")}
+          {select("weights.fitness", "Fitness", [["paper", "the paper's F = λ_L·L + λ_P·P"], ["robot-safe", "robot-safe: a fall fails, drive and clearance costs (docs/fitness.md)"]])}
           {field("weights.lambda_L", "Weight λ_L", "eq. 6: F = λ_L·L + λ_P·P")}
           {field("weights.lambda_P", "Weight λ_P")}
         </div>

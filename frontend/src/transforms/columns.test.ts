@@ -24,7 +24,7 @@ describe("curveColumns", () => {
       x0Fitness: 1,
       x0FitnessSd: 0.1,
       iterations: [
-        { iteration: 1, meanFitness: 0.9, bestFitness: 1.2, experiments: 2, params: {}, paramsAfter: {}, relevance: {}, relevant: [], frozenNow: [], xFitness: 1.5, xFitnessSd: null },
+        { iteration: 1, meanFitness: 0.9, bestFitness: 1.2, experiments: 2, params: {}, paramsAfter: {}, relevance: {}, threshold: {}, relevant: [], frozenNow: [], xFitness: 1.5, xFitnessSd: null },
       ],
     });
     expect(curveColumns(points)).toEqual([[0, 1], [1, 1.5], [0.9, null], [1.1, null], [null, 0.9]]);

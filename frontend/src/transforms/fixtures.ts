@@ -9,6 +9,7 @@ export function iteration(partial: Partial<IterationSummary> & { iteration: numb
     params: {},
     paramsAfter: {},
     relevance: {},
+    threshold: {},
     relevant: [],
     frozenNow: [],
     xFitness: null,

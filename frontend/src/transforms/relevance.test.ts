@@ -1,7 +1,7 @@
 import { describe, expect, it } from "vitest";
 import { experimentsRows, savedFraction } from "./experiments";
 import { iteration } from "./fixtures";
-import { branchFreezes, frozenParameters, relevanceRows } from "./relevance";
+import { branchFreezes, frozenParameters, relevanceRows, thresholdKey } from "./relevance";
 import type { RunSummary } from "./types";
 
 const all = ["Z_sw", "X_ds", "K_R"];
@@ -37,6 +37,15 @@ describe("relevance", () => {
     const rows = relevanceRows(its);
     expect(rows.map((r) => r.iteration)).toEqual([1, 2, 3]);
     expect(rows[1]).toEqual({ iteration: 2, Z_sw: 0.04, X_ds: 0.2 });
+  });
+
+  it("carries each iteration's threshold beside its relevance (a null-quantile threshold moves)", () => {
+    const rows = relevanceRows([
+      iteration({ iteration: 1, relevance: { X_ds: 0.3 }, threshold: { X_ds: 0.05 } }),
+      iteration({ iteration: 2, relevance: { X_ds: 0.2 }, threshold: { X_ds: 0.08 } }),
+    ]);
+    expect(rows.map((r) => r[thresholdKey("X_ds")])).toEqual([0.05, 0.08]);
+    expect(rows[0]!.X_ds).toBe(0.3);
   });
 
   it("lists each frozen parameter with the iteration it was frozen at and its value after the step", () => {

@@ -3,12 +3,21 @@ import type { IterationSummary, RunSummary } from "./types";
 
 export type RelevanceRow = { iteration: number } & Record<string, number>;
 
-/** One row per iteration that has relevances, one column per parameter. */
+/** The column of parameter ``name``'s threshold in a relevance row. */
+export const thresholdKey = (name: string) => `threshold:${name}`;
+
+/**
+ * One row per iteration that has relevances: a column per parameter (R^i(j)) and one per
+ * parameter's threshold at that iteration (``thresholdKey``: a null-quantile threshold moves).
+ */
 export function relevanceRows(iterations: readonly IterationSummary[]): RelevanceRow[] {
   return [...iterations]
     .sort((a, b) => a.iteration - b.iteration)
     .filter((it) => Object.keys(it.relevance).length > 0)
-    .map((it) => ({ iteration: it.iteration, ...it.relevance }) as RelevanceRow);
+    .map((it) => {
+      const thresholds = Object.fromEntries(Object.entries(it.threshold).map(([name, t]) => [thresholdKey(name), t]));
+      return { iteration: it.iteration, ...it.relevance, ...thresholds } as RelevanceRow;
+    });
 }
 
 export interface FrozenParameter {

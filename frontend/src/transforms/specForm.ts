@@ -25,9 +25,11 @@ export interface SpecForm {
 /** The spec's scalar fields by body path; the form renders these (and only these) inputs. */
 export const SCALAR_PATHS = [
   "name", "algorithm", "split", "seed", "robot_kind", "robot_name",
-  "eta", "eta_mode", "Lambda", "n_iter", "T_r", "PR_start", "forgetting", "rewalks",
+  "eta", "eta_mode", "Lambda", "n_iter",
+  "relevance", "T_r", "null_quantile", "null_draws", "PR_start", "forgetting", "rewalks",
+  "one_freeze_per_iteration", "min_policies",
   "task.kind", "task.duration_s", "task.speed_m_per_s", "task.radius_m", "task.omega_rad_per_s",
-  "weights.lambda_L", "weights.lambda_P",
+  "weights.fitness", "weights.lambda_L", "weights.lambda_P",
 ] as const;
 
 /** A real robot's scoring scale (``real``: RealScoring), sent with a real-robot campaign only. */
@@ -36,10 +38,10 @@ export const SCALE_PATHS = [
   "real.distance_weight_per_m", "real.stability_weight", "real.fall_penalty", "real.max_distance_m",
 ] as const;
 
-const TEXT_PATHS = new Set(["name", "algorithm", "robot_kind", "robot_name", "eta_mode", "task.kind"]);
+const TEXT_PATHS = new Set(["name", "algorithm", "robot_kind", "robot_name", "eta_mode", "relevance", "task.kind", "weights.fitness"]);
 
 /** The fields that take whole numbers. */
-export const INTEGER_PATHS = new Set(["seed", "Lambda", "n_iter", "PR_start", "rewalks"]);
+export const INTEGER_PATHS = new Set(["seed", "Lambda", "n_iter", "null_draws", "PR_start", "rewalks", "min_policies"]);
 
 /** A value as form text; numbers as ``numberText`` writes them, which the reader reads back. */
 const text = (value: unknown): string => {

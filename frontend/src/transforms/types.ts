@@ -24,6 +24,8 @@ export interface IterationSummary {
   paramsAfter: Record<string, number>;
   /** R^i(j) by parameter name, for the parameters that have an estimate. */
   relevance: Record<string, number>;
+  /** What each R^i(j) was compared with (the rule's threshold at this iteration), where estimated. */
+  threshold: Record<string, number>;
   /** J^i: the parameters whose relevance passed (R^i(j) > T_r, or i < PR_start). */
   relevant: string[];
   /** The parameters frozen at the end of this iteration (PGPR; a split run forks instead). */
