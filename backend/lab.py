@@ -1,4 +1,8 @@
-"""`stridelab lab` (what `make run` starts): migrate, the first admin, the server, the workers."""
+"""`stridelab lab` (what `make run` starts): migrate, the first admin, the server, the workers.
+
+Ctrl-C (SIGINT) or SIGTERM stops the workers first, while the server still takes their hand-backs
+(each releases its running trial to the queue), then the server: a clean stop in a few seconds.
+"""
 
 from __future__ import annotations
 
@@ -7,7 +11,9 @@ import os
 import socket
 import subprocess
 import sys
+import threading
 from pathlib import Path
+from types import FrameType
 
 import uvicorn
 from sqlalchemy import func, select, update
@@ -24,6 +30,8 @@ from backend.services import auth
 
 ADMIN_USERNAME = "admin"
 LAB_WORKER_USER = "lab-workers"
+WORKERS_STOP_S = 8.0  # a worker's stop: the request in flight (a claim waits up to 5 s), release
+SERVER_STOP_S = 2  # open streams (the dashboard's live events) are cut after this
 
 
 def first_admin(settings: Settings) -> tuple[str, str | None]:
@@ -103,6 +111,43 @@ def check_port(host: str, port: int) -> None:
             ) from None
 
 
+class LabServer(uvicorn.Server):
+    """uvicorn, whose stop signal stops the lab's workers first (they hand their trials back to
+    this server), then the server. A second signal stops at once."""
+
+    def __init__(self, config: uvicorn.Config, workers: list[subprocess.Popen[bytes]]) -> None:
+        super().__init__(config)
+        self.workers = workers
+        self._stopping: threading.Thread | None = None
+
+    def handle_exit(self, sig: int, frame: FrameType | None) -> None:
+        if self._stopping is not None:  # a second Ctrl-C: no more waiting
+            for process in self.workers:
+                process.kill()
+            self.should_exit = self.force_exit = True
+            return
+        self._stopping = threading.Thread(target=self._stop_workers, name="lab-stop", daemon=True)
+        self._stopping.start()
+
+    def _stop_workers(self) -> None:
+        stop_workers(self.workers)
+        self.should_exit = True
+
+
+def stop_workers(workers: list[subprocess.Popen[bytes]]) -> None:
+    """SIGTERM to each worker (each hands its trial back), then SIGKILL any that outlasts
+    WORKERS_STOP_S."""
+    for process in workers:
+        if process.poll() is None:
+            process.terminate()
+    for process in workers:
+        try:
+            process.wait(timeout=WORKERS_STOP_S)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait()
+
+
 def run_lab(settings: Settings, host: str | None, port: int | None, workers: int | None) -> None:
     host, port = host or settings.host, port or settings.port
     check_port(host, port)
@@ -121,12 +166,16 @@ def run_lab(settings: Settings, host: str | None, port: int | None, workers: int
             f"Log in as {username}; the first password is in {settings.var_dir}/initial-admin.txt"
         )
     sys.stdout.flush()
+    config = uvicorn.Config(
+        create_app(settings),
+        host=host,
+        port=port,
+        access_log=False,
+        log_config=log_config(),
+        timeout_graceful_shutdown=SERVER_STOP_S,
+    )
     try:
-        uvicorn.run(
-            create_app(settings), host=host, port=port, access_log=False, log_config=log_config()
-        )
+        LabServer(config, processes).run()
     finally:
-        for process in processes:
-            process.terminate()
-        for process in processes:
-            process.wait(timeout=30)
+        stop_workers(processes)
+    print("StrideLab stopped")

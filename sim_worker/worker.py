@@ -8,7 +8,8 @@ in the same request (the last result of an iteration queues the next one). A cla
 nothing waits on the server (a long poll, woken when trials are queued), so no worker sleeps
 while there is work. On SIGTERM or SIGINT it finishes the request in flight, hands its running or
 just claimed trial back (release), kills the child and exits. A server that is briefly
-unreachable (restarting) is retried with back-off.
+unreachable (restarting) is retried with back-off, for up to RETRY_FOR_S, or STOP_RETRY_S once
+stopping (a server that went away first: the trial's lease then expires and it is queued again).
 """
 
 from __future__ import annotations
@@ -45,6 +46,7 @@ log = logging.getLogger("stridelab.worker")
 T = TypeVar("T")
 
 RETRY_FOR_S = 300.0  # how long an unreachable server is retried before giving up
+STOP_RETRY_S = 2.0  # ... and once stopping: the hand-back must not hold the stop up
 HEARTBEATS_PER_LEASE = 3
 
 
@@ -64,6 +66,10 @@ class _Walked:
 
     fitness: float
     result: ResultRequest
+
+
+class _Stopped(Exception):
+    """Stopping, and the server cannot be reached: nothing more to send."""
 
 
 class _Lease:
@@ -141,10 +147,13 @@ class Worker:
         self.options = options
         self.client = QueueClient(options.server, options.token)
         self.stopping = threading.Event()
+        self._stop_by = 0.0  # once stopping: when the server stops being retried
         self.results = 0
 
     def _retrying(self, call: Callable[[], T]) -> T:
-        """``call()``, retrying connection errors and 5xx answers for up to RETRY_FOR_S."""
+        """``call()``, retrying connection errors and 5xx answers for up to RETRY_FOR_S; once
+        stopping, for up to STOP_RETRY_S after the stop (then _Stopped). A stop cuts a wait
+        between tries short."""
         deadline, delay_s = time.monotonic() + RETRY_FOR_S, 0.2
         while True:
             try:
@@ -152,19 +161,36 @@ class Worker:
             except (httpx.TransportError, ApiError) as error:
                 if isinstance(error, ApiError) and error.status_code < 500:
                     raise
+                if self.stopping.is_set() and time.monotonic() > self._stop_by:
+                    raise _Stopped(str(error)) from None
                 if time.monotonic() > deadline:
                     raise
                 log.info("server unreachable (%s); retrying in %.1f s", error, delay_s)
-                time.sleep(delay_s)
+                if self.stopping.is_set():
+                    time.sleep(min(delay_s, STOP_RETRY_S / 4))
+                else:
+                    self.stopping.wait(delay_s)
                 delay_s = min(delay_s * 2, 5.0)
 
     def stop(self, signum: int, _frame: FrameType | None) -> None:
         log.info("signal %s: handing back and stopping", signum)
+        if not self.stopping.is_set():
+            self._stop_by = time.monotonic() + STOP_RETRY_S
         self.stopping.set()
 
     def run(self) -> int:
         """Work until stopped; returns the number of results the server took."""
         self.simulator = _Simulator()
+        try:
+            self._work()
+        except _Stopped as error:
+            log.warning("stopping with the server unreachable (%s); its leases will expire", error)
+        finally:
+            self.simulator.stop()
+            self.client.close()
+        return self.results
+
+    def _work(self) -> None:
         worker_id = self._retrying(
             lambda: self.client.register_worker(self.options.name, socket.gethostname())
         )
@@ -196,9 +222,6 @@ class Worker:
             _wait(pending)
         for trial in claimed:  # stopping with a trial claimed but not started: hand it back
             self._quietly(partial(self.client.release, trial.trial_id, trial.lease_id))
-        self.simulator.stop()
-        self.client.close()
-        return self.results
 
     def _enough(self, in_hand: int) -> bool:
         """Whether the results taken and the ``in_hand`` trials reach ``max_trials``."""

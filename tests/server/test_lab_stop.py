@@ -1,0 +1,131 @@
+"""Ctrl-C on `stridelab lab` (what `make run` runs) with a campaign in flight: the server and every
+worker stop, and the trials they were walking are back in the queue (issue 23, item 5)."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import httpx
+import pytest
+from browser.lab import free_port, stop_processes, wait_healthy
+from sqlalchemy import select
+
+from backend.core.config import Settings
+from backend.db.enums import AttemptOutcome, TrialStatus
+from backend.db.models import Trial, TrialAttempt
+from backend.db.session import session_scope
+from server.support import wait_for
+
+STRIDELAB = Path(__file__).resolve().parents[2] / ".venv" / "bin" / "stridelab"
+# The issue's bound on the stop: no process of the lab is left 10 s after Ctrl-C. It is the
+# behaviour asked for (today's lab took 36-43 s and left its workers running), not a benchmark.
+STOPPED_WITHIN_S = 10.0
+# 20 s walks: each takes seconds of simulation, so both workers are mid-walk at the signal.
+SPEC = {
+    "name": "stopped",
+    "algorithm": "pg",
+    "parameters": [{"name": "X_tot"}, {"name": "Z_sw"}],
+    "n_iter": 2,
+    "rewalks": 0,
+    "task": {"kind": "line", "duration_s": 20.0, "speed_m_per_s": 0.1},
+}
+
+
+def live_processes(group: int) -> list[str]:
+    """The processes of a process group that still run (zombies excluded): 'pid command'."""
+    found = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            text = stat.read_text()
+        except OSError:
+            continue
+        fields = text[text.rindex(")") + 2 :].split()  # state ppid pgrp ...
+        if int(fields[2]) == group and fields[0] != "Z":
+            found.append(f"{stat.parent.name} {text[: text.rindex(')') + 1]}")
+    return found
+
+
+def gone(group: int, within_s: float) -> list[str]:
+    """Wait up to ``within_s`` for the group to be empty; what still runs after it."""
+    deadline = time.monotonic() + within_s
+    while (left := live_processes(group)) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    return left
+
+
+@pytest.mark.parametrize("whole_group", [True, False], ids=["ctrl-c", "sigint-to-lab"])
+def test_ctrl_c_stops_the_lab_and_hands_the_trials_back(
+    settings: Settings, tmp_path: Path, whole_group: bool
+) -> None:
+    """Ctrl-C signals the terminal's whole process group (the lab and its workers); a SIGINT to
+    the lab alone must stop its workers too."""
+    port = free_port()
+    url = f"http://127.0.0.1:{port}"
+    var = tmp_path / "lab-var"
+    env = {
+        **os.environ,
+        "STRIDELAB_DATABASE_URL": settings.database_url,
+        "STRIDELAB_VAR_DIR": str(var),
+        "STRIDELAB_STATIC_DIR": str(settings.static_dir),
+    }
+    log = tmp_path / "lab.log"
+    with log.open("wb") as out:
+        lab = subprocess.Popen(
+            [str(STRIDELAB), "lab", "--host", "127.0.0.1", "--port", str(port), "--workers", "2"],
+            env=env,
+            stdout=out,
+            stderr=subprocess.STDOUT,
+            start_new_session=True,  # its own group, as a terminal's foreground job
+        )
+    try:
+        wait_healthy(url, lab, log)
+        credentials = dict(
+            line.split(": ", 1) for line in (var / "initial-admin.txt").read_text().splitlines()
+        )
+        login = httpx.post(f"{url}/api/auth/login", json=credentials, timeout=30)
+        headers = {"Authorization": f"Bearer {login.json()['access_token']}"}
+        with httpx.Client(base_url=url, headers=headers, timeout=30) as api:
+            made = api.post("/api/campaigns", params={"start": "true"}, json=SPEC)
+            assert made.status_code == 201, made.text
+            trials = f"/api/campaigns/{made.json()['id']}/trials"
+
+            def both_leased() -> list[int] | None:
+                leased = [t["id"] for t in api.get(trials, params={"status": "leased"}).json()]
+                return leased if len(leased) == 2 else None
+
+            walking = wait_for(
+                both_leased,
+                120,
+                f"both workers walking\n{log.read_text()}",
+            )
+        if whole_group:
+            os.killpg(lab.pid, signal.SIGINT)
+        else:
+            lab.send_signal(signal.SIGINT)
+        left = gone(lab.pid, STOPPED_WITHIN_S)
+        assert not left, f"still running {STOPPED_WITHIN_S} s after SIGINT: {left}"
+    finally:
+        stop_processes([lab])
+        for pid in (int(line.split()[0]) for line in live_processes(lab.pid)):
+            os.kill(pid, signal.SIGKILL)
+    output = log.read_text()
+    assert "Traceback" not in output, output
+    with session_scope(settings.database_url) as session:
+        statuses = set(session.scalars(select(Trial.status)))
+        outcomes = set(session.scalars(select(TrialAttempt.outcome)))
+        handed = {t.id: t for t in session.scalars(select(Trial).where(Trial.id.in_(walking)))}
+        released = set(
+            session.scalars(
+                select(TrialAttempt.trial_id).where(TrialAttempt.outcome == AttemptOutcome.released)
+            )
+        )
+    assert TrialStatus.leased not in statuses and AttemptOutcome.running not in outcomes
+    # A walk in flight at the signal is back in the queue, unfailed (or, if it had just ended, its
+    # result was taken first); the walks are 20 s, so at least one was handed back.
+    back = [t for t in handed.values() if t.status == TrialStatus.queued]
+    assert back and all(t.id in released and t.failures == 0 for t in back), handed
+    assert all(t.status in (TrialStatus.queued, TrialStatus.succeeded) for t in handed.values())
