@@ -25,9 +25,14 @@ app = typer.Typer(
 campaign_app = typer.Typer(help="Create, watch, export and run campaigns.", no_args_is_help=True)
 user_app = typer.Typer(help="Users (straight in the database).", no_args_is_help=True)
 token_app = typer.Typer(help="API tokens (straight in the database).", no_args_is_help=True)
+account_app = typer.Typer(
+    help="Your own account on a lab's server: log in, change your password, log out.",
+    no_args_is_help=True,
+)
 app.add_typer(campaign_app, name="campaign")
 app.add_typer(user_app, name="user")
 app.add_typer(token_app, name="token")
+app.add_typer(account_app, name="account")
 
 Server = Annotated[str, typer.Option(envvar="STRIDELAB_SERVER", help="the lab's URL")]
 Token = Annotated[
@@ -50,13 +55,14 @@ def fail(message: str) -> typer.Exit:
 
 
 @contextmanager
-def remote(server: str, token: str) -> Iterator[None]:
-    """A call to the lab's server: any failure becomes one line that says what to do."""
+def remote(server: str, token: str | None) -> Iterator[None]:
+    """A call to the lab's server: any failure becomes one line that says what to do.
+    ``token`` None: a call that needs none (the log-in)."""
     import httpx
 
     from backend.client import ApiError
 
-    if not token:
+    if token is not None and not token:
         raise fail(
             "no token: set STRIDELAB_TOKEN or --token (`stridelab token create --user NAME`)"
         )
@@ -68,7 +74,7 @@ def remote(server: str, token: str) -> Iterator[None]:
             "Set STRIDELAB_SERVER or --server to its URL"
         ) from None
     except ApiError as error:
-        if error.status_code == 401:
+        if error.status_code == 401 and token is not None:
             raise fail(
                 f"the server refused the token ({error.detail}): make a new one with "
                 "`stridelab token create --user NAME` and set STRIDELAB_TOKEN"
@@ -147,6 +153,88 @@ def user_create(
     except auth.AuthError as error:
         raise fail(str(error)) from None
     typer.echo(f"created {role} {username}")
+
+
+def check_password(password: str, field: str = "password") -> None:
+    """The API's password rule (PasswordChange.new_password), checked before anything is sent."""
+    from pydantic import TypeAdapter
+
+    from backend.schemas.auth import PasswordReset
+
+    try:
+        TypeAdapter(PasswordReset).validate_python({"new_password": password})
+    except ValidationError as error:
+        raise fail(f"{field}: {error.errors(include_input=False)[0]['msg']}") from None
+
+
+@user_app.command("password")
+def user_password(
+    username: str,
+    password: Annotated[str | None, typer.Option(help="omit to be asked; see --generate")] = None,
+    generate: Annotated[
+        bool, typer.Option("--generate", help="a random password, printed once")
+    ] = False,
+) -> None:
+    """Reset a user's password (an admin's reset): their log-in sessions end."""
+    from sqlalchemy import select
+
+    from backend.db.models import User
+    from backend.db.session import session_scope
+    from backend.services import auth
+
+    if password is not None and generate:
+        raise fail("give --password or --generate, not both")
+    if generate:
+        password = auth.new_password()
+    elif password is None:
+        password = typer.prompt("new password", hide_input=True, confirmation_prompt=True)
+    check_password(password)
+    with session_scope(get_settings().database_url) as session:
+        user = session.scalar(select(User).where(User.username == username))
+        if user is None:
+            raise fail(f"no user {username!r}")
+        ended = auth.set_password(session, user, password)
+    typer.echo(f"password of {username} set; {ended} log-in session(s) ended")
+    if generate:
+        typer.echo(f"new password: {password}")
+
+
+@account_app.command("login")
+def account_login(
+    username: Annotated[str, typer.Option("--user", help="your user name")],
+    server: Server = "http://127.0.0.1:8000",
+) -> None:
+    """Log in (asks the password) and print a session token for STRIDELAB_TOKEN (it expires
+    after STRIDELAB_SESSION_HOURS; `stridelab account logout` ends it)."""
+    from backend.client import Client
+
+    password = typer.prompt("password", hide_input=True, err=True)  # stdout: the token alone
+    with remote(server, None), Client.login(server, username, password) as client:
+        typer.echo(client.http.headers["Authorization"].removeprefix("Bearer "))
+
+
+@account_app.command("password")
+def account_password(server: Server = "http://127.0.0.1:8000", token: Token = "") -> None:
+    """Change your own password (asks the current one and the new one, twice); your other
+    log-in sessions end."""
+    from backend.client import Client
+
+    current = typer.prompt("current password", hide_input=True, err=True)
+    new = typer.prompt("new password", hide_input=True, confirmation_prompt=True, err=True)
+    check_password(new, "new password")
+    with remote(server, token), Client(server, token) as client:
+        answer = client.change_password(current, new)
+    typer.echo(f"password changed; {answer['sessions_ended']} other log-in session(s) ended")
+
+
+@account_app.command("logout")
+def account_logout(server: Server = "http://127.0.0.1:8000", token: Token = "") -> None:
+    """End the log-in session of STRIDELAB_TOKEN on the server (it is refused from now on)."""
+    from backend.client import Client
+
+    with remote(server, token), Client(server, token) as client:
+        ended = client.logout()
+    typer.echo(f"logged out: session {ended['prefix']}... of {ended['username']} ended")
 
 
 @token_app.command("create")

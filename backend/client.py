@@ -24,6 +24,20 @@ class Client(HttpApi):
         client.http.headers["Authorization"] = f"Bearer {answer['access_token']}"
         return client
 
+    # -- your account --------------------------------------------------------------------------
+
+    def change_password(self, current: str, new: str) -> dict[str, Any]:
+        result: dict[str, Any] = self._call(
+            "POST",
+            "/api/auth/password",
+            json={"current_password": current, "new_password": new},
+        )
+        return result
+
+    def logout(self) -> dict[str, Any]:
+        result: dict[str, Any] = self._call("POST", "/api/auth/logout")
+        return result
+
     # -- campaigns -----------------------------------------------------------------------------
 
     def create_campaign(self, spec: dict[str, Any], *, start: bool = False) -> dict[str, Any]:

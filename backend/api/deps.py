@@ -95,6 +95,16 @@ async def current_user(
 CurrentUser = Annotated[User, Depends(current_user, scope="function")]
 
 
+async def bearer_token(
+    _: CurrentUser, credentials: Annotated[HTTPAuthorizationCredentials, Depends(_bearer)]
+) -> str:
+    """The caller's bearer token itself (authenticated), for the routes about that token."""
+    return credentials.credentials
+
+
+BearerToken = Annotated[str, Depends(bearer_token, scope="function")]
+
+
 def require_role(role: Role) -> Callable[[User], User]:
     """A dependency that lets through users whose role grants ``role`` (admin grants all)."""
 

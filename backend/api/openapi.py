@@ -38,13 +38,14 @@ DESCRIPTIONS = {
     404: "no such resource (or not the caller's)",
     409: "the resource's state does not allow this, or it already exists",
     422: "invalid parameters or body; ``loc`` names the field",
-    429: "too many failed log-ins; retry after the Retry-After header's seconds",
+    429: "too many failed log-ins (or password checks); retry after the Retry-After seconds",
 }
 
 # Dependencies that answer an error status: filled in by backend.api.deps and the routes.
 DEPENDENCY_ERRORS: dict[Callable[..., Any], tuple[int, ...]] = {}
 ROUTE_ERRORS: dict[str, tuple[int, ...]] = {
     "/api/auth/login": (401, 429),
+    "/api/auth/password": (429,),  # a wrong current password counts as a failed log-in
     "/api/tokens": (403,),  # a worker cannot make tokens, only an admin makes users
     "/api/playback/compare.viser": (404,),
 }

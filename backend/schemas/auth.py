@@ -80,3 +80,33 @@ class TokenOut(OrmModel):
 class TokenCreated(BaseModel):
     token: str = Field(description="shown once; keep it secret")
     info: TokenOut
+
+
+class PasswordChange(BaseModel):
+    """Your own new password; the current one proves it is you."""
+
+    model_config = ConfigDict(extra="forbid")
+    current_password: Line = Field(min_length=1, max_length=MAX_PASSWORD_CHARS)
+    new_password: Line = Field(min_length=MIN_PASSWORD_CHARS, max_length=MAX_PASSWORD_CHARS)
+
+
+class PasswordChanged(BaseModel):
+    sessions_ended: int = Field(description="your other log-in sessions, ended")
+
+
+class PasswordReset(BaseModel):
+    """An admin sets a user's password: the one given, or a random one."""
+
+    model_config = ConfigDict(extra="forbid")
+    new_password: Line | None = Field(
+        default=None,
+        min_length=MIN_PASSWORD_CHARS,
+        max_length=MAX_PASSWORD_CHARS,
+        description="omit for a random one, shown once in the answer",
+    )
+
+
+class PasswordResetOut(BaseModel):
+    user: UserOut
+    password: str | None = Field(description="the random password, shown once; null if given")
+    sessions_ended: int = Field(description="the user's log-in sessions, ended")

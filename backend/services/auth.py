@@ -21,6 +21,7 @@ from backend.db.enums import Role, TokenKind
 from backend.db.models import ApiToken, User
 from backend.db.session import session_scope
 from backend.db.types import utcnow
+from backend.services.errors import BodyError, Conflict
 
 TOKEN_PREFIX = "sl_"
 PLAYBACK_TOKEN_PREFIX = "slp_"
@@ -195,7 +196,75 @@ def login(
         raise AuthError("wrong username or password")
     if throttle is not None:
         throttle.succeeded(username)
+    purge_sessions(session)
     return issue_token(session, user, "login", TokenKind.session, lifetime)
+
+
+def purge_sessions(session: Session) -> None:
+    """Delete the log-in sessions that ended (expired, logged out, revoked): no token of theirs
+    opens anything, so a log-in never piles up rows; the open ones are those of the last
+    ``session_hours``."""
+    ended = (ApiToken.revoked_at.is_not(None)) | (ApiToken.expires_at <= utcnow())
+    session.execute(delete(ApiToken).where(ApiToken.kind == TokenKind.session, ended))
+
+
+def end_sessions(session: Session, user: User, keep_token_id: int | None = None) -> int:
+    """Revoke the user's open log-in sessions (all but ``keep_token_id``); how many ended."""
+    rows = session.scalars(
+        select(ApiToken).where(
+            ApiToken.user_id == user.id,
+            ApiToken.kind == TokenKind.session,
+            ApiToken.revoked_at.is_(None),
+        )
+    ).all()
+    ended = [row for row in rows if row.id != keep_token_id]
+    for row in ended:
+        row.revoked_at = utcnow()
+    return len(ended)
+
+
+def set_password(
+    session: Session, user: User, password: str, keep_token_id: int | None = None
+) -> int:
+    """A new password (hashed); every other log-in session of the user ends. API tokens keep
+    working: revoke them apart."""
+    user.password_hash = hash_password(password)
+    session.add(user)
+    return end_sessions(session, user, keep_token_id)
+
+
+def change_password(
+    session: Session,
+    user: User,
+    token: ApiToken,
+    current: str,
+    new: str,
+    throttle: LoginThrottle | None = None,
+    client: str = "",
+) -> int:
+    """The caller changes their own password, proving the current one (counted as a failed
+    log-in when wrong, so it cannot be guessed here either); the sessions ended."""
+    if throttle is not None:
+        throttle.check(user.username, client)
+    if user.password_hash is None:
+        raise Conflict(f"{user.username} is a token-only account: it has no password to change")
+    if not verify_password(user.password_hash, current):
+        if throttle is not None:
+            throttle.failed(user.username, client)
+        raise BodyError(("current_password",), "is not your current password")
+    if new == current:
+        raise BodyError(("new_password",), "is your current password; choose another")
+    keep = token.id if token.kind == TokenKind.session else None
+    return set_password(session, user, new, keep)
+
+
+def logout(session: Session, token: str) -> ApiToken:
+    """End the log-in session of ``token`` (revoked at once); an API token is refused."""
+    row = session.scalar(select(ApiToken).where(ApiToken.token_sha256 == token_digest(token)))
+    if row is None or row.kind != TokenKind.session:
+        raise Conflict("this is not a log-in session; an API token is revoked under /api/tokens")
+    row.revoked_at = row.revoked_at or utcnow()
+    return row
 
 
 @dataclass(frozen=True)

@@ -81,3 +81,43 @@ def test_the_dashboard_is_served_with_an_spa_fallback(
         missing = client.get("/api/nothing-here")
         assert missing.status_code == 404 and "dashboard" not in missing.text
         assert client.get("/viser/").status_code == 200
+
+
+def test_account_commands_log_in_change_the_password_log_out_and_reset(live_lab: Any) -> None:
+    env = {**live_lab.env(), "STRIDELAB_SERVER": live_lab.url}
+
+    def run(
+        *args: str, stdin: str = "", token: str | None = None
+    ) -> subprocess.CompletedProcess[str]:
+        return subprocess.run(
+            [str(STRIDELAB), *args],
+            env={**env, "STRIDELAB_TOKEN": token or ""},
+            input=stdin,
+            capture_output=True,
+            text=True,
+            timeout=120,
+            start_new_session=True,  # no terminal: the password prompts read stdin
+        )
+
+    assert (
+        run("user", "create", "bob", "--role", "viewer", "--password", "first-pass").returncode == 0
+    )
+    login = run("account", "login", "--user", "bob", stdin="first-pass\n")
+    assert login.returncode == 0, login.stderr
+    token = login.stdout.strip()
+    assert token.startswith("sl_") and "\n" not in token  # the token alone: $(...) takes it
+    changed = run(
+        "account", "password", stdin="first-pass\nsecond-pass\nsecond-pass\n", token=token
+    )
+    assert changed.returncode == 0 and "password changed" in changed.stdout, changed.stderr
+    wrong = run("account", "login", "--user", "bob", stdin="first-pass\n")
+    assert wrong.returncode == 2 and "wrong username or password" in wrong.stderr
+    assert run("account", "logout", token=token).returncode == 0
+    again = run("account", "logout", token=token)
+    assert again.returncode == 2 and "refused the token" in again.stderr
+    reset = run("user", "password", "bob", "--generate")
+    assert reset.returncode == 0, reset.stderr
+    password = reset.stdout.split("new password: ")[1].strip()
+    assert run("account", "login", "--user", "bob", stdin=f"{password}\n").returncode == 0
+    short = run("user", "password", "bob", "--password", "short")
+    assert short.returncode == 2 and "at least 8 characters" in short.stderr

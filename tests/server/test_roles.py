@@ -31,6 +31,9 @@ RULES: dict[str, frozenset[str]] = {
     "GET /api/health": ANYONE,
     "POST /api/auth/login": ANYONE,
     "GET /api/auth/me": USERS,
+    "POST /api/auth/logout": USERS,  # a log-in session's (an API token: 409)
+    "POST /api/auth/password": USERS,  # your own (a token-only account: 409)
+    "POST /api/users/{user_id}/password": ADMINS,
     "GET /api/users": ADMINS,
     "POST /api/users": ADMINS,
     "GET /api/tokens": USERS,

@@ -12,6 +12,8 @@ from backend.db.enums import Role, TokenKind
 from backend.db.models import ApiToken, User
 from backend.db.types import utcnow
 from backend.schemas.auth import (
+    PasswordReset,
+    PasswordResetOut,
     TokenCreate,
     TokenCreated,
     TokenOut,
@@ -60,6 +62,24 @@ def update_user(user_id: UserId, body: UserPatch, session: SessionDep, admin: Ad
         user.active = body.active
     session.flush()
     return UserOut.model_validate(user)
+
+
+@router.post("/users/{user_id}/password")
+def reset_password(
+    user_id: UserId, body: PasswordReset, session: SessionDep, _: Admin
+) -> PasswordResetOut:
+    """Set a user's password (a random one unless given, shown once); their log-in sessions
+    end. It also gives a token-only account a password."""
+    user = session.get(User, user_id)
+    if user is None:
+        raise HTTPException(status.HTTP_404_NOT_FOUND, f"user {user_id} not found")
+    password = body.new_password or auth.new_password()
+    ended = auth.set_password(session, user, password)
+    return PasswordResetOut(
+        user=UserOut.model_validate(user),
+        password=None if body.new_password else password,
+        sessions_ended=ended,
+    )
 
 
 @router.get("/tokens")
