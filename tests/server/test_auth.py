@@ -165,8 +165,8 @@ def test_you_change_your_own_password_with_the_current_one(
     assert api.get("/api/auth/me", headers=mine).status_code == 200  # this session goes on
     assert api.get("/api/auth/me", headers=elsewhere).status_code == 401  # the others end
     with session_scope(settings.database_url) as session:
-        stored = session.scalars(select(User.password_hash).where(User.username == username))
-        assert next(iter(stored)).startswith("$argon2")
+        stored = session.scalar(select(User.password_hash).where(User.username == username))
+        assert stored is not None and stored.startswith("$argon2")
 
 
 def test_wrong_current_passwords_are_throttled_as_log_ins(
