@@ -11,6 +11,7 @@ import { LoginPage } from "./pages/LoginPage";
 import { NewCampaignPage } from "./pages/NewCampaignPage";
 import { OperatorPage } from "./operator/OperatorPage";
 import { TrialPage } from "./pages/TrialPage";
+import { AccountPage } from "./pages/AccountPage";
 import { AdminPage } from "./pages/AdminPage";
 import { HandoffPage } from "./pages/HandoffPage";
 import { RobotsPage } from "./pages/RobotsPage";
@@ -40,6 +41,7 @@ export function App() {
         <Route path="/login" element={<Navigate to={homeOf(me.role)} replace />} />
         <Route path="/robots" element={<RobotsPage />} />
         <Route path="/admin" element={<AdminPage />} />
+        <Route path="/account" element={<AccountPage />} />
         <Route path="/campaigns/:campaignId/handoff" element={<HandoffPage />} />
         <Route path="/campaigns/new" element={<NewCampaignPage />} />
         <Route path="/campaigns/:campaignId" element={<CampaignPage />} />

@@ -22,7 +22,8 @@ interface Session {
   loading: boolean;
   /** Logs in; resolves to the user's role (an operator lands on the operator page). */
   logIn: (username: string, password: string) => Promise<string>;
-  logOut: () => void;
+  /** Ends the session on the server (its token is refused from then on), then here. */
+  logOut: () => Promise<void>;
 }
 
 const SessionContext = createContext<Session | null>(null);
@@ -54,9 +55,14 @@ export function SessionProvider({ children }: { children: ReactNode }) {
       setToken(answer.access_token);
       return answer.user.role;
     },
-    logOut() {
-      setToken(null);
-      queryClient.clear();
+    async logOut() {
+      try {
+        await api.POST("/api/auth/logout");
+      } finally {
+        // Forgotten here even if the server cannot be reached (the session then expires there).
+        setToken(null);
+        queryClient.clear();
+      }
     },
   };
   return <SessionContext.Provider value={session}>{children}</SessionContext.Provider>;

@@ -1,4 +1,5 @@
-/** The frame of every page: the navigation bar with the user's name, role and log-out. */
+/** The frame of every page: the navigation bar with the user's name (their account page), role
+ * and log-out. */
 import type { ReactNode } from "react";
 import { NavLink } from "react-router-dom";
 import { can, useSession } from "../auth";
@@ -21,9 +22,9 @@ export function Layout({ children }: { children: ReactNode }) {
           {can.administer(me?.role) && <NavLink to="/admin">Users</NavLink>}
         </nav>
         <div className="user">
-          <span className="user-name">{me?.username}</span>
+          <NavLink to="/account" className="user-name" title="Your account: change your password">{me?.username}</NavLink>
           <span className="badge">{me?.role}</span>
-          <button type="button" className="link" onClick={logOut}>Log out</button>
+          <button type="button" className="link" onClick={() => void logOut()}>Log out</button>
         </div>
       </header>
       <main>{children}</main>

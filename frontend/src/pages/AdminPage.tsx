@@ -1,4 +1,4 @@
-/** The admin's page: users (create, role, disable) and tokens (create and see once, revoke),
+/** The admin's page: users (create, role, disable, reset a password) and tokens (create and see once, revoke),
  * with the open log-in sessions, which can be ended the same way. */
 import { useMutation, useQuery, useQueryClient } from "@tanstack/react-query";
 import { useState, type FormEvent } from "react";
@@ -124,6 +124,16 @@ function UserRow({ user, self }: { user: User; self: boolean }) {
     },
     onError: (e) => setError(problem(e)),
   });
+  const [reset, setReset] = useState<string | null>(null);
+  const resetPassword = useMutation({
+    mutationFn: async () =>
+      unwrap(await api.POST("/api/users/{user_id}/password", { params: { path: { user_id: user.id } }, body: {} })),
+    onSuccess: (answer) => {
+      setError(null);
+      setReset(answer.password ?? null);
+    },
+    onError: (e) => setError(problem(e)),
+  });
   return (
     <tr data-username={user.username}>
       <td className="num">{user.id}</td>
@@ -145,6 +155,24 @@ function UserRow({ user, self }: { user: User; self: boolean }) {
           <button type="button" className={user.active ? "danger" : ""} onClick={() => update.mutate({ active: !user.active })}>
             {user.active ? "Disable" : "Enable"}
           </button>
+        )}{" "}
+        {!self && (
+          <button
+            type="button"
+            disabled={resetPassword.isPending}
+            title="A random password, shown once; their log-in sessions end"
+            onClick={() => {
+              if (window.confirm(`Reset the password of ${user.username}? Their log-in sessions end.`)) resetPassword.mutate();
+            }}
+          >
+            Reset password
+          </button>
+        )}
+        {reset && (
+          <div className="notice" role="alert" aria-label={`New password of ${user.username}`}>
+            New password of {user.username}, shown once: <code className="secret" data-testid="reset-password">{reset}</code>{" "}
+            <button type="button" onClick={() => setReset(null)}>Done, hide it</button>
+          </div>
         )}
         {error && <div className="field-error">{error}</div>}
       </td>
