@@ -25,7 +25,7 @@ def format_line(line: dict[str, Any]) -> str:
         return f"{head} (the start)"
     relevant = ",".join(line["relevant"])
     return (
-        f"{head} best walk {line['best_fitness']:.4f} mean {line['mean_fitness']:.4f} "
+        f"{head} best walk {line['best_walk_fitness']:.4f} mean {line['mean_fitness']:.4f} "
         f"experiments {line['experiments']} relevant {relevant}"
     )
 
@@ -97,7 +97,7 @@ def _line(run_key: int, closed: dict[str, Any], experiments: int) -> dict[str, A
     return {
         "run": run_key,
         "iteration": closed["iteration"],
-        "best_fitness": closed["best_fitness"],
+        "best_walk_fitness": closed["best_walk_fitness"],
         "mean_fitness": closed["mean_fitness"],
         "experiments": experiments,
         "relevant": closed["report"]["relevant"],

@@ -118,7 +118,8 @@ class Campaign(Base):
     study_id: Mapped[int | None] = mapped_column(ForeignKey("studies.id"), index=True)
     experiments: Mapped[int] = mapped_column(Integer, default=0)  # trials counted so far
     iteration: Mapped[int] = mapped_column(Integer, default=0)  # iterations closed, deepest run
-    best_fitness: Mapped[float | None] = mapped_column(Float)  # the best single walk
+    # the best single walk (a lucky perturbed policy; never called "best" alone)
+    best_walk_fitness: Mapped[float | None] = mapped_column("best_fitness", Float)
     # the best re-walked X^i (mean over its re-walks) and where it stands
     best_x_fitness: Mapped[float | None] = mapped_column(Float)
     best_x_values: Mapped[JsonDict | None]
@@ -147,8 +148,9 @@ class Run(Base):
     frozen: Mapped[JsonDict] = mapped_column(default=dict)  # parameter -> value it froze at
     iteration: Mapped[int] = mapped_column(Integer, default=0)
     finished: Mapped[bool] = mapped_column(Boolean, default=False)
-    best_fitness: Mapped[float | None] = mapped_column(Float)
-    best_values: Mapped[JsonDict | None]
+    # the run's best single walk and its values (the engine's X*)
+    best_walk_fitness: Mapped[float | None] = mapped_column("best_fitness", Float)
+    best_walk_values: Mapped[JsonDict | None] = mapped_column("best_values")
     x0_fitness: Mapped[float | None] = mapped_column(Float)  # the run's start X^0, re-walked
     x0_fitness_sd: Mapped[float | None] = mapped_column(Float)
 
@@ -167,7 +169,7 @@ class Iteration(Base):
     )
     n_policies: Mapped[int] = mapped_column(Integer)
     mean_fitness: Mapped[float | None] = mapped_column(Float)
-    best_fitness: Mapped[float | None] = mapped_column(Float)
+    best_walk_fitness: Mapped[float | None] = mapped_column("best_fitness", Float)  # run's, so far
     experiments: Mapped[int | None] = mapped_column(Integer)  # cumulative, at close
     report: Mapped[JsonDict | None]
     x_fitness: Mapped[float | None] = mapped_column(Float)  # X^i re-walked: mean F

@@ -20,6 +20,7 @@ from backend.engine import IterationReport
 from backend.schemas.common import Line, OrmModel, Text
 from backend.schemas.metrics import TrialMetricsOut
 from backend.schemas.spec import CampaignSpec
+from sim_worker.tasks import Task
 
 
 class CampaignOut(OrmModel):
@@ -39,13 +40,24 @@ class CampaignOut(OrmModel):
     experiments: int = Field(description="trials counted so far")
     iteration: int = Field(description="iterations closed (deepest run)")
     n_iter: int
-    best_fitness: float | None = Field(description="the best single walk (a lucky one)")
-    best_x_fitness: float | None = Field(
-        default=None, description="the best re-walked X^i: mean F over its re-walks"
+    best_fitness: float | None = Field(
+        default=None,
+        validation_alias="best_x_fitness",
+        description="the best set: the best re-walked X^i, its mean F over its re-walks "
+        "(null without re-walks: see GET /outcome)",
     )
-    best_x_values: dict[str, float] | None = None
-    best_x_run: int | None = None
-    best_x_iteration: int | None = Field(default=None, description="i of that X^i (0: the start)")
+    best_values: dict[str, float] | None = Field(
+        default=None, validation_alias="best_x_values", description="the best set's values"
+    )
+    best_run: int | None = Field(
+        default=None, validation_alias="best_x_run", description="the run of the best set"
+    )
+    best_iteration: int | None = Field(
+        default=None, validation_alias="best_x_iteration", description="i of its X^i (0: start)"
+    )
+    best_walk_fitness: float | None = Field(
+        description="the best single walk: a perturbed policy that walked well once, not re-walked"
+    )
     created_at: datetime
     started_at: datetime | None
     finished_at: datetime | None
@@ -60,6 +72,35 @@ class CampaignAction(BaseModel):
     action: Literal["start", "pause", "resume", "cancel"]
 
 
+class BestSetOut(BaseModel):
+    """A best set, and how it is known (backend/services/outcome.py): ``best_rewalked``, the
+    X^i whose re-walks scored the best mean F; ``final``, without re-walks, the run's last X^i."""
+
+    model_config = ConfigDict(json_schema_serialization_defaults_required=True)
+    rule: Literal["best_rewalked", "final"]
+    run_key: int
+    run_name: str
+    iteration: int = Field(description="i of X^i (0: the start X^0)")
+    fitness: float | None = Field(description="best_rewalked: the mean F of X^i's re-walks")
+    fitness_sd: float | None = Field(description="their spread (population sd)")
+    policies_mean_fitness: float | None = Field(
+        description="the mean F of iteration i's policies (what final ranks runs by)"
+    )
+    parameters: dict[str, float] = Field(description="X^i: every parameter's value")
+
+
+class OutcomeOut(BestSetOut):
+    """A campaign's outcome: the parameter set to put on the robot (GET .../outcome.json is the
+    same as a file; its ``parameters`` are what a robot-side script loads)."""
+
+    format: Literal["stridelab.outcome/1"] = "stridelab.outcome/1"
+    campaign_id: int
+    campaign_name: str
+    finished: bool = Field(description="the campaign finished: its outcome, not one so far")
+    robot: str | None = Field(description="a real campaign's robot")
+    task: Task
+
+
 class RunOut(OrmModel):
     id: int
     run_key: int = Field(description="the engine's run id")
@@ -69,10 +110,15 @@ class RunOut(OrmModel):
     frozen: dict[str, float]
     iteration: int
     finished: bool
-    best_fitness: float | None
-    best_values: dict[str, float] | None
+    best_walk_fitness: float | None = Field(description="the run's best single walk")
+    best_walk_values: dict[str, float] | None = Field(description="its values (the engine's X*)")
     x0_fitness: float | None = Field(default=None, description="the run's X^0 re-walked: mean F")
     x0_fitness_sd: float | None = None
+    best: BestSetOut | None = Field(
+        default=None,
+        description="the run's best set: its best re-walked X^i (or, without re-walks, its "
+        "final X^i); what a hand-off from this run starts from",
+    )
 
 
 class IterationOut(OrmModel):
@@ -82,7 +128,7 @@ class IterationOut(OrmModel):
     status: IterationStatus
     n_policies: int
     mean_fitness: float | None
-    best_fitness: float | None
+    best_walk_fitness: float | None = Field(description="the run's best single walk so far")
     experiments: int | None = Field(description="cumulative, at close")
     report: IterationReport | None = Field(description="the engine's report, once closed")
     opened_at: datetime

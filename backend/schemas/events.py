@@ -33,7 +33,9 @@ class IterationChange(BaseModel):
     status: IterationStatus
     n_policies: int = Field(description="policies of this iteration (p^i)")
     mean_fitness: float | None = Field(default=None, description="closed: the policies' mean F")
-    best_fitness: float | None = Field(default=None, description="closed: the run's best walk")
+    best_walk_fitness: float | None = Field(
+        default=None, description="closed: the run's best single walk so far (not re-walked)"
+    )
     experiments: int | None = Field(default=None, description="closed: cumulative, at close")
     report: IterationReport | None = Field(
         default=None, description="closed: the engine's IterationReport (as in IterationOut)"

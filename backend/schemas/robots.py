@@ -22,7 +22,9 @@ class HandoffIn(BaseModel):
 
     source_campaign_id: Id = Field(description="a finished simulated campaign")
     run_key: Index | None = Field(
-        default=None, description="the run to start from; default: its best run"
+        default=None,
+        description="the run whose best set to start from; default: the campaign's best set "
+        "(its best re-walked X^i)",
     )
     name: Line | None = Field(default=None, min_length=1, max_length=200)
     learn: list[Annotated[Line, Field(max_length=64)]] | None = Field(

@@ -221,8 +221,8 @@ def record_fitness(session: Session, campaign: Campaign, trial: Trial) -> None:
     else:
         engine.tell(trial.run_key, trial.iteration, trial.policy_index, trial.fitness)
         campaign.experiments += 1
-        if campaign.best_fitness is None or trial.fitness > campaign.best_fitness:
-            campaign.best_fitness = trial.fitness
+        if campaign.best_walk_fitness is None or trial.fitness > campaign.best_walk_fitness:
+            campaign.best_walk_fitness = trial.fitness
     emit_trial(session, trial)
     advance(session, campaign, engine, before)
 
@@ -555,7 +555,7 @@ def _close_iteration(session: Session, campaign: Campaign, report: IterationRepo
     row.status = IterationStatus.closed
     row.n_policies = report.n_policies
     row.mean_fitness = report.mean_fitness
-    row.best_fitness = report.best_fitness
+    row.best_walk_fitness = report.best_fitness
     row.experiments = report.experiments
     row.report = report.to_json()
     row.closed_at = utcnow()
@@ -564,8 +564,8 @@ def _close_iteration(session: Session, campaign: Campaign, report: IterationRepo
         select(Run).where(Run.campaign_id == campaign.id, Run.run_key == report.run_id)
     )
     assert run is not None
-    run.best_fitness = report.best_fitness
-    run.best_values = dict(report.best_values)
+    run.best_walk_fitness = report.best_fitness
+    run.best_walk_values = dict(report.best_values)
     emit_iteration(session, row)
 
 

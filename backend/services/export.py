@@ -1,4 +1,4 @@
-"""A campaign as JSON (everything) or CSV (one row per trial)."""
+"""A campaign as JSON (everything, its outcome included) or CSV (one row per trial)."""
 
 from __future__ import annotations
 
@@ -10,7 +10,9 @@ from sqlalchemy import select
 from sqlalchemy.orm import Session
 
 from backend.db.models import Campaign, Iteration, Run, Trial
-from backend.schemas.campaigns import CampaignOut, IterationOut, RunOut, TrialOut
+from backend.schemas.campaigns import CampaignOut, IterationOut, TrialOut
+from backend.services.errors import Conflict
+from backend.services.outcome import outcome_of, run_best_sets, run_out
 
 TRIAL_COLUMNS = (
     "trial_id",
@@ -38,9 +40,15 @@ def as_json(session: Session, campaign: Campaign) -> dict[str, Any]:
         .where(Iteration.campaign_id == campaign.id)
         .order_by(Iteration.run_key, Iteration.iteration)
     )
+    best = run_best_sets(session, campaign)
+    try:
+        kept: dict[str, Any] | None = outcome_of(session, campaign).model_dump(mode="json")
+    except Conflict:
+        kept = None
     return {
         "campaign": CampaignOut.model_validate(campaign).model_dump(mode="json"),
-        "runs": [RunOut.model_validate(r).model_dump(mode="json") for r in runs],
+        "outcome": kept,
+        "runs": [run_out(r, best.get(r.run_key)).model_dump(mode="json") for r in runs],
         "iterations": [IterationOut.model_validate(i).model_dump(mode="json") for i in iterations],
         "trials": [
             TrialOut.model_validate(t).model_dump(mode="json")

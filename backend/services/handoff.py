@@ -1,7 +1,8 @@
 """Sim-to-real hand-off (section 6.2): a real-robot campaign made from a finished simulated one.
 
-It starts from the chosen run's best parameters, learns the parameters that run kept relevant at
-its last iteration (or a chosen subset), and splits chosen parameters into ``<name>_left`` and
+It starts from the source's best set (its best re-walked X^i, or the chosen run's;
+backend/services/outcome.py), learns the parameters that run kept relevant at its last iteration
+(or a chosen subset), and splits chosen parameters into ``<name>_left`` and
 ``<name>_right`` copies with the same box and eps (real motors answer unevenly).
 """
 
@@ -17,6 +18,7 @@ from backend.schemas.robots import HandoffIn
 from backend.schemas.spec import CampaignSpec, ParameterIn
 from backend.services import campaigns
 from backend.services.errors import BodyError, Conflict
+from backend.services.outcome import BestSet, campaign_best_set
 from sim_worker.gait import PARAMETERS_BY_NAME
 
 
@@ -24,22 +26,22 @@ class HandoffConflict(Conflict):
     """The source campaign cannot be handed off (409)."""
 
 
-def source_run(session: Session, source: Campaign, run_key: int | None) -> Run:
-    """The chosen run of a finished simulated campaign, or its best one."""
+def source_set(session: Session, source: Campaign, run_key: int | None) -> tuple[Run, BestSet]:
+    """The best set of a finished simulated campaign (of its run ``run_key``, if given)."""
     if source.robot_kind != RobotKind.simulated:
         raise HandoffConflict(f"campaign {source.id} is not a simulated campaign")
     if source.status != CampaignStatus.finished:
         raise HandoffConflict(f"campaign {source.id} is {source.status}; hand off a finished one")
-    query = select(Run).where(Run.campaign_id == source.id, Run.best_values.is_not(None))
-    if run_key is not None:
-        run = session.scalar(query.where(Run.run_key == run_key))
-        if run is None:
-            raise BodyError(("run_key",), f"campaign {source.id} has no finished run {run_key}")
-        return run
-    run = session.scalars(query.order_by(Run.best_fitness.desc(), Run.run_key)).first()
-    if run is None:
-        raise HandoffConflict(f"campaign {source.id} has no run with a best policy")
-    return run
+    best = campaign_best_set(session, source, run_key)
+    if best is None and run_key is not None:
+        raise BodyError(("run_key",), f"campaign {source.id} has no run {run_key} with a best set")
+    if best is None:
+        raise HandoffConflict(f"campaign {source.id} has no best set")
+    run = session.scalar(
+        select(Run).where(Run.campaign_id == source.id, Run.run_key == best.run_key)
+    )
+    assert run is not None
+    return run, best
 
 
 def relevant_at_end(session: Session, run: Run) -> list[str]:
@@ -101,8 +103,7 @@ def handoff_spec(session: Session, robot: Robot, body: HandoffIn) -> CampaignSpe
     source = session.get(Campaign, body.source_campaign_id)
     if source is None:
         raise BodyError(("source_campaign_id",), f"campaign {body.source_campaign_id} not found")
-    run = source_run(session, source, body.run_key)
-    assert run.best_values is not None
+    run, best = source_set(session, source, body.run_key)
     learn = body.learn if body.learn is not None else relevant_at_end(session, run)
     if not learn:
         raise BodyError(("learn",), f"run {run.name!r} kept no parameter relevant; name some")
@@ -117,7 +118,7 @@ def handoff_spec(session: Session, robot: Robot, body: HandoffIn) -> CampaignSpe
         name=body.name or handoff_name(body.algorithm, robot, source, run),
         algorithm=body.algorithm,
         parameters=real_parameters(
-            source_spec.complete_parameters(), dict(run.best_values), learn, body.split
+            source_spec.complete_parameters(), best.parameters, learn, body.split
         ),
         eta=body.eta,
         eta_mode=source_spec.eta_mode,

@@ -17,6 +17,7 @@ from backend.db.models import Campaign, Iteration, Run
 from backend.db.session import session_scope
 from backend.schemas.spec import CampaignSpec, rewalk_count
 from backend.services import auth, campaigns, queue
+from backend.services.outcome import campaign_best_set
 from sim_worker.contract import ClaimedTrial, run_claimed
 from sim_worker.metrics import TrialMetrics
 
@@ -39,7 +40,7 @@ def iteration_line(row: Iteration, experiments: int) -> dict[str, Any]:
         "iteration": row.iteration,
         "x_fitness": row.x_fitness,
         "x_fitness_sd": row.x_fitness_sd,
-        "best_fitness": row.best_fitness,
+        "best_walk_fitness": row.best_walk_fitness,
         "mean_fitness": row.mean_fitness,
         "experiments": experiments,
         "relevant": list(row.report["relevant"]),
@@ -55,7 +56,7 @@ def start_line(root: Run, engine_state: dict[str, Any]) -> dict[str, Any]:
         "iteration": 0,
         "x_fitness": root.x0_fitness,
         "x_fitness_sd": root.x0_fitness_sd,
-        "best_fitness": None,
+        "best_walk_fitness": None,
         "mean_fitness": None,
         "experiments": 0,
         "relevant": None,
@@ -169,14 +170,15 @@ class LocalRun:
         with session_scope(self.url) as session:
             campaign = session.get_one(Campaign, self.campaign_id)
             engine = campaigns.load_engine(campaign)
-            best_run = session.scalars(
+            best_walk_run = session.scalars(
                 select(Run)
-                .where(Run.campaign_id == self.campaign_id, Run.best_fitness.is_not(None))
-                .order_by(Run.best_fitness.desc())
+                .where(Run.campaign_id == self.campaign_id, Run.best_walk_fitness.is_not(None))
+                .order_by(Run.best_walk_fitness.desc())
             ).first()
             root = session.scalar(
                 select(Run).where(Run.campaign_id == self.campaign_id, Run.parent_key.is_(None))
             )
+            best = campaign_best_set(session, campaign)
             return {
                 "campaign": {"id": campaign.id, "name": campaign.name},
                 "algorithm": campaign.algorithm,
@@ -184,13 +186,16 @@ class LocalRun:
                 "status_reason": campaign.status_reason,
                 "finished": campaign.status == CampaignStatus.finished and engine.finished,
                 "experiments": campaign.experiments,
-                "best_fitness": campaign.best_fitness,
-                "best_walk_values": best_run.best_values if best_run else None,
                 "x0_fitness": root.x0_fitness if root else None,
                 "x0_fitness_sd": root.x0_fitness_sd if root else None,
-                "best_x_fitness": campaign.best_x_fitness,
-                "best_x_iteration": campaign.best_x_iteration,
-                "best_values": campaign.best_x_values,
+                "best_rule": best.rule if best else None,
+                "best_fitness": best.fitness if best else None,
+                "best_fitness_sd": best.fitness_sd if best else None,
+                "best_run": best.run_key if best else None,
+                "best_iteration": best.iteration if best else None,
+                "best_values": best.parameters if best else None,
+                "best_walk_fitness": campaign.best_walk_fitness,
+                "best_walk_values": best_walk_run.best_walk_values if best_walk_run else None,
                 "final_values": self.lines[-1]["values"] if self.lines else None,
                 "iterations": self.lines,
             }

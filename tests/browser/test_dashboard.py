@@ -191,8 +191,22 @@ def check_rewalked_curve(page: Page, lab: Lab, campaign_id: int) -> None:
     assert shown == pytest.approx(expected)
     expect(plot).to_have_attribute("data-band", str(N_ITER + 1))
 
-    expect(page.get_by_test_id("campaign-best-x")).to_have_text(f"{campaign['best_x_fitness']:.3f}")
-    expect(page.get_by_test_id("campaign-best")).to_have_text(f"{campaign['best_fitness']:.3f}")
+    expect(page.get_by_test_id("campaign-best-x")).to_have_text(f"{campaign['best_fitness']:.3f}")
+    expect(page.get_by_test_id("campaign-best")).to_have_text(
+        f"{campaign['best_walk_fitness']:.3f}"
+    )
+    # The outcome card: the best re-walked set, its values, and the same as a file.
+    card = page.get_by_test_id("outcome")
+    expect(card.get_by_test_id("outcome-where")).to_contain_text(
+        f"X^{campaign['best_iteration']}, re-walked F {campaign['best_fitness']:.3f}"
+    )
+    for name, value in campaign["best_values"].items():
+        expect(card.locator(f'tr[data-parameter="{name}"]')).to_contain_text(f"{value:#.6g}")
+    with page.expect_download() as saved:
+        card.get_by_role("button", name="Download the outcome (JSON)").click()
+    kept = json.loads(saved.value.path().read_text())
+    assert saved.value.suggested_filename == f"campaign-{campaign_id}-outcome.json"
+    assert kept["parameters"] == campaign["best_values"] and kept["rule"] == "best_rewalked"
     expect(page.get_by_test_id("campaign-x0")).to_contain_text(f"{runs[0]['x0_fitness']:.3f}")
     # The parameter paths and relevances are one small chart per learned parameter.
     for name in LEARNED:

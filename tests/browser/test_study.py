@@ -88,7 +88,7 @@ def test_the_study_page_shows_the_sessions_mean_and_sd(page: Page, lab: Lab) -> 
     expect(campaigns.locator("tbody tr")).to_have_count(2)
     for c in detail["campaigns"]:
         row = campaigns.locator(f'tr[data-campaign-id="{c["id"]}"]')
-        expect(row.get_by_test_id("best-x")).to_have_text(f"{c['best_x_fitness']:.3f}")
+        expect(row.get_by_test_id("best-x")).to_have_text(f"{c['best_fitness']:.3f}")
         expect(row).to_contain_text("finished")
         expect(row.get_by_test_id("experiments")).to_have_text(str(N_ITER * 2))
 

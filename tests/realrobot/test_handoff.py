@@ -12,7 +12,7 @@ from sqlalchemy import select
 
 from backend.core.config import Settings
 from backend.db.enums import CampaignStatus, Role
-from backend.db.models import Campaign, Iteration, Run
+from backend.db.models import Campaign, Iteration
 from backend.db.session import session_scope
 from backend.schemas.spec import CampaignSpec
 from backend.services import auth, campaigns, queue
@@ -62,19 +62,18 @@ def run_simulated_campaign(url: str) -> int:
 
 
 def best_run(url: str, campaign_id: int) -> tuple[dict[str, float], list[str]]:
-    """The best run's best values and the parameters its last iteration kept relevant."""
+    """The campaign's best set (its best re-walked X^i) and the parameters its run's last
+    iteration kept relevant."""
     with session_scope(url) as session:
-        run = session.scalars(
-            select(Run).where(Run.campaign_id == campaign_id).order_by(Run.best_fitness.desc())
-        ).first()
-        assert run is not None and run.best_values is not None
+        campaign = session.get_one(Campaign, campaign_id)
+        assert campaign.best_x_values is not None and campaign.best_x_run is not None
         report = session.scalars(
             select(Iteration.report)
-            .where(Iteration.campaign_id == campaign_id, Iteration.run_key == run.run_key)
+            .where(Iteration.campaign_id == campaign_id, Iteration.run_key == campaign.best_x_run)
             .order_by(Iteration.iteration.desc())
         ).first()
         assert report is not None
-        return dict(run.best_values), list(report["relevant"])
+        return dict(campaign.best_x_values), list(report["relevant"])
 
 
 @pytest.fixture
@@ -149,7 +148,7 @@ def test_a_bad_hand_off_is_refused(
         ({"split": ["Q_x"]}, 422, "not a parameter of the source campaign"),
         ({"learn": ["X_tot", "X_tot"]}, 422, "names a parameter twice"),
         ({"learn": []}, 422, "at least 1 item"),
-        ({"run_key": 9}, 422, "has no finished run 9"),
+        ({"run_key": 9}, 422, "has no run 9 with a best set"),
     ]
     for change, code, words in cases:
         answer = hand_off(api, scientist, robot_id, {"source_campaign_id": source_id, **change})

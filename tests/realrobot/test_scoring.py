@@ -361,3 +361,21 @@ def test_the_parameter_file_is_the_trials_set(
         "Nao-34",
     )
     assert file["parameters"] == head["parameters"] and file["task"]["kind"] == "line"
+
+
+def test_a_finished_real_campaign_keeps_its_final_x_as_its_outcome(
+    api: TestClient, settings: Settings, setup: tuple[int, int, Person]
+) -> None:
+    """No re-walks on a real robot: the outcome is the final X^i, not the best-scored trial."""
+    robot_id, campaign_id, operator = setup
+    scored = 0
+    while (head := next_trial(api, operator, robot_id)) is not None:
+        body = entry(2.0 + 0.5 * scored, 7.0)
+        assert post(api, operator, robot_id, head["id"], "score", body).status_code == 200
+        scored += 1
+    kept = api.get(f"/api/campaigns/{campaign_id}/outcome", headers=operator.headers).json()
+    iterations = api.get(f"/api/campaigns/{campaign_id}/iterations", headers=operator.headers)
+    final = iterations.json()[-1]
+    assert (kept["finished"], kept["rule"], kept["iteration"]) == (True, "final", 2)
+    assert kept["parameters"] == final["report"]["x_after"] and kept["robot"] == "Nao-34"
+    assert kept["fitness"] is None and kept["policies_mean_fitness"] == final["mean_fitness"]

@@ -91,7 +91,17 @@ def test_results_recordings_and_exports_over_http(
     assert recording.content == data
     exported = api.get(f"/api/campaigns/{campaign_id}/export.json", headers=scientist).json()
     assert len(exported["trials"]) == 4 and exported["iterations"][0]["report"]["n_policies"] == 4
-    assert exported["runs"][0]["best_fitness"] == campaign["best_fitness"]
+    assert exported["runs"][0]["best_walk_fitness"] == campaign["best_walk_fitness"]
+    # No re-walks: no best re-walked set; the outcome is the final X^i.
+    final = exported["iterations"][-1]
+    kept = api.get(f"/api/campaigns/{campaign_id}/outcome", headers=scientist).json()
+    assert campaign["best_fitness"] is None and exported["outcome"] == kept
+    assert (kept["rule"], kept["iteration"], kept["finished"]) == ("final", 1, True)
+    assert kept["parameters"] == final["report"]["x_after"] and kept["fitness"] is None
+    assert kept["policies_mean_fitness"] == final["mean_fitness"]
+    assert exported["runs"][0]["best"] == {k: kept[k] for k in exported["runs"][0]["best"]}
+    file = api.get(f"/api/campaigns/{campaign_id}/outcome.json", headers=scientist)
+    assert "attachment" in file.headers["content-disposition"] and file.json() == kept
     csv_lines = api.get(f"/api/campaigns/{campaign_id}/export.csv", headers=scientist).text
     header, *rows = csv_lines.splitlines()
     assert header.startswith("trial_id,run_key,iteration") and "metric_d_re_m" in header

@@ -72,7 +72,7 @@ def test_a_paper_pg_campaign_finishes_through_the_server_and_two_workers(live_la
     assert len(csv_rows) == 1 + len(trials)
     walked = [e for e in events if e["kind"] == "rewalk"]
     assert sorted(e["iteration"] for e in walked) == list(range(N_ITER + 1))
-    assert campaign["best_x_fitness"] == max(e["x_fitness"] for e in walked)
+    assert campaign["best_fitness"] == max(e["x_fitness"] for e in walked)  # the best set
 
     walk = Recording.from_bytes(recording.content)
     assert abs(walk.duration_s - TASK["duration_s"]) < 0.1 or walk.fall_time_s is not None
@@ -87,5 +87,5 @@ def test_a_paper_pg_campaign_finishes_through_the_server_and_two_workers(live_la
     initial_fitness = run_trial(
         initial, Task.model_validate(TASK), seed=0, weights=FitnessWeights(**spec["weights"])
     ).metrics.fitness
-    assert campaign["best_fitness"] > initial_fitness
-    assert iterations[-1]["best_fitness"] == campaign["best_fitness"]
+    assert campaign["best_walk_fitness"] > initial_fitness
+    assert iterations[-1]["best_walk_fitness"] == campaign["best_walk_fitness"]

@@ -85,9 +85,9 @@ def test_events_carry_the_new_state_of_what_changed(
         row = iterations[(event.run, event.iteration)]
         assert event.n_policies == row["n_policies"] == 2
         if event.status == "closed":
-            assert (event.mean_fitness, event.best_fitness) == (
+            assert (event.mean_fitness, event.best_walk_fitness) == (
                 row["mean_fitness"],
-                row["best_fitness"],
+                row["best_walk_fitness"],
             )
             sent = event.model_dump(mode="json")  # as the stream sends it, against the row's JSON
             assert event.experiments == row["experiments"] and sent["report"] == row["report"]

@@ -40,10 +40,10 @@ def test_local_runs_of_the_paper_examples(tmp_path: Path) -> None:
         assert summary["status"] == "finished"
         # PGPR ends early when every parameter has become irrelevant (no search direction left)
         assert [line["iteration"] for line in lines] == list(range(1, len(lines) + 1))
-        assert {"iteration", "best_fitness", "mean_fitness", "experiments", "relevant"} <= set(
+        assert {"iteration", "best_walk_fitness", "mean_fitness", "experiments", "relevant"} <= set(
             lines[0]
         )
-        best = [line["best_fitness"] for line in lines]
+        best = [line["best_walk_fitness"] for line in lines]
         assert best == sorted(best) and best[-1] > best[0], best
         experiments = [line["experiments"] for line in lines]
         assert experiments == sorted(experiments) and experiments[-1] == summary["experiments"]
@@ -51,8 +51,9 @@ def test_local_runs_of_the_paper_examples(tmp_path: Path) -> None:
         assert summary["x0_fitness"] is not None and summary["x0_fitness_sd"] >= 0.0
         assert all(line["x_fitness"] is not None and line["x_fitness_sd"] >= 0.0 for line in lines)
         walked = [summary["x0_fitness"], *(line["x_fitness"] for line in lines)]
-        assert summary["best_x_fitness"] == max(walked)
-        assert summary["best_values"] is not None
+        assert summary["best_fitness"] == max(walked) and summary["best_rule"] == "best_rewalked"
+        assert summary["best_values"] is not None and summary["best_walk_values"] is not None
+        assert summary["best_walk_fitness"] >= max(best)
     assert len(pg["iterations"]) == ITERATIONS and pg["experiments"] == 16 * ITERATIONS
     assert pgpr["experiments"] <= pg["experiments"]
     relevant = [set(line["relevant"]) for line in pgpr["iterations"]]

@@ -118,14 +118,14 @@ def test_another_optimizer_runs_a_whole_campaign_through_the_services(
         walks = [t for t in trials if t.purpose == TrialPurpose.policy]
         assert all(t.counted for t in trials) and len(walks) == 3 * 4  # p = Lambda k = 4
         assert campaign.experiments == len(walks) and campaign.iteration == 3
-        assert campaign.best_fitness == max(bowl(t.values) for t in walks)
+        assert campaign.best_walk_fitness == max(bowl(t.values) for t in walks)
         rows = list(session.scalars(select(Iteration).order_by(Iteration.iteration)))
         assert [r.status for r in rows] == [IterationStatus.closed] * 3
         assert all(r.x_fitness is not None for r in rows), "every X^i was re-walked"
         first, final = rows[0].report, rows[-1].report
         assert first is not None and final is not None
-        assert final["best_fitness"] == campaign.best_fitness == bowl(final["x_after"])
-        assert campaign.best_fitness > bowl(first["x_before"]), "it learned"
+        assert final["best_fitness"] == campaign.best_walk_fitness == bowl(final["x_after"])
+        assert campaign.best_walk_fitness > bowl(first["x_before"]), "it learned"
         (run,) = session.scalars(select(Run).where(Run.campaign_id == campaign_id))
         assert (run.name, run.iteration, run.finished) == ("random", 3, True)
         assert run.x0_fitness is not None
@@ -152,7 +152,7 @@ def campaign_picture(url: str, campaign_id: int) -> dict[str, Any]:
                 c.status,
                 c.experiments,
                 c.iteration,
-                c.best_fitness,
+                c.best_walk_fitness,
                 c.best_x_fitness,
                 c.best_x_values,
                 c.best_x_run,
@@ -160,7 +160,14 @@ def campaign_picture(url: str, campaign_id: int) -> dict[str, Any]:
                 c.engine_state,
             ),
             "runs": [
-                (r.run_key, r.iteration, r.finished, r.best_fitness, r.x0_fitness, r.x0_fitness_sd)
+                (
+                    r.run_key,
+                    r.iteration,
+                    r.finished,
+                    r.best_walk_fitness,
+                    r.x0_fitness,
+                    r.x0_fitness_sd,
+                )
                 for r in session.scalars(
                     select(Run).where(Run.campaign_id == campaign_id).order_by(Run.run_key)
                 )

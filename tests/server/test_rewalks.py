@@ -15,7 +15,7 @@ from backend.core.config import Settings
 from backend.db.enums import CampaignStatus, TrialPurpose, TrialStatus
 from backend.db.models import Campaign, Iteration, Run, Trial
 from backend.db.session import session_scope
-from backend.services import queue
+from backend.services import outcome, queue
 from server.support import small_spec, walked
 
 REWALKS = 3
@@ -99,9 +99,13 @@ def test_every_x_is_re_walked_apart_and_the_best_set_is_the_best_re_walked(
         best = max(rewalked, key=lambda i: rewalked[i][0])
         assert campaign.best_x_fitness == rewalked[best][0] and campaign.best_x_iteration == best
         assert campaign.best_x_values == next(t.values for t in rewalks if t.iteration == best)
-        assert campaign.best_fitness is not None and campaign.best_fitness >= max(
+        assert campaign.best_walk_fitness is not None and campaign.best_walk_fitness >= max(
             t.fitness or 0.0 for t in policies
         )
+        kept = outcome.outcome_of(session, campaign)  # what to put on the robot: the best set
+        assert (kept.rule, kept.iteration, kept.finished) == ("best_rewalked", best, True)
+        assert kept.parameters == campaign.best_x_values
+        assert (kept.fitness, kept.fitness_sd) == rewalked[best]
 
 
 def test_a_failed_re_walk_is_walked_again_with_the_same_seed(

@@ -19,9 +19,16 @@ from backend.api.deps import (
 )
 from backend.db.enums import TrialPurpose, TrialStatus
 from backend.db.models import Campaign, Iteration, Run, Trial
-from backend.schemas.campaigns import CampaignOut, IterationOut, RunOut, TrialOut, TrialPointOut
+from backend.schemas.campaigns import (
+    CampaignOut,
+    IterationOut,
+    OutcomeOut,
+    RunOut,
+    TrialOut,
+    TrialPointOut,
+)
 from backend.schemas.spec import CampaignSpec
-from backend.services import campaigns, export
+from backend.services import campaigns, export, outcome
 from backend.services.events import last_event_id
 
 router = APIRouter(prefix="/api/campaigns", tags=["campaigns"])
@@ -100,9 +107,25 @@ def control_campaign(
 
 @router.get("/{campaign_id}/runs")
 def list_runs(campaign_id: CampaignId, session: SessionDep, _: Viewer) -> list[RunOut]:
-    get_campaign(session, campaign_id)
+    campaign = get_campaign(session, campaign_id)
     rows = session.scalars(select(Run).where(Run.campaign_id == campaign_id).order_by(Run.run_key))
-    return [RunOut.model_validate(r) for r in rows]
+    best = outcome.run_best_sets(session, campaign)
+    return [outcome.run_out(r, best.get(r.run_key)) for r in rows]
+
+
+@router.get("/{campaign_id}/outcome")
+def read_outcome(campaign_id: CampaignId, session: SessionDep, _: Viewer) -> OutcomeOut:
+    """The parameter set to put on the robot: the best re-walked X^i, or without re-walks the
+    final X^i (the rule is docs/learning.md's); 409 before the campaign has one."""
+    return outcome.outcome_of(session, get_campaign(session, campaign_id))
+
+
+@router.get("/{campaign_id}/outcome.json")
+def download_outcome(campaign_id: CampaignId, session: SessionDep, _: Viewer) -> JSONResponse:
+    """The outcome as a file (a download)."""
+    body = outcome.outcome_of(session, get_campaign(session, campaign_id))
+    disposition = f'attachment; filename="campaign-{campaign_id}-outcome.json"'
+    return JSONResponse(body.model_dump(mode="json"), headers={"Content-Disposition": disposition})
 
 
 def _event_cursor(session: SessionDep, response: Response) -> None:

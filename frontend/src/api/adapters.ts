@@ -16,7 +16,7 @@ export function iterationSummary(iteration: Iteration): IterationSummary {
   return {
     iteration: iteration.iteration,
     meanFitness: iteration.mean_fitness,
-    bestFitness: iteration.best_fitness,
+    bestFitness: iteration.best_walk_fitness,
     experiments: iteration.n_policies,
     params: report?.x_before ?? {},
     paramsAfter: report?.x_after ?? {},

@@ -7,6 +7,9 @@ export type Role = Schemas["Role"];
 export type Campaign = Schemas["CampaignOut"];
 export type CampaignStatus = Schemas["CampaignStatus"];
 export type Run = Schemas["RunOut"];
+/** A run's or a campaign's best set: the best re-walked X^i, or without re-walks the final X^i. */
+export type BestSet = Schemas["BestSetOut"];
+export type Outcome = Schemas["OutcomeOut"];
 export type Iteration = Schemas["IterationOut"];
 export type IterationReport = Schemas["IterationReport"];
 export type Trial = Schemas["TrialOut"];

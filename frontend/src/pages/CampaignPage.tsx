@@ -10,6 +10,7 @@ import { Controls } from "../components/Controls";
 import { fmt, fmtDate, fmtPercent } from "../components/format";
 import { StaleBanner, useStaleFlags } from "../components/Stale";
 import { Empty, QueryView } from "../components/States";
+import { OutcomeCard } from "../components/Outcome";
 import { TrialTable } from "../components/TrialTable";
 import { experimentsRows, savedFraction } from "../transforms/experiments";
 import { learningCurve, meanStdBand, overlay } from "../transforms/learningCurve";
@@ -62,8 +63,8 @@ function Stats({ campaign, run }: { campaign: Campaign; run: RunSummary | undefi
   const k = parameterBoxes(campaign).filter((b) => b.learned).length;
   const Lambda = campaign.spec.Lambda;
   const first = run?.iterations[0];
-  const bestX = campaign.best_x_fitness ?? null;
-  const bestRun = summaryLabel(campaign.best_x_run);
+  const bestX = campaign.best_fitness ?? null;
+  const bestRun = summaryLabel(campaign.best_run);
   return (
     <div className="stats">
       <div className="stat"><div className="label">Progress</div><div className="value" data-testid="campaign-progress"><Progress done={campaign.iteration} total={campaign.n_iter} /></div></div>
@@ -75,18 +76,18 @@ function Stats({ campaign, run }: { campaign: Campaign; run: RunSummary | undefi
         <div className="muted">
           {bestX === null
             ? campaign.rewalks === 0 ? "no re-walks (a real robot)" : "once X⁰'s re-walks are in"
-            : <>X<sup>{campaign.best_x_iteration}</sup>{bestRun}</>}
+            : <>X<sup>{campaign.best_iteration}</sup>{bestRun}</>}
         </div>
-        {campaign.best_x_values && (
+        {campaign.best_values && (
           <details className="best-set"><summary>values</summary>
             <span className="mono wrap" data-testid="campaign-best-x-values">
-              {Object.entries(campaign.best_x_values).map(([name, v]) => `${name}=${fmt(v, 4)}`).join(", ")}
+              {Object.entries(campaign.best_values).map(([name, v]) => `${name}=${fmt(v, 4)}`).join(", ")}
             </span>
           </details>
         )}
       </div>
       <div className="stat" title="the highest fitness of any one policy trial: a single, possibly lucky walk">
-        <div className="label">Best single walk</div><div className="value" data-testid="campaign-best">{fmt(campaign.best_fitness)}</div>
+        <div className="label">Best single walk</div><div className="value" data-testid="campaign-best">{fmt(campaign.best_walk_fitness)}</div>
         <div className="muted">one walk, not re-walked</div></div>
       <div className="stat"><div className="label">Initial F of X⁰ (re-walked)</div>
         <div className="value" data-testid="campaign-x0">{fmt(run?.x0Fitness)}{run?.x0FitnessSd != null && <small> ± {fmt(run.x0FitnessSd)}</small>}</div>
@@ -110,6 +111,7 @@ function Learning({ campaign }: { campaign: Campaign }) {
         return (
           <>
             <Stats campaign={campaign} run={run} />
+            <OutcomeCard campaign={campaign} />
             {summaries.length > 1 && (
               <div className="toolbar" style={{ marginBottom: "1rem" }}>
                 <label>Run shown:{" "}
@@ -279,7 +281,7 @@ function IterationsSection({ campaign, iterations: all, runKey }: { campaign: Ca
       <h2>Iterations</h2>
       <div className="table-wrap">
         <table data-testid="iteration-table">
-          <thead><tr><th>Iteration</th><th>Status</th><th className="num">Policies p<sup>i</sup></th><th className="num" title="X^i re-walked on held-out seeds: mean ± sd">F of X<sup>i</sup></th><th className="num">Mean fitness</th><th className="num">Best so far</th><th className="num">Experiments</th><th>Frozen here</th><th /></tr></thead>
+          <thead><tr><th>Iteration</th><th>Status</th><th className="num">Policies p<sup>i</sup></th><th className="num" title="X^i re-walked on held-out seeds: mean ± sd">F of X<sup>i</sup></th><th className="num">Mean fitness</th><th className="num" title="the run's best single walk so far">Best walk so far</th><th className="num">Experiments</th><th>Frozen here</th><th /></tr></thead>
           <tbody>
             {[...iterations].reverse().map((it) => (
               <tr key={it.id}>
@@ -288,7 +290,7 @@ function IterationsSection({ campaign, iterations: all, runKey }: { campaign: Ca
                 <td className="num">{it.n_policies}</td>
                 <td className="num">{fmt(it.x_fitness)}{it.x_fitness_sd != null && <span className="muted"> ± {fmt(it.x_fitness_sd)}</span>}</td>
                 <td className="num">{fmt(it.mean_fitness)}</td>
-                <td className="num">{fmt(it.best_fitness)}</td>
+                <td className="num">{fmt(it.best_walk_fitness)}</td>
                 <td className="num">{it.experiments ?? "–"}</td>
                 <td>{it.report?.frozen_now.join(", ") || "–"}</td>
                 <td><Link to={`/campaigns/${campaign.id}/runs/${it.run_key}/iterations/${it.iteration}`}>gradient &amp; trials →</Link></td>
@@ -315,7 +317,7 @@ function TrialsSection({ campaign }: { campaign: Campaign }) {
             <Empty title="No trials yet.">{campaign.status === "draft" ? "Start the campaign to queue its first iteration." : "Trials appear as the engine proposes them."}</Empty>
           ) : (
             <>
-              <TrialTable trials={trials} best={campaign.best_fitness} kind={campaign.robot_kind} />
+              <TrialTable trials={trials} best={campaign.best_walk_fitness} kind={campaign.robot_kind} />
               {total > TRIALS_PAGE && (
                 <p className="muted">
                   {trials.length >= total ? `All ${total} trials.` : `The latest ${trials.length} of ${total} trials; each iteration's page lists its own.`}{" "}

@@ -103,8 +103,8 @@ export function CampaignsPage() {
                       <td data-testid="progress"><Progress done={c.iteration} total={c.n_iter} /></td>
                       <td className="num col-wide" data-testid="experiments">{c.experiments}</td>
                       <td className="num">
-                        <span data-testid="best-x-fitness" title="the best re-walked X^i">{fmt(c.best_x_fitness ?? null)}</span>
-                        <div className="muted" data-testid="best-fitness" title="the best single walk, not re-walked">walk {fmt(c.best_fitness)}</div>
+                        <span data-testid="best-x-fitness" title="the best re-walked X^i">{fmt(c.best_fitness)}</span>
+                        <div className="muted" data-testid="best-fitness" title="the best single walk, not re-walked">walk {fmt(c.best_walk_fitness)}</div>
                       </td>
                       <td className="col-wide">{fmtDate(c.created_at)}</td>
                     </tr>

@@ -105,8 +105,8 @@ function Comparison({ campaigns }: { campaigns: Campaign[] }) {
                 <td className="num">{c.iteration} / {c.n_iter}</td>
                 <td className="num">{c.experiments}</td>
                 <td className="num">{fmt(x[0]?.x)}</td>
-                <td className="num" data-testid="compare-best-x">{fmt(c.best_x_fitness)}</td>
-                <td className="num">{fmt(c.best_fitness)}</td>
+                <td className="num" data-testid="compare-best-x">{fmt(c.best_fitness)}</td>
+                <td className="num">{fmt(c.best_walk_fitness)}</td>
                 {SETTINGS.map(([key]) => <td key={key} className="num">{c.spec[key]}</td>)}
                 <td className="num">{c.seed}</td>
               </tr>

@@ -14,6 +14,7 @@ import { Empty, ErrorState, Loading, QueryView } from "../components/States";
 import { parseDecimal } from "../transforms/decimal";
 import { problem, useRobots } from "./RobotsPage";
 import { ParameterName } from "../components/ParameterName";
+import { describeBest } from "../components/Outcome";
 
 type HandoffIn = components["schemas"]["HandoffIn"];
 
@@ -145,12 +146,12 @@ function HandoffForm({ source }: { source: Campaign }) {
               <label>
                 Start from run
                 <select name="run" value={runKey} onChange={(e) => setRunKey(e.target.value)}>
-                  <option value="">the best run</option>
+                  <option value="">the best set</option>
                   {runs
-                    .filter((r) => r.best_values !== null)
+                    .filter((r) => r.best !== null)
                     .map((r) => (
                       <option key={r.run_key} value={r.run_key}>
-                        {r.name} (best F = {fmt(r.best_fitness)})
+                        {r.name} ({describeBest(r.best)})
                       </option>
                     ))}
                 </select>

@@ -62,7 +62,7 @@ function GradientSection({ iteration, runName }: { iteration: Iteration; runName
       <h2>Gradient estimate</h2>
       <p className="muted">
         Run {runName} · <StatusBadge status={iteration.status} /> · p<sup>i</sup> = {iteration.n_policies} policies ·
-        mean fitness {fmt(iteration.mean_fitness)} · best so far {fmt(iteration.best_fitness)} ·
+        mean fitness {fmt(iteration.mean_fitness)} · best walk so far {fmt(iteration.best_walk_fitness)} ·
         X<sup>{iteration.iteration}</sup> re-walked: <span data-testid="iteration-x-fitness">{fmt(iteration.x_fitness)}</span>
         {iteration.x_fitness_sd != null && <> ± {fmt(iteration.x_fitness_sd)}</>}
       </p>

@@ -21,17 +21,14 @@ function useStartingForm(fromId: number | null) {
     enabled: fromId !== null,
     queryFn: async () => {
       const path = { campaign_id: fromId! };
-      const [campaign, runs] = await Promise.all([
+      const [campaign, runs, best] = await Promise.all([
         api.GET("/api/campaigns/{campaign_id}", { params: { path } }).then(unwrap),
         api.GET("/api/campaigns/{campaign_id}/runs", { params: { path } }).then(unwrap),
+        api.GET("/api/campaigns/{campaign_id}/outcome", { params: { path } }).then(unwrap),
       ]);
-      // The campaign's best set is its best re-walked X^i; the best single walk only without re-walks.
-      if (campaign.best_x_values) {
-        const run = runs.find((r) => r.run_key === campaign.best_x_run);
-        return branchForm(formFromSpec(campaign.spec), campaign.name, campaign.best_x_values, Object.keys(run?.frozen ?? {}));
-      }
-      const best = [...runs].sort((a, b) => (b.best_fitness ?? -Infinity) - (a.best_fitness ?? -Infinity))[0];
-      return branchForm(formFromSpec(campaign.spec), campaign.name, best?.best_values ?? {}, Object.keys(best?.frozen ?? {}));
+      // The campaign's best set (its outcome): the best re-walked X^i, or without re-walks the final X^i.
+      const run = runs.find((r) => r.run_key === best.run_key);
+      return branchForm(formFromSpec(campaign.spec), campaign.name, best.parameters, Object.keys(run?.frozen ?? {}));
     },
   });
   if (fromId !== null) return { form: parent.data, error: parent.error, retry: parent.refetch };

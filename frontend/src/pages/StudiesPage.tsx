@@ -216,7 +216,7 @@ function CampaignTable({ campaigns }: { campaigns: Campaign[] }) {
                 <td><StatusBadge status={c.status} /></td>
                 <td className="num"><Progress done={c.iteration} total={c.n_iter} /></td>
                 <td className="num" data-testid="experiments">{c.experiments}</td>
-                <td className="num" data-testid="best-x">{fmt(c.best_x_fitness)}</td>
+                <td className="num" data-testid="best-x">{fmt(c.best_fitness)}</td>
                 <td className="num">{c.seed}</td>
               </tr>
             ))}

@@ -6,8 +6,8 @@ const c = (id: number, name: string, status: ListedCampaign["status"], algorithm
   name,
   status,
   algorithm,
-  best_fitness: best,
-  best_x_fitness: null,
+  best_fitness: null,
+  best_walk_fitness: best,
 });
 const list = [c(1, "PG, paper", "finished", "pg", 0.5), c(2, "PGPR, paper", "running", "pgpr", 0.7), c(3, "PG, paper", "paused", "pg", null)];
 
@@ -25,7 +25,7 @@ describe("filterCampaigns", () => {
     expect(filterCampaigns(list, { ...NO_FILTER, q: "pg paper" }).map((x) => x.id)).toEqual([3, 2, 1]);
   });
   it("sorts by the best set's re-walked F where there is one, else by the best single walk", () => {
-    const mixed = [{ ...c(1, "a", "finished", "pg", 0.9), best_x_fitness: 0.6 }, { ...c(2, "b", "finished", "pg", 0.8), best_x_fitness: 0.7 }, c(3, "real", "finished", "pg", 0.65)];
+    const mixed = [{ ...c(1, "a", "finished", "pg", 0.9), best_fitness: 0.6 }, { ...c(2, "b", "finished", "pg", 0.8), best_fitness: 0.7 }, c(3, "real", "finished", "pg", 0.65)];
     expect(filterCampaigns(mixed, { ...NO_FILTER, sort: "best" }).map((x) => x.id)).toEqual([2, 3, 1]);
   });
   it("sorts by best fitness and by name", () => {

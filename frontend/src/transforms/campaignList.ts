@@ -1,12 +1,12 @@
 /** The campaign list's filters, search and sort (pure, so the URL can hold them). */
 import type { Campaign } from "../api/types";
 
-/** What the list reads of a campaign; best_x_fitness is null without re-walks (a real robot). */
-export type ListedCampaign = Pick<Campaign, "id" | "name" | "status" | "algorithm" | "best_fitness" | "best_x_fitness">;
+/** What the list reads of a campaign; best_fitness (the best set's) is null without re-walks. */
+export type ListedCampaign = Pick<Campaign, "id" | "name" | "status" | "algorithm" | "best_fitness" | "best_walk_fitness">;
 
 /** What "best" sorts by: the best set's re-walked F, else (no re-walks) the best single walk. */
 export function bestOf(campaign: ListedCampaign): number | null {
-  return campaign.best_x_fitness ?? campaign.best_fitness;
+  return campaign.best_fitness ?? campaign.best_walk_fitness;
 }
 
 export type Sort = "newest" | "oldest" | "best" | "name";

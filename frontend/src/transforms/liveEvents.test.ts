@@ -38,12 +38,12 @@ describe("live events", () => {
 
   it("close an iteration with its report's figures", () => {
     const open: Iteration = {
-      id: 7, run_key: 0, iteration: 1, status: "open", n_policies: 2, mean_fitness: null, best_fitness: null,
+      id: 7, run_key: 0, iteration: 1, status: "open", n_policies: 2, mean_fitness: null, best_walk_fitness: null,
       experiments: null, report: null, opened_at: "2026-01-01T00:00:00Z", closed_at: null, x_fitness: null, x_fitness_sd: null,
     };
     const closed: IterationEvent = {
       id: 9, campaign_id: 1, created_at: "2026-01-01T00:01:00Z", kind: "iteration", run: 0, iteration: 1, status: "closed",
-      n_policies: 2, mean_fitness: 0.5, best_fitness: 0.8, experiments: 2,
+      n_policies: 2, mean_fitness: 0.5, best_walk_fitness: 0.8, experiments: 2,
       report: {
         run_id: 0, iteration: 1, n_policies: 2, x_before: { X_tot: 0.04 }, x_after: { X_tot: 0.05 }, mean_fitness: 0.5,
         f_minus: {}, f_zero: {}, f_plus: {}, gradient: {}, relevance: {}, relevant: ["X_tot"], frozen_now: [],
@@ -53,7 +53,7 @@ describe("live events", () => {
     const [next] = applyIterationEvents([open], [closed], [
       { id: 10, campaign_id: 1, created_at: "2026-01-01T00:02:00Z", kind: "rewalk", run: 0, iteration: 1, x_fitness: 0.6, x_fitness_sd: 0.1 },
     ]);
-    expect(next).toMatchObject({ id: 7, status: "closed", mean_fitness: 0.5, experiments: 2, closed_at: closed.created_at, x_fitness: 0.6 });
+    expect(next).toMatchObject({ id: 7, status: "closed", mean_fitness: 0.5, best_walk_fitness: 0.8, experiments: 2, closed_at: closed.created_at, x_fitness: 0.6 });
   });
 
   it("read only well-formed events", () => {

@@ -78,7 +78,7 @@ export function applyIterationEvents(
       next.status = e.status;
       next.n_policies = e.n_policies;
       next.mean_fitness = e.mean_fitness ?? null;
-      next.best_fitness = e.best_fitness ?? null;
+      next.best_walk_fitness = e.best_walk_fitness ?? null;
       next.experiments = e.experiments ?? null;
       next.report = e.report ?? null;
       next.closed_at = e.status === "closed" ? e.created_at : null;
