@@ -60,6 +60,10 @@ class Client(HttpApi):
         result: dict[str, Any] = self._call("POST", f"/api/campaigns/{campaign_id}/{action}")
         return result
 
+    def eta(self, campaign_id: int) -> dict[str, Any]:
+        result: dict[str, Any] = self._call("GET", f"/api/campaigns/{campaign_id}/eta")
+        return result
+
     def iterations(self, campaign_id: int) -> list[dict[str, Any]]:
         result: list[dict[str, Any]] = self._call("GET", f"/api/campaigns/{campaign_id}/iterations")
         return result

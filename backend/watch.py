@@ -61,9 +61,32 @@ def local_progress(
         return run.run(printer.line)
 
 
+def about(seconds: float) -> str:
+    """A duration in words: "about 40 s", "about 7 min", "about 2 h 05 min"."""
+    if seconds < 60:
+        return f"about {max(1, round(seconds))} s"
+    minutes = round(seconds / 60)
+    return (
+        f"about {minutes} min"
+        if minutes < 60
+        else f"about {minutes // 60} h {minutes % 60:02d} min"
+    )
+
+
+def eta_line(eta: dict[str, Any]) -> str | None:
+    """The ETA (backend/services/estimate.py's rule) as a line, or None while there is none."""
+    if eta["eta_s"] is None:
+        return None if eta["workers"] else "ETA: no worker connected"
+    return (
+        f"ETA {about(eta['eta_s'])}: {eta['remaining_trials']} trials left, "
+        f"{eta['seconds_per_trial']:.2f} s a trial, {eta['parallel']} at once"
+    )
+
+
 def watch(server: str, token: str, campaign_id: int) -> None:
-    """Print the closed iterations of a campaign, then follow it live until it ends; each
-    iteration event carries its n_policies, so nothing is re-read."""
+    """Print the closed iterations of a campaign, then follow it live until it ends, with its
+    ETA after each iteration; each iteration event carries its n_policies, so nothing is
+    re-read."""
     with Client(server, token) as client:
         campaign = client.campaign(campaign_id)
         with Printer(campaign["n_iter"], sys.stdout) as printer:
@@ -77,6 +100,8 @@ def watch(server: str, token: str, campaign_id: int) -> None:
                     printer.line(_line(row["run_key"], row, experiments))
             if campaign["status"] in DONE:
                 return
+            if (eta := eta_line(client.eta(campaign_id))) is not None:
+                printer.console.print(eta)
             for event in client.events(campaign_id, after=cursor):
                 key = (event.get("run"), event.get("iteration"))
                 if (
@@ -87,6 +112,8 @@ def watch(server: str, token: str, campaign_id: int) -> None:
                     experiments += event["n_policies"]
                     printed.add(key)
                     printer.line(_line(event["run"], event, experiments))
+                    if (eta := eta_line(client.eta(campaign_id))) is not None:
+                        printer.console.print(eta)
                 elif event["kind"] == "campaign" and event["status"] in DONE:
                     printer.console.print(f"campaign {campaign_id} {event['status']}")
                     return

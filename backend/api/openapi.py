@@ -48,6 +48,8 @@ ROUTE_ERRORS: dict[str, tuple[int, ...]] = {
     "/api/auth/password": (429,),  # a wrong current password counts as a failed log-in
     "/api/tokens": (403,),  # a worker cannot make tokens, only an admin makes users
     "/api/playback/compare.viser": (404,),
+    "/api/campaigns/{campaign_id}/outcome": (409,),  # none yet (a split's branches not begun)
+    "/api/campaigns/{campaign_id}/outcome.json": (409,),
 }
 NO_LOOKUP = frozenset({"/api/auth/login"})
 

@@ -220,3 +220,31 @@ class TrialPathOut(BaseModel):
     com_xy_m: list[tuple[float, float]] = Field(description="the centre of mass, frame by frame")
     intended_path_xy_m: list[tuple[float, float]] = Field(description="the task's path")
     e_m: float | None = Field(description="the trial's final distance from the path (metrics)")
+
+
+class SizeOut(BaseModel):
+    """How many trials a spec makes and about how long they take on the workers connected
+    (the rule: backend/services/estimate.py, docs/server.md)."""
+
+    policies: int = Field(description="policy trials: N_iter x Lambda k (PGPR: at most)")
+    rewalks: int = Field(description="re-walks: (N_iter + 1) x R")
+    trials: int
+    exact: bool = Field(description="PG: exact; PGPR and splits: policies is an upper bound")
+    seconds_per_trial: float | None = Field(
+        description="the lab's recent wall seconds per simulated second x the walk's duration"
+    )
+    workers: int = Field(description="workers seen within the last lease")
+    parallel: int = Field(description="trials walked at once: min(workers, p + R)")
+    estimated_s: float | None = Field(description="trials x seconds_per_trial / parallel")
+
+
+class EtaOut(BaseModel):
+    """When a running simulated campaign should finish, from its own measured trials."""
+
+    campaign_id: int
+    remaining_trials: int
+    seconds_per_trial: float | None = Field(description="its last succeeded attempts' mean")
+    workers: int
+    parallel: int
+    eta_s: float | None = Field(description="null: not running, nothing measured, or no worker")
+    finishes_at: datetime | None

@@ -100,7 +100,7 @@ def run_best_sets(session: Session, campaign: Campaign) -> dict[int, BestSet]:
                 None,
                 last.mean_fitness,
             )
-        else:  # nothing closed yet: its start
+        elif run.parent_key is None:  # nothing closed yet: the start X^0
             out[run.run_key] = BestSet("final", run.run_key, run.name, 0, start, None, None, None)
     return out
 

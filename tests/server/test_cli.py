@@ -44,6 +44,9 @@ def test_create_watch_and_export_a_campaign(live_lab: Any, tmp_path: Path) -> No
     lines = [line for line in watched if line.startswith("run 0 iteration")]
     assert len(lines) == 2 and "experiments 4" in lines[-1], watched
     assert watched[-1] == f"campaign {campaign_id} finished" or "iteration   2" in watched[-1]
+    if watched[-1] == f"campaign {campaign_id} finished":  # it watched the campaign running
+        etas = [line for line in watched if line.startswith("ETA ")]
+        assert etas and all("trials left" in line for line in etas), watched
     exported = json.loads(stridelab("campaign", "export", campaign_id, env=env))
     assert exported["campaign"]["status"] == "finished"
     # 2 policies a iteration, and 4 re-walks each of X^0, X^1 and X^2 (the default)

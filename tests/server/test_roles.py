@@ -50,6 +50,11 @@ RULES: dict[str, frozenset[str]] = {
     "GET /api/campaigns/{campaign_id}/trial-points": VIEWERS,
     "GET /api/campaigns/{campaign_id}/export.json": VIEWERS,
     "GET /api/campaigns/{campaign_id}/export.csv": VIEWERS,
+    "GET /api/campaigns/{campaign_id}/outcome": VIEWERS,
+    "GET /api/campaigns/{campaign_id}/eta": VIEWERS,
+    "GET /api/campaigns/eta": VIEWERS,
+    "POST /api/campaigns/estimate": VIEWERS,  # stores nothing
+    "GET /api/campaigns/{campaign_id}/outcome.json": VIEWERS,
     "GET /api/campaigns/{campaign_id}/events": VIEWERS,
     "GET /api/events": VIEWERS,
     "GET /api/examples": VIEWERS,

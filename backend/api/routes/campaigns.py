@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import asdict
+from datetime import timedelta
 from typing import Annotated, Literal
 
 from fastapi import APIRouter, HTTPException, Query, Response, status
@@ -13,22 +15,25 @@ from backend.api.deps import (
     CampaignId,
     QueryIndex,
     QueryOffset,
+    QueuePolicyDep,
     Scientist,
     SessionDep,
     Viewer,
 )
-from backend.db.enums import TrialPurpose, TrialStatus
+from backend.db.enums import CampaignStatus, TrialPurpose, TrialStatus
 from backend.db.models import Campaign, Iteration, Run, Trial
 from backend.schemas.campaigns import (
     CampaignOut,
+    EtaOut,
     IterationOut,
     OutcomeOut,
     RunOut,
+    SizeOut,
     TrialOut,
     TrialPointOut,
 )
 from backend.schemas.spec import CampaignSpec
-from backend.services import campaigns, export, outcome
+from backend.services import campaigns, estimate, export, outcome
 from backend.services.events import last_event_id
 
 router = APIRouter(prefix="/api/campaigns", tags=["campaigns"])
@@ -69,6 +74,43 @@ def default_spec(_: Viewer) -> CampaignSpec:
     return CampaignSpec(name="PG, paper section 6.1", algorithm="pg")
 
 
+@router.post("/estimate")
+def estimate_size(
+    spec: CampaignSpec, session: SessionDep, policy: QueuePolicyDep, _: Viewer
+) -> SizeOut:
+    """How many trials ``spec`` makes and about how long they take on the workers connected
+    (the create form's line); stores nothing."""
+    size = estimate.size_of(spec)
+    per_trial = estimate.seconds_per_trial(session, spec)
+    workers = estimate.connected_workers(session, timedelta(seconds=policy.lease_s))
+    learned = sum(1 for p in spec.complete_parameters() if p.learned)
+    parallel = min(workers, spec.Lambda * learned + spec.rewalk_count)
+    return SizeOut(
+        policies=size.policies,
+        rewalks=size.rewalks,
+        trials=size.trials,
+        exact=size.exact,
+        seconds_per_trial=per_trial,
+        workers=workers,
+        parallel=parallel,
+        estimated_s=size.trials * per_trial / parallel
+        if per_trial is not None and parallel
+        else None,
+    )
+
+
+@router.get("/eta")
+def list_etas(session: SessionDep, policy: QueuePolicyDep, _: Viewer) -> list[EtaOut]:
+    """The ETA of every running campaign (the list's column)."""
+    running = session.scalars(select(Campaign).where(Campaign.status == CampaignStatus.running))
+    return [_eta(session, c, policy.lease_s) for c in running]
+
+
+def _eta(session: SessionDep, campaign: Campaign, lease_s: float) -> EtaOut:
+    eta = estimate.campaign_eta(session, campaign, timedelta(seconds=lease_s))
+    return EtaOut(campaign_id=campaign.id, **asdict(eta))
+
+
 @router.post("", status_code=status.HTTP_201_CREATED)
 def create_campaign(
     spec: CampaignSpec,
@@ -103,6 +145,14 @@ def control_campaign(
     campaign = campaigns.lock_campaign(session, campaign_id)
     ACTIONS[action](session, campaign)
     return CampaignOut.model_validate(campaign)
+
+
+@router.get("/{campaign_id}/eta")
+def read_eta(
+    campaign_id: CampaignId, session: SessionDep, policy: QueuePolicyDep, _: Viewer
+) -> EtaOut:
+    """When the campaign should finish (its own measured trials, the workers connected)."""
+    return _eta(session, get_campaign(session, campaign_id), policy.lease_s)
 
 
 @router.get("/{campaign_id}/runs")

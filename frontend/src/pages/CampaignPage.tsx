@@ -10,6 +10,7 @@ import { Controls } from "../components/Controls";
 import { fmt, fmtDate, fmtPercent } from "../components/format";
 import { StaleBanner, useStaleFlags } from "../components/Stale";
 import { Empty, QueryView } from "../components/States";
+import { EtaLine } from "../components/Eta";
 import { OutcomeCard } from "../components/Outcome";
 import { TrialTable } from "../components/TrialTable";
 import { experimentsRows, savedFraction } from "../transforms/experiments";
@@ -45,6 +46,7 @@ export function CampaignPage() {
                 {c.spec.split ? " with run splitting" : ""} · {c.robot_kind} robot · seed {c.seed} · created{" "}
                 {fmtDate(c.created_at)}
                 {c.study_id != null && <> · <Link to={`/studies/${c.study_id}`} data-testid="campaign-study">study #{c.study_id}</Link></>}
+                <EtaLine campaignId={c.id} running={c.status === "running"} />
                 {" · "}<LiveDot state={live} />
               </div>
               {c.status_reason && <div className="notice">{c.status_reason}</div>}

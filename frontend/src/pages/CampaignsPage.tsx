@@ -4,6 +4,7 @@ import { Link, useNavigate, useSearchParams } from "react-router-dom";
 import { useCampaigns, useLive } from "../api/queries";
 import { can, useSession } from "../auth";
 import { LiveDot, Progress, StatusBadge } from "../components/bits";
+import { etaText, useEtas } from "../components/Eta";
 import { fmt, fmtDate } from "../components/format";
 import { StaleBadge, useStaleFlags } from "../components/Stale";
 import { Empty, QueryView } from "../components/States";
@@ -13,6 +14,8 @@ export function CampaignsPage() {
   const campaigns = useCampaigns();
   const live = useLive(null);
   const stale = useStaleFlags();
+  const etas = useEtas();
+  const etaOf = (id: number) => etaText(etas.data?.find((e) => e.campaign_id === id));
   const { me } = useSession();
   const navigate = useNavigate();
   const [selected, setSelected] = useState<number[]>([]);
@@ -100,7 +103,7 @@ export function CampaignsPage() {
                       <td>{c.algorithm.toUpperCase()}{c.spec.split ? " + split" : ""}</td>
                       <td className="col-wide">{c.robot_kind}</td>
                       <td className="wrap"><StatusBadge status={c.status} />{c.status_reason && <div className="muted">{c.status_reason}</div>}<StaleBadge flag={stale.get(c.id)} /></td>
-                      <td data-testid="progress"><Progress done={c.iteration} total={c.n_iter} /></td>
+                      <td data-testid="progress"><Progress done={c.iteration} total={c.n_iter} />{etaOf(c.id) && <div className="muted" data-testid="eta">{etaOf(c.id)}</div>}</td>
                       <td className="num col-wide" data-testid="experiments">{c.experiments}</td>
                       <td className="num">
                         <span data-testid="best-x-fitness" title="the best re-walked X^i">{fmt(c.best_fitness)}</span>

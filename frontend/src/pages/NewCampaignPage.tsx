@@ -8,6 +8,7 @@ import type { CampaignSpec, CampaignSpecIn } from "../api/types";
 import { can, useSession } from "../auth";
 import { ParameterName } from "../components/ParameterName";
 import { Empty, ErrorState, Loading } from "../components/States";
+import { CampaignSize } from "../components/Eta";
 import { branchForm, formFromSpec, nameForAlgorithm, specFromForm, TASK_FIELDS, withTaskKind, type SpecForm } from "../transforms/specForm";
 import { FORM, fieldErrors } from "../transforms/validation";
 
@@ -218,6 +219,7 @@ function SpecEditor({ initial, branchOf, studyId }: { initial: SpecForm; branchO
           </tbody>
         </table>
       </fieldset>
+      <CampaignSize spec={specFromForm(form)} />
       <div className="form-actions">
         <button type="submit" className="primary" disabled={busy}>{busy ? "Creating…" : "Create campaign"}</button>
         <label className="chip"><input type="checkbox" checked={startNow} onChange={(e) => setStartNow(e.target.checked)} /> start it at once</label>
