@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from datetime import datetime
-from typing import Literal
+from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, computed_field
 
@@ -17,7 +17,7 @@ from backend.db.enums import (
     TrialStatus,
 )
 from backend.engine import IterationReport
-from backend.schemas.common import Line, OrmModel, Text
+from backend.schemas.common import Id, Line, OrmModel, Text
 from backend.schemas.metrics import TrialMetricsOut
 from backend.schemas.spec import CampaignSpec
 from sim_worker.tasks import Task
@@ -61,10 +61,46 @@ class CampaignOut(OrmModel):
     created_at: datetime
     started_at: datetime | None
     finished_at: datetime | None
+    parent_id: int | None = Field(
+        default=None, description="the campaign this one was branched or handed off from"
+    )
+    notes: str = ""
+    tags: list[str] = Field(default_factory=list)
+    archived_at: datetime | None = Field(default=None, description="archived: hidden, kept")
 
     @computed_field(description="walks of each X^i on held-out seeds: the spec's, or the default")
     def rewalks(self) -> int:
         return self.spec.rewalk_count
+
+
+Tag = Annotated[Line, Field(min_length=1, max_length=40)]
+
+
+class CampaignPatch(BaseModel):
+    """Housekeeping: rename, notes, tags, archive (hidden from the lists, kept), the study.
+    A field left out is unchanged; ``study_id: null`` takes the campaign out of its study."""
+
+    model_config = ConfigDict(extra="forbid")
+    name: Line | None = Field(default=None, min_length=1, max_length=200)
+    notes: Text | None = Field(default=None, max_length=10_000)
+    tags: list[Tag] | None = Field(default=None, max_length=20)
+    archived: bool | None = None
+    study_id: Id | None = None
+
+
+class LineageLink(BaseModel):
+    id: int
+    name: str
+    kind: Literal["branch", "handoff"] = Field(
+        description="handoff: a real campaign made from a simulated one; branch: any other"
+    )
+
+
+class LineageOut(BaseModel):
+    """Where a campaign comes from and what was made from it (branches, hand-offs)."""
+
+    parent: LineageLink | None
+    children: list[LineageLink]
 
 
 class CampaignAction(BaseModel):

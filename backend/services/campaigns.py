@@ -40,6 +40,7 @@ from backend.engine import (
     optimizer_class,
     restore,
 )
+from backend.schemas.campaigns import CampaignPatch, LineageLink, LineageOut
 from backend.schemas.events import CampaignChange, RewalkChange
 from backend.schemas.spec import CampaignSpec, SpecError, rewalk_count
 from backend.services.errors import Conflict
@@ -115,13 +116,19 @@ def create_campaign(
 
 
 def create_from_spec(
-    session: Session, spec: CampaignSpec, owner_id: int, study_id: int | None = None
+    session: Session,
+    spec: CampaignSpec,
+    owner_id: int,
+    study_id: int | None = None,
+    parent_id: int | None = None,
 ) -> Campaign:
     """Validate a spec against the engine's rules and the robot registry; make a draft (in the
-    study ``study_id``, if given)."""
+    study ``study_id``, branched or handed off from ``parent_id``, if given)."""
     engine_spec = spec.engine_spec()
     if study_id is not None and session.get(Study, study_id) is None:
         raise SpecError(("study_id",), f"no study {study_id}")
+    if parent_id is not None and session.get(Campaign, parent_id) is None:
+        raise SpecError(("parent_id",), f"no campaign {parent_id}")
     robot_id = None
     if spec.robot_kind == RobotKind.real:
         robot = session.scalar(select(Robot).where(Robot.name == spec.robot_name))
@@ -141,7 +148,49 @@ def create_from_spec(
         owner_id=owner_id,
     )
     campaign.study_id = study_id
+    campaign.parent_id = parent_id
     return campaign
+
+
+def edit(session: Session, campaign: Campaign, change: CampaignPatch) -> None:
+    """Housekeeping (CampaignPatch): only the fields given change; archiving keeps everything."""
+    given = change.model_fields_set
+    if (
+        "study_id" in given
+        and change.study_id is not None
+        and session.get(Study, change.study_id) is None
+    ):
+        raise SpecError(("study_id",), f"no study {change.study_id}")
+    if "study_id" in given:
+        campaign.study_id = change.study_id
+    if change.name is not None:
+        campaign.name = change.name
+    if change.notes is not None:
+        campaign.notes = change.notes
+    if change.tags is not None:
+        campaign.tags = list(dict.fromkeys(change.tags))  # each once, in the order given
+    if change.archived is not None:
+        campaign.archived_at = (campaign.archived_at or utcnow()) if change.archived else None
+
+
+def lineage(session: Session, campaign: Campaign) -> LineageOut:
+    """The parent and the children of a campaign; a real child of a simulated parent is a
+    hand-off, any other a branch."""
+
+    def link(child: Campaign, parent: Campaign) -> LineageLink:
+        handoff = parent.robot_kind == RobotKind.simulated and child.robot_kind == RobotKind.real
+        return LineageLink(id=child.id, name=child.name, kind="handoff" if handoff else "branch")
+
+    parent = session.get(Campaign, campaign.parent_id) if campaign.parent_id else None
+    children = session.scalars(
+        select(Campaign).where(Campaign.parent_id == campaign.id).order_by(Campaign.id)
+    )
+    return LineageOut(
+        parent=link(campaign, parent).model_copy(update={"id": parent.id, "name": parent.name})
+        if parent is not None
+        else None,
+        children=[link(child, campaign) for child in children],
+    )
 
 
 def _set_status(

@@ -140,7 +140,10 @@ def create_real_campaign(
     session: Session, robot: Robot, body: HandoffIn, owner_id: int
 ) -> Campaign:
     """A draft (or started) real-robot campaign for ``robot`` from ``body.source_campaign_id``."""
-    campaign = campaigns.create_from_spec(session, handoff_spec(session, robot, body), owner_id)
+    spec = handoff_spec(session, robot, body)
+    campaign = campaigns.create_from_spec(
+        session, spec, owner_id, parent_id=body.source_campaign_id
+    )
     if body.start:
         campaigns.start(session, campaign)
     return campaign

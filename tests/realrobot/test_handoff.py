@@ -100,6 +100,9 @@ def test_a_real_campaign_learns_the_relevant_parameters_with_the_chosen_split(
     assert answer.status_code == 201, answer.text
     real = answer.json()
     assert (real["robot_kind"], real["robot_id"], real["status"]) == ("real", robot_id, "running")
+    assert real["parent_id"] == source_id
+    lineage = api.get(f"/api/campaigns/{source_id}/lineage", headers=scientist.headers).json()
+    assert lineage["children"] == [{"id": real["id"], "name": real["name"], "kind": "handoff"}]
     params = {p["name"]: p for p in real["spec"]["parameters"]}
     sides = {f"{n}_{side}" for n in split for side in ("left", "right")}
     expected_learned = (set(relevant) - set(split)) | {

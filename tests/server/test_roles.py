@@ -52,6 +52,8 @@ RULES: dict[str, frozenset[str]] = {
     "GET /api/campaigns/{campaign_id}/export.csv": VIEWERS,
     "GET /api/campaigns/{campaign_id}/outcome": VIEWERS,
     "GET /api/campaigns/{campaign_id}/eta": VIEWERS,
+    "GET /api/campaigns/{campaign_id}/lineage": VIEWERS,
+    "PATCH /api/campaigns/{campaign_id}": SCIENTISTS,  # an empty body changes nothing
     "GET /api/campaigns/eta": VIEWERS,
     "POST /api/campaigns/estimate": VIEWERS,  # stores nothing
     "GET /api/campaigns/{campaign_id}/outcome.json": VIEWERS,

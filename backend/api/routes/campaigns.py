@@ -24,8 +24,10 @@ from backend.db.enums import CampaignStatus, TrialPurpose, TrialStatus
 from backend.db.models import Campaign, Iteration, Run, Trial
 from backend.schemas.campaigns import (
     CampaignOut,
+    CampaignPatch,
     EtaOut,
     IterationOut,
+    LineageOut,
     OutcomeOut,
     RunOut,
     SizeOut,
@@ -118,22 +120,47 @@ def create_campaign(
     user: Scientist,
     start: bool = Query(default=False, description="start it at once"),
     study_id: int | None = Query(default=None, ge=1, le=MAX_ID, description="the study it is in"),
+    parent_id: int | None = Query(
+        default=None, ge=1, le=MAX_ID, description="the campaign it is branched from"
+    ),
 ) -> CampaignOut:
-    campaign = campaigns.create_from_spec(session, spec, user.id, study_id)
+    campaign = campaigns.create_from_spec(session, spec, user.id, study_id, parent_id)
     if start:
         campaigns.start(session, campaign)
     return CampaignOut.model_validate(campaign)
 
 
 @router.get("")
-def list_campaigns(session: SessionDep, _: Viewer) -> list[CampaignOut]:
-    rows = session.scalars(select(Campaign).order_by(Campaign.id.desc()))
-    return [CampaignOut.model_validate(c) for c in rows]
+def list_campaigns(
+    session: SessionDep,
+    _: Viewer,
+    archived: bool = Query(default=False, description="also the archived campaigns"),
+) -> list[CampaignOut]:
+    query = select(Campaign).order_by(Campaign.id.desc())
+    if not archived:
+        query = query.where(Campaign.archived_at.is_(None))
+    return [CampaignOut.model_validate(c) for c in session.scalars(query)]
 
 
 @router.get("/{campaign_id}")
 def read_campaign(campaign_id: CampaignId, session: SessionDep, _: Viewer) -> CampaignOut:
     return CampaignOut.model_validate(get_campaign(session, campaign_id))
+
+
+@router.patch("/{campaign_id}")
+def update_campaign(
+    campaign_id: CampaignId, body: CampaignPatch, session: SessionDep, _: Scientist
+) -> CampaignOut:
+    """Rename, annotate, tag, archive (or bring back), or move to a study (null: out of it)."""
+    campaign = campaigns.lock_campaign(session, get_campaign(session, campaign_id).id)
+    campaigns.edit(session, campaign, body)
+    return CampaignOut.model_validate(campaign)
+
+
+@router.get("/{campaign_id}/lineage")
+def read_lineage(campaign_id: CampaignId, session: SessionDep, _: Viewer) -> LineageOut:
+    """The campaign it was branched or handed off from, and those made from it."""
+    return campaigns.lineage(session, get_campaign(session, campaign_id))
 
 
 @router.post("/{campaign_id}/{action}")
