@@ -189,8 +189,9 @@ export function useCampaignAction(id: number) {
   });
 }
 
-export async function createCampaign(spec: CampaignSpecIn, start: boolean, studyId: number | null = null) {
-  const query = studyId === null ? { start } : { start, study_id: studyId };
+/** Creates a campaign (in a study, branched from a parent: its lineage, if given). */
+export async function createCampaign(spec: CampaignSpecIn, start: boolean, studyId: number | null = null, parentId: number | null = null) {
+  const query = { start, ...(studyId === null ? {} : { study_id: studyId }), ...(parentId === null ? {} : { parent_id: parentId }) };
   return api.POST("/api/campaigns", { body: spec, params: { query } });
 }
 

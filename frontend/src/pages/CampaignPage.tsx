@@ -11,6 +11,7 @@ import { fmt, fmtDate, fmtPercent } from "../components/format";
 import { StaleBanner, useStaleFlags } from "../components/Stale";
 import { Empty, QueryView } from "../components/States";
 import { EtaLine } from "../components/Eta";
+import { CampaignEdit, Lineage } from "../components/Housekeeping";
 import { OutcomeCard } from "../components/Outcome";
 import { TrialTable } from "../components/TrialTable";
 import { experimentsRows, savedFraction } from "../transforms/experiments";
@@ -49,11 +50,16 @@ export function CampaignPage() {
                 <EtaLine campaignId={c.id} running={c.status === "running"} />
                 {" · "}<LiveDot state={live} />
               </div>
+              <Lineage campaign={c} />
+              {c.tags.length > 0 && <div className="tags" data-testid="campaign-tags">{c.tags.map((t) => <span key={t} className="badge">{t}</span>)}</div>}
+              {c.notes && <p className="notes" data-testid="campaign-notes">{c.notes}</p>}
+              {c.archived_at && <div className="notice" data-testid="campaign-archived">Archived: hidden from the campaign list, kept.</div>}
               {c.status_reason && <div className="notice">{c.status_reason}</div>}
               <StaleBanner flag={stale.get(c.id)} />
             </div>
             <Controls campaign={c} />
           </div>
+          <CampaignEdit campaign={c} />
           <Learning campaign={c} />
         </section>
       )}

@@ -86,7 +86,7 @@ function SpecEditor({ initial, branchOf, studyId }: { initial: SpecForm; branchO
     setBusy(true);
     setErrors({});
     try {
-      const result = await createCampaign(specFromForm(form) as CampaignSpecIn, startNow, studyId);
+      const result = await createCampaign(specFromForm(form) as CampaignSpecIn, startNow, studyId, branchOf);
       if (result.data) {
         navigate(`/campaigns/${result.data.id}`);
         return;
