@@ -260,7 +260,7 @@ def change_password(
 
 def logout(session: Session, token: str) -> ApiToken:
     """End the log-in session of ``token`` (revoked at once); an API token is refused."""
-    row = session.scalar(select(ApiToken).where(ApiToken.token_sha256 == token_digest(token)))
+    row = _token_row(session, token)
     if row is None or row.kind != TokenKind.session:
         raise Conflict("this is not a log-in session; an API token is revoked under /api/tokens")
     row.revoked_at = row.revoked_at or utcnow()
@@ -294,7 +294,7 @@ def authenticate(session: Session, token: str, scope: str | None = None) -> tupl
     """The user and token row behind a bearer token, or AuthError.
 
     A playback link's token is accepted only for its own ``scope`` (one playback file)."""
-    row = session.scalar(select(ApiToken).where(ApiToken.token_sha256 == token_digest(token)))
+    row = _token_row(session, token)
     if row is None or row.revoked_at is not None:
         raise AuthError("unknown or revoked token")
     if row.kind == TokenKind.playback and (scope is None or row.scope != scope):
@@ -304,6 +304,10 @@ def authenticate(session: Session, token: str, scope: str | None = None) -> tupl
     if user is None or not user.active:
         raise AuthError("user disabled")
     return user, row
+
+
+def _token_row(session: Session, token: str) -> ApiToken | None:
+    return session.scalar(select(ApiToken).where(ApiToken.token_sha256 == token_digest(token)))
 
 
 def _check_unexpired(row: ApiToken) -> None:

@@ -44,20 +44,33 @@ SAMPLE = 50  # the latest attempts whose times are averaged
 class Size:
     policies: int
     rewalks: int
+    trials: int
     exact: bool  # PG: exact; PGPR: at most
+    seconds_per_trial: float | None
+    workers: int
+    parallel: int
+    estimated_s: float | None
 
-    @property
-    def trials(self) -> int:
-        return self.policies + self.rewalks
 
-
-def size_of(spec: CampaignSpec) -> Size:
-    learned = sum(1 for p in spec.complete_parameters() if p.learned)
-    per_iteration = spec.Lambda * learned
+def size_of(session: Session, spec: CampaignSpec, within: timedelta) -> Size:
+    """The trials of ``spec`` and about how long they take (the module's rule)."""
+    per_iteration = spec.Lambda * sum(1 for p in spec.complete_parameters() if p.learned)
+    policies, rewalks = spec.n_iter * per_iteration, (spec.n_iter + 1) * spec.rewalk_count
+    per_trial = seconds_per_trial(session, spec)
+    workers = connected_workers(session, within)
+    parallel = min(workers, per_iteration + spec.rewalk_count)
+    estimated = None
+    if per_trial is not None and parallel:
+        estimated = (policies + rewalks) * per_trial / parallel
     return Size(
-        policies=spec.n_iter * per_iteration,
-        rewalks=(spec.n_iter + 1) * spec.rewalk_count,
+        policies=policies,
+        rewalks=rewalks,
+        trials=policies + rewalks,
         exact=spec.algorithm == "pg" and not spec.split,
+        seconds_per_trial=per_trial,
+        workers=workers,
+        parallel=parallel,
+        estimated_s=estimated,
     )
 
 

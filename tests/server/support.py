@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -9,6 +11,7 @@ from typing import Any, TypeVar
 
 import yaml
 
+from backend.core.config import Settings
 from backend.db.enums import Role, TokenKind
 from backend.db.session import session_scope
 from backend.schemas.spec import CampaignSpec
@@ -17,6 +20,7 @@ from sim_worker.metrics import TrialMetrics
 
 T = TypeVar("T")
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+STRIDELAB = Path(__file__).resolve().parents[2] / ".venv" / "bin" / "stridelab"
 
 SHORT_TASK = {"kind": "circle", "duration_s": 2.0, "radius_m": 1.0, "speed_m_per_s": 0.15}
 
@@ -91,3 +95,31 @@ def example_spec(name: str, **overrides: Any) -> dict[str, Any]:
     data: dict[str, Any] = yaml.safe_load((EXAMPLES / name).read_text())
     data.pop("N_iter", None)
     return {**data, **overrides}
+
+
+def start_lab(
+    settings: Settings, var: Path, log: Path, port: int, workers: int, own_group: bool = False
+) -> subprocess.Popen[bytes]:
+    """`stridelab lab` on ``settings``' database, its output in ``log``; ``own_group``: in a
+    process group of its own, as a terminal's foreground job."""
+    env = {
+        **os.environ,
+        "STRIDELAB_DATABASE_URL": settings.database_url,
+        "STRIDELAB_VAR_DIR": str(var),
+        "STRIDELAB_STATIC_DIR": str(settings.static_dir),
+    }
+    args = ["lab", "--host", "127.0.0.1", "--port", str(port), "--workers", str(workers)]
+    with log.open("wb") as out:
+        return subprocess.Popen(
+            [str(STRIDELAB), *args],
+            env=env,
+            stdout=out,
+            stderr=subprocess.STDOUT,
+            start_new_session=own_group,
+        )
+
+
+def lab_admin(var: Path) -> dict[str, str]:
+    """The first admin's credentials that `stridelab lab` saved."""
+    lines = (var / "initial-admin.txt").read_text().splitlines()
+    return dict(line.split(": ", 1) for line in lines)

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import os
 import signal
-import subprocess
 import time
 from pathlib import Path
 
@@ -18,7 +17,7 @@ from backend.core.config import Settings
 from backend.db.enums import AttemptOutcome, TrialStatus
 from backend.db.models import Trial, TrialAttempt
 from backend.db.session import session_scope
-from server.support import wait_for
+from server.support import lab_admin, start_lab, wait_for
 
 STRIDELAB = Path(__file__).resolve().parents[2] / ".venv" / "bin" / "stridelab"
 # The issue's bound on the stop: no process of the lab is left 10 s after Ctrl-C. It is the
@@ -65,27 +64,11 @@ def test_ctrl_c_stops_the_lab_and_hands_the_trials_back(
     the lab alone must stop its workers too."""
     port = free_port()
     url = f"http://127.0.0.1:{port}"
-    var = tmp_path / "lab-var"
-    env = {
-        **os.environ,
-        "STRIDELAB_DATABASE_URL": settings.database_url,
-        "STRIDELAB_VAR_DIR": str(var),
-        "STRIDELAB_STATIC_DIR": str(settings.static_dir),
-    }
-    log = tmp_path / "lab.log"
-    with log.open("wb") as out:
-        lab = subprocess.Popen(
-            [str(STRIDELAB), "lab", "--host", "127.0.0.1", "--port", str(port), "--workers", "2"],
-            env=env,
-            stdout=out,
-            stderr=subprocess.STDOUT,
-            start_new_session=True,  # its own group, as a terminal's foreground job
-        )
+    var, log = tmp_path / "lab-var", tmp_path / "lab.log"
+    lab = start_lab(settings, var, log, port, workers=2, own_group=True)
     try:
         wait_healthy(url, lab, log)
-        credentials = dict(
-            line.split(": ", 1) for line in (var / "initial-admin.txt").read_text().splitlines()
-        )
+        credentials = lab_admin(var)
         login = httpx.post(f"{url}/api/auth/login", json=credentials, timeout=30)
         headers = {"Authorization": f"Bearer {login.json()['access_token']}"}
         with httpx.Client(base_url=url, headers=headers, timeout=30) as api:

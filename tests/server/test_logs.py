@@ -3,8 +3,6 @@
 
 from __future__ import annotations
 
-import os
-import subprocess
 import time
 from pathlib import Path
 from typing import Any
@@ -14,7 +12,7 @@ import httpx
 from browser.lab import free_port, stop_processes, wait_healthy
 
 from backend.core.config import Settings
-from server.support import SHORT_TASK, wait_for
+from server.support import SHORT_TASK, lab_admin, start_lab, wait_for
 
 STRIDELAB = Path(__file__).resolve().parents[2] / ".venv" / "bin" / "stridelab"
 SPEC = {
@@ -102,26 +100,11 @@ def test_stridelab_serve_logs_no_token(live_lab: Any) -> None:
 def test_stridelab_lab_logs_no_token(settings: Settings, tmp_path: Path) -> None:
     port = free_port()
     url = f"http://127.0.0.1:{port}"
-    var = tmp_path / "lab-var"
-    env = {
-        **os.environ,
-        "STRIDELAB_DATABASE_URL": settings.database_url,
-        "STRIDELAB_VAR_DIR": str(var),
-        "STRIDELAB_STATIC_DIR": str(settings.static_dir),
-    }
-    log = tmp_path / "lab.log"
-    with log.open("wb") as out:
-        lab = subprocess.Popen(
-            [str(STRIDELAB), "lab", "--host", "127.0.0.1", "--port", str(port), "--workers", "0"],
-            env=env,
-            stdout=out,
-            stderr=subprocess.STDOUT,
-        )
+    var, log = tmp_path / "lab-var", tmp_path / "lab.log"
+    lab = start_lab(settings, var, log, port, workers=0)
     try:
         wait_healthy(url, lab, log)
-        credentials = dict(
-            line.split(": ", 1) for line in (var / "initial-admin.txt").read_text().splitlines()
-        )
+        credentials = lab_admin(var)
         issued, _ = exercise(url, credentials["username"], credentials["password"])
         time.sleep(0.5)
     finally:

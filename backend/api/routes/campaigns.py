@@ -82,23 +82,7 @@ def estimate_size(
 ) -> SizeOut:
     """How many trials ``spec`` makes and about how long they take on the workers connected
     (the create form's line); stores nothing."""
-    size = estimate.size_of(spec)
-    per_trial = estimate.seconds_per_trial(session, spec)
-    workers = estimate.connected_workers(session, timedelta(seconds=policy.lease_s))
-    learned = sum(1 for p in spec.complete_parameters() if p.learned)
-    parallel = min(workers, spec.Lambda * learned + spec.rewalk_count)
-    return SizeOut(
-        policies=size.policies,
-        rewalks=size.rewalks,
-        trials=size.trials,
-        exact=size.exact,
-        seconds_per_trial=per_trial,
-        workers=workers,
-        parallel=parallel,
-        estimated_s=size.trials * per_trial / parallel
-        if per_trial is not None and parallel
-        else None,
-    )
+    return SizeOut(**asdict(estimate.size_of(session, spec, timedelta(seconds=policy.lease_s))))
 
 
 @router.get("/eta")
