@@ -272,6 +272,9 @@ class SizeOut(BaseModel):
     workers: int = Field(description="workers seen within the last lease")
     parallel: int = Field(description="trials walked at once: min(workers, p + R)")
     estimated_s: float | None = Field(description="trials x seconds_per_trial / parallel")
+    repeats: list[int] = Field(
+        description="campaigns of the same set-up and seed: the same walks again (warned)"
+    )
 
 
 class EtaOut(BaseModel):

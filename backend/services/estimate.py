@@ -12,6 +12,8 @@ The rule (docs/server.md, "Size and time"):
   simulated second times the spec's duration.
 * **Workers**: those seen (a claim or a result) within the last lease; a campaign runs at most
   p + R of its trials at once (one iteration's), so min(workers, p + R) walk in parallel.
+* **Repeats**: the campaigns with the same set-up (the spec but its name and seed) and the
+  same seed; a new one would walk their very trials again, so the form warns.
 * **ETA** = remaining trials x time of a trial / parallel workers, for a running simulated
   campaign; none without a measured trial or a connected worker (a real campaign's pace is its
   operator's). Remaining = the open trials, plus, per unfinished run, the
@@ -20,7 +22,7 @@ The rule (docs/server.md, "Size and time"):
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from datetime import datetime, timedelta
 
 from sqlalchemy import func, select
@@ -50,6 +52,7 @@ class Size:
     workers: int
     parallel: int
     estimated_s: float | None
+    repeats: list[int]
 
 
 def size_of(session: Session, spec: CampaignSpec, within: timedelta) -> Size:
@@ -71,7 +74,49 @@ def size_of(session: Session, spec: CampaignSpec, within: timedelta) -> Size:
         workers=workers,
         parallel=parallel,
         estimated_s=estimated,
+        repeats=repeats_of(session, spec),
     )
+
+
+def _setup(spec: CampaignSpec) -> dict[str, object]:
+    """A spec's set-up: everything but its name and seed (what repeated runs share), with each
+    parameter as the engine resolves it (a spec that lists some parameters, or leaves a bound
+    to its default, has the same set-up as one that spells everything out)."""
+    data = spec.model_dump(mode="json", exclude={"name", "seed", "parameters", "rewalks"})
+    data["parameters"] = sorted(
+        (asdict(p) for p in spec.engine_spec().parameters), key=lambda p: str(p["name"])
+    )
+    data["rewalks"] = spec.rewalk_count
+    return {key: _rounded(value) for key, value in data.items()}
+
+
+def _rounded(value: object) -> object:
+    """Numbers to 10 significant digits: a form shows a computed default (eps = 5 % of the box,
+    0.005000000000000001) as typed ("0.005"), the same set-up."""
+    if isinstance(value, float):
+        return float(f"{value:.10g}")
+    if isinstance(value, dict):
+        return {k: _rounded(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_rounded(v) for v in value]
+    return value
+
+
+def repeats_of(session: Session, spec: CampaignSpec) -> list[int]:
+    """The campaigns of the same set-up and seed as ``spec``: it would walk their trials again,
+    the same walks (a repeat needs another seed)."""
+    same_seed = session.execute(
+        select(Campaign.id, Campaign.spec).where(Campaign.seed == spec.seed)
+    )
+    mine, out = _setup(spec), []
+    for campaign_id, stored in same_seed:
+        try:
+            theirs = _setup(CampaignSpec.model_validate(stored))
+        except ValueError:  # stored before a rule was tightened: not today's set-up
+            continue
+        if theirs == mine:
+            out.append(int(campaign_id))
+    return sorted(out)
 
 
 def connected_workers(session: Session, within: timedelta) -> int:

@@ -1,5 +1,6 @@
 """Size and time in real Chromium: the create form says how many trials its campaign makes
-(and about how long); a running campaign's page and the list show its ETA."""
+(and about how long), and warns when a set-up and seed repeat a campaign; a running campaign's
+page and the list show its ETA."""
 
 from __future__ import annotations
 
@@ -34,6 +35,13 @@ def test_the_form_sizes_the_campaign_and_the_pages_show_its_eta(page: Page, lab:
     expect(page.get_by_test_id("campaign-size")).to_contain_text(
         f"{size['policies']} policy trials + {size['rewalks']} re-walks"
     )
+
+    expect(page.get_by_test_id("campaign-repeats")).to_have_count(0)  # a fresh seed
+    with httpx.Client(base_url=lab.url, headers=headers, timeout=30) as api:
+        example = api.get("/api/examples").json()[0]
+        repeated = api.post("/api/campaigns", json=example["spec"]).json()["id"]
+    page.get_by_role("button", name=example["name"], exact=True).click()  # its set-up and seed
+    expect(page.get_by_test_id("campaign-repeats")).to_contain_text(f"#{repeated}")
 
     with httpx.Client(base_url=lab.url, headers=headers, timeout=30) as api:
         campaign_id = api.post("/api/campaigns", params={"start": True}, json=LONG).json()["id"]

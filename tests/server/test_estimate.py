@@ -76,3 +76,23 @@ def test_a_running_campaigns_eta_counts_what_is_left_at_its_own_pace(
     assert api.get(f"/api/campaigns/{campaign_id}/eta", headers=scientist).json()["eta_s"] is None
     size = api.post("/api/campaigns/estimate", json=SPEC, headers=scientist).json()
     assert size["seconds_per_trial"] is not None and size["estimated_s"] is not None
+
+
+def test_a_fresh_seed_by_default_and_repeats_of_a_set_up_and_seed(
+    api: TestClient, make_token: Callable[[Role], str]
+) -> None:
+    scientist = bearer(make_token(Role.scientist))
+    seeds = {api.get("/api/campaigns/defaults", headers=scientist).json()["seed"] for _ in range(3)}
+    assert len(seeds) == 3 and 1 not in seeds  # fresh each time (not the old fixed seed 1)
+    first = api.post("/api/campaigns", json={**SPEC, "seed": 11}, headers=scientist).json()["id"]
+    again = {**SPEC, "name": "another name", "seed": 11}
+    assert api.post("/api/campaigns/estimate", json=again, headers=scientist).json()["repeats"] == [
+        first
+    ]
+    other_seed = api.post("/api/campaigns/estimate", json={**again, "seed": 12}, headers=scientist)
+    assert other_seed.json()["repeats"] == []
+    other_setup = {**again, "n_iter": 4}
+    assert (
+        api.post("/api/campaigns/estimate", json=other_setup, headers=scientist).json()["repeats"]
+        == []
+    )

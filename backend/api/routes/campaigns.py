@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import secrets
 from dataclasses import asdict
 from datetime import timedelta
 from typing import Annotated, Literal
@@ -39,6 +40,7 @@ from backend.services import campaigns, estimate, export, outcome
 from backend.services.events import last_event_id
 
 router = APIRouter(prefix="/api/campaigns", tags=["campaigns"])
+FRESH_SEEDS = 2**31 - 1  # a form's fresh seed: 1 .. 2^31 - 1, short enough to read and type
 
 Action = Literal["start", "pause", "resume", "cancel"]
 ACTIONS = {
@@ -72,8 +74,11 @@ def get_campaign(session: SessionDep, campaign_id: int) -> Campaign:
 
 @router.get("/defaults")
 def default_spec(_: Viewer) -> CampaignSpec:
-    """A complete spec with every default filled in (the paper's section 6.1 PG set-up)."""
-    return CampaignSpec(name="PG, paper section 6.1", algorithm="pg")
+    """A complete spec with every default filled in (the paper's section 6.1 PG set-up) and a
+    fresh random seed (a spec sent without one gets seed 1)."""
+    return CampaignSpec(
+        name="PG, paper section 6.1", algorithm="pg", seed=1 + secrets.randbelow(FRESH_SEEDS)
+    )
 
 
 @router.post("/estimate")

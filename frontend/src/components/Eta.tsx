@@ -16,7 +16,8 @@ export function aboutDuration(seconds: number): string {
 
 const workersText = (n: number) => `${n} worker${n === 1 ? "" : "s"} connected`;
 
-/** The create form's line: "20 trials (12 policy trials + 8 re-walks), about 7 min on 2 workers". */
+/** The create form's line: "20 trials (12 policy trials + 8 re-walks), about 7 min on 2 workers",
+ * and a warning when campaigns of the same set-up and seed exist. */
 export function CampaignSize({ spec }: { spec: Record<string, unknown> }) {
   const body = useDeferredValue(JSON.stringify(spec));
   const size = useQuery({
@@ -35,9 +36,17 @@ export function CampaignSize({ spec }: { spec: Record<string, unknown> }) {
         ? "no worker connected to run it"
         : `time: once this lab has walked a trial (${workersText(s.workers)})`;
   return (
-    <p className="muted" data-testid="campaign-size" title="trials x the lab's recent time per trial of this length / the workers it can use at once">
-      <strong data-testid="campaign-trials">{s.exact ? "" : "up to "}{s.trials} trials</strong> ({s.policies} policy trials + {s.rewalks} re-walks), {time}.
-    </p>
+    <>
+      <p className="muted" data-testid="campaign-size" title="trials x the lab's recent time per trial of this length / the workers it can use at once">
+        <strong data-testid="campaign-trials">{s.exact ? "" : "up to "}{s.trials} trials</strong> ({s.policies} policy trials + {s.rewalks} re-walks), {time}.
+      </p>
+      {s.repeats.length > 0 && (
+        <p className="notice" role="alert" data-testid="campaign-repeats">
+          Campaign{s.repeats.length === 1 ? "" : "s"} {s.repeats.map((id) => `#${id}`).join(", ")} ha{s.repeats.length === 1 ? "s" : "ve"} this
+          set-up and this seed: it would walk the very same trials again. For a repeated run, choose another seed.
+        </p>
+      )}
+    </>
   );
 }
 
