@@ -220,10 +220,16 @@ def check_rewalked_curve(page: Page, lab: Lab, campaign_id: int) -> None:
 def test_compare_overlays_selected_campaigns(page: Page, lab: Lab) -> None:
     token = lab.api_token()
     ids = []
-    for algorithm in ("pg", "pgpr"):
+    # PG twice (another seed: a repeated run of one set-up) and PGPR (another set-up)
+    for algorithm, seed in (("pg", 1), ("pgpr", 1), ("pg", 2)):
         answer = httpx.post(
             f"{lab.url}/api/campaigns",
-            json={"name": f"compare {algorithm}", "algorithm": algorithm, "n_iter": 3},
+            json={
+                "name": f"compare {algorithm}",
+                "algorithm": algorithm,
+                "n_iter": 3,
+                "seed": seed,
+            },
             headers={"Authorization": f"Bearer {token}"},
             timeout=10,
         )
@@ -232,10 +238,15 @@ def test_compare_overlays_selected_campaigns(page: Page, lab: Lab) -> None:
     page.reload()
     for campaign_id in ids:
         page.locator(f'tr[data-campaign-id="{campaign_id}"]').get_by_role("checkbox").check()
-    page.get_by_role("button", name="Compare selected (2)").click()
-    expect(page).to_have_url(re.compile(rf"/compare\?ids={ids[0]}(,|%2C){ids[1]}$"))
+    page.get_by_role("button", name="Compare selected (3)").click()
+    expect(page).to_have_url(re.compile(rf"/compare\?ids={ids[0]}(,|%2C){ids[1]}(,|%2C){ids[2]}$"))
     table = page.get_by_test_id("compare-table")
-    expect(table.locator("tbody tr")).to_have_count(2)
+    expect(table.locator("tbody tr")).to_have_count(3)
+    differing = page.get_by_test_id("compare-differing")
+    expect(differing.locator('tr[data-setting="algorithm"]')).to_contain_text('"pg""pgpr""pg"')
+    expect(differing.locator('tr[data-setting="seed"]')).to_be_visible()
+    expect(differing.locator('tr[data-setting="n_iter"]')).to_have_count(0)  # the same
+    expect(page.get_by_test_id(f"repeats-{ids[0]}-{ids[2]}")).to_be_visible()  # one set-up only
     expect(table).to_contain_text("compare pg")
     expect(table).to_contain_text("PGPR")
     expect(page.get_by_role("figure", name="Best fitness so far")).to_be_visible()

@@ -9,8 +9,9 @@ import { RewalkOverlayChart, SessionsChart } from "../components/learningCharts"
 import { fmt } from "../components/format";
 import { Empty, ErrorState, Loading, QueryView } from "../components/States";
 import { experimentsRows } from "../transforms/experiments";
-import { learningCurve, overlay, type CurvePoint } from "../transforms/learningCurve";
-import { overlayRewalks, rewalkCurve, sessionsBand, type XPoint } from "../transforms/rewalkCurve";
+import { learningCurve, overlay } from "../transforms/learningCurve";
+import { overlayRewalks, rewalkCurve, sessionsBand } from "../transforms/rewalkCurve";
+import { differingSettings, setupGroups } from "../transforms/repeats";
 
 const SETTINGS: [keyof Pick<CampaignSpec, "eta" | "Lambda" | "T_r" | "PR_start" | "forgetting">, string][] = [["eta", "η"], ["Lambda", "Λ"], ["T_r", "T_r"], ["PR_start", "PR_start"], ["forgetting", "λ"]];
 
@@ -28,7 +29,7 @@ export function ComparePage() {
       <div className="page-head">
         <div>
           <h1>Compare campaigns</h1>
-          <div className="sub">Pick two or more; repeated runs of one algorithm are also shown as mean ± std. <LiveDot state={live} /></div>
+          <div className="sub">Pick two or more; repeated runs of one set-up (differing only in name and seed) are also shown as mean ± std. <LiveDot state={live} /></div>
         </div>
       </div>
       <QueryView query={campaigns} what="campaigns">
@@ -80,11 +81,9 @@ function Comparison({ campaigns }: { campaigns: Campaign[] }) {
     };
   });
   const names = series.map((s) => s.name);
-  const byAlgorithm = new Map<string, { name: string; points: CurvePoint[]; x: XPoint[] }[]>();
-  for (const s of series) {
-    const group = s.campaign.algorithm.toUpperCase();
-    byAlgorithm.set(group, [...(byAlgorithm.get(group) ?? []), { name: s.name, points: s.curve, x: s.x }]);
-  }
+  // Repeated runs are pooled only within one set-up (the spec but name and seed).
+  const repeats = setupGroups(campaigns).map((group) => group.map((c) => series.find((s) => s.campaign.id === c.id)!));
+  const differing = differingSettings(campaigns.map((c) => c.spec as unknown as Record<string, unknown>));
   const experiments = overlay(series.map((s) => ({ name: s.name, points: s.experiments })), "used");
   return (
     <>
@@ -114,18 +113,30 @@ function Comparison({ campaigns }: { campaigns: Campaign[] }) {
           </tbody>
         </table>
       </div>
+      {differing.length > 0 && (
+        <div className="table-wrap" style={{ marginBottom: "1rem" }}>
+          <table data-testid="compare-differing">
+            <caption>Settings that differ{repeats.length === 0 ? " (no two share a set-up: nothing is pooled as repeated runs)" : ""}</caption>
+            <thead><tr><th>Setting</th>{series.map((s) => <th key={s.campaign.id}>{s.name}</th>)}</tr></thead>
+            <tbody>
+              {differing.map((d) => (
+                <tr key={d.path} data-setting={d.path}><td className="mono">{d.path}</td>{d.values.map((v, k) => <td key={k} className="mono">{v}</td>)}</tr>
+              ))}
+            </tbody>
+          </table>
+        </div>
+      )}
       <div className="grid grid-2">
         <RewalkOverlayChart title="F of X^i re-walked" note="the root run of each campaign; band: ± sd of each X^i's re-walks"
           rows={overlayRewalks(series.map((s) => s.x))} names={names} />
         <OverlayChart title="Best fitness so far" note="the root run of each campaign; the best single walk, not re-walked" rows={overlay(series.map((s) => ({ name: s.name, points: s.curve })), "bestSoFar")} names={names} />
         <OverlayChart title="Mean fitness per iteration" rows={overlay(series.map((s) => ({ name: s.name, points: s.curve })), "mean")} names={names} />
         <OverlayChart title="Experiments used (cumulative)" note="all runs; PGPR's p^i = Λ·|J^i| shrinks as parameters freeze (eq. 4)" rows={experiments} names={names} />
-        {[...byAlgorithm.entries()]
-          .filter(([, curves]) => curves.length >= 2)
-          .map(([algorithm, curves]) => (
-            <SessionsChart key={algorithm} title={`${algorithm}: F of X^i re-walked, repeated runs`} testId={`repeats-${algorithm}`}
-              band={sessionsBand(curves.map((c) => c.x))} rows={overlayRewalks(curves.map((c) => c.x))} names={curves.map((c) => c.name)} />
-          ))}
+        {repeats.map((curves) => (
+          <SessionsChart key={curves[0]!.campaign.id} title={`${curves[0]!.campaign.algorithm.toUpperCase()}: F of X^i re-walked, repeated runs of one set-up (${curves.map((c) => `#${c.campaign.id}`).join(", ")})`}
+            testId={`repeats-${curves.map((c) => c.campaign.id).join("-")}`}
+            band={sessionsBand(curves.map((c) => c.x))} rows={overlayRewalks(curves.map((c) => c.x))} names={curves.map((c) => c.name)} />
+        ))}
       </div>
     </>
   );

@@ -1,5 +1,5 @@
 import { describe, expect, it } from "vitest";
-import { repeatsOf } from "./repeats";
+import { differingSettings, repeatsOf, setupGroups } from "./repeats";
 
 const spec = (extra: Record<string, unknown>) => ({
   name: "PG",
@@ -30,5 +30,23 @@ describe("repeatsOf", () => {
     const b = { id: 2, spec: { a: { seed: 1 }, b: 1 } };
     const c = { id: 3, spec: { a: { seed: 2 }, b: 1 } };
     expect(repeatsOf(a, [a, b, c]).map((x) => x.id)).toEqual([1, 2]);
+  });
+});
+
+describe("setupGroups and differingSettings", () => {
+  const a = { id: 1, spec: spec({}) };
+  const b = { id: 2, spec: spec({ seed: 2 }) };
+  const short = { id: 3, spec: spec({ task: { kind: "circle", duration_s: 5 } }) };
+  it("pools only the campaigns of one set-up", () => {
+    expect(setupGroups([a, short, b]).map((g) => g.map((c) => c.id))).toEqual([[1, 2]]);
+    expect(setupGroups([a, short])).toEqual([]);
+  });
+  it("names the settings that differ, parameters by name", () => {
+    const other = spec({ parameters: [{ name: "X_tot", learned: false }], seed: 4 });
+    expect(differingSettings([a.spec, short.spec, other])).toEqual([
+      { path: "parameters.X_tot.learned", values: ["true", "true", "false"] },
+      { path: "seed", values: ["1", "1", "4"] },
+      { path: "task.duration_s", values: ["20", "5", "20"] },
+    ]);
   });
 });
