@@ -46,6 +46,12 @@ def test_branch_lineage_and_housekeeping(page: Page, lab: Lab) -> None:
     expect(page.get_by_role("heading", name="lineage parent, renamed")).to_be_visible()
     expect(page.get_by_test_id("campaign-tags")).to_have_text("kneev2")
     expect(page.get_by_test_id("campaign-notes")).to_have_text("the left knee was loose")
+    with httpx.Client(base_url=lab.url, headers=headers, timeout=30) as api:
+        study = api.post("/api/studies", json={"name": "knees", "description": ""}).json()["id"]
+    page.reload()
+    edit.locator("summary").click()
+    edit.locator('select[name="campaign-study"]').select_option(label=f"#{study} knees")
+    expect(page.get_by_test_id("campaign-study")).to_have_text(f"study #{study}")
     edit.get_by_role("button", name="Archive").click()
     expect(page.get_by_test_id("campaign-archived")).to_be_visible()
     page.get_by_role("link", name="Campaigns", exact=True).click()
@@ -54,3 +60,4 @@ def test_branch_lineage_and_housekeeping(page: Page, lab: Lab) -> None:
     with httpx.Client(base_url=lab.url, headers=headers, timeout=30) as api:
         kept = api.get(f"/api/campaigns/{parent}").json()
     assert kept["archived_at"] is not None and kept["tags"] == ["knee", "v2"]
+    assert kept["study_id"] == study

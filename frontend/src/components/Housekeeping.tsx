@@ -1,9 +1,10 @@
 /** A campaign's lineage (the campaign it was branched or handed off from, those made from it)
- * and its housekeeping: rename, notes, tags, archive, study. */
+ * and its housekeeping: rename, notes, tags, archive, add to (or take out of) a study. */
 import { useMutation, useQuery, useQueryClient } from "@tanstack/react-query";
 import { useState, type FormEvent } from "react";
 import { Link } from "react-router-dom";
 import { api, unwrap } from "../api/client";
+import { useStudies } from "../api/queries";
 import type { Campaign } from "../api/types";
 import { can, useSession } from "../auth";
 import { problem } from "../pages/RobotsPage";
@@ -50,15 +51,16 @@ export function CampaignEdit({ campaign }: { campaign: Campaign }) {
   const [tags, setTags] = useState(campaign.tags.join(", "));
   const [message, setMessage] = useState<{ text: string; ok: boolean } | null>(null);
   const save = useMutation({
-    mutationFn: async (body: { name?: string; notes?: string; tags?: string[]; archived?: boolean }) =>
+    mutationFn: async (body: { name?: string; notes?: string; tags?: string[]; archived?: boolean; study_id?: number | null }) =>
       unwrap(await api.PATCH("/api/campaigns/{campaign_id}", { params: { path: { campaign_id: campaign.id } }, body })),
     onSuccess: (saved) => {
       setMessage({ ok: true, text: saved.archived_at ? "Archived: hidden from the list, kept." : "Saved." });
       void client.invalidateQueries({ queryKey: ["campaign", campaign.id] });
-      void client.invalidateQueries({ queryKey: ["campaigns"] });
+      void client.invalidateQueries({ queryKey: ["campaigns"] }); // the list, and the studies under it
     },
     onError: (error) => setMessage({ ok: false, text: problem(error) }),
   });
+  const studies = useStudies();
   if (!can.steer(me?.role)) return null;
   const tagList = tags.split(",").map((t) => t.trim()).filter(Boolean);
   function submit(event: FormEvent) {
@@ -72,6 +74,13 @@ export function CampaignEdit({ campaign }: { campaign: Campaign }) {
         <div className="form-grid">
           <label>Name<input name="campaign-name" value={name} onChange={(e) => setName(e.target.value)} /></label>
           <label>Tags <span className="hint">(comma-separated)</span><input name="campaign-tags" value={tags} onChange={(e) => setTags(e.target.value)} /></label>
+          <label>
+            Study <span className="hint">(saved at once)</span>
+            <select name="campaign-study" value={campaign.study_id ?? ""} onChange={(e) => save.mutate({ study_id: e.target.value === "" ? null : Number(e.target.value) })}>
+              <option value="">in no study</option>
+              {(studies.data ?? []).map((st) => <option key={st.id} value={st.id}>#{st.id} {st.name}</option>)}
+            </select>
+          </label>
         </div>
         <label>Notes<textarea name="campaign-notes" rows={3} value={notes} onChange={(e) => setNotes(e.target.value)} /></label>
         <div className="form-actions" style={{ marginTop: "0.75rem" }}>
