@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from datetime import datetime
-from typing import Literal
+from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, computed_field
 
@@ -17,10 +17,11 @@ from backend.db.enums import (
     TrialStatus,
 )
 from backend.engine import IterationReport
-from backend.schemas.common import Line, OrmModel, Text
+from backend.schemas.common import Id, Line, OrmModel, Text
 from backend.schemas.metrics import TrialMetricsOut
 from backend.schemas.spec import CampaignSpec
 from sim_worker.metrics import FitnessName
+from sim_worker.tasks import Task
 
 
 class CampaignOut(OrmModel):
@@ -40,16 +41,33 @@ class CampaignOut(OrmModel):
     experiments: int = Field(description="trials counted so far")
     iteration: int = Field(description="iterations closed (deepest run)")
     n_iter: int
-    best_fitness: float | None = Field(description="the best single walk (a lucky one)")
-    best_x_fitness: float | None = Field(
-        default=None, description="the best re-walked X^i: mean F over its re-walks"
+    best_fitness: float | None = Field(
+        default=None,
+        validation_alias="best_x_fitness",
+        description="the best set: the best re-walked X^i, its mean F over its re-walks "
+        "(null without re-walks: see GET /outcome)",
     )
-    best_x_values: dict[str, float] | None = None
-    best_x_run: int | None = None
-    best_x_iteration: int | None = Field(default=None, description="i of that X^i (0: the start)")
+    best_values: dict[str, float] | None = Field(
+        default=None, validation_alias="best_x_values", description="the best set's values"
+    )
+    best_run: int | None = Field(
+        default=None, validation_alias="best_x_run", description="the run of the best set"
+    )
+    best_iteration: int | None = Field(
+        default=None, validation_alias="best_x_iteration", description="i of its X^i (0: start)"
+    )
+    best_walk_fitness: float | None = Field(
+        description="the best single walk: a perturbed policy that walked well once, not re-walked"
+    )
     created_at: datetime
     started_at: datetime | None
     finished_at: datetime | None
+    parent_id: int | None = Field(
+        default=None, description="the campaign this one was branched or handed off from"
+    )
+    notes: str = ""
+    tags: list[str] = Field(default_factory=list)
+    archived_at: datetime | None = Field(default=None, description="archived: hidden, kept")
 
     @computed_field(description="walks of each X^i on held-out seeds: the spec's, or the default")
     def rewalks(self) -> int:
@@ -60,15 +78,74 @@ class CampaignOut(OrmModel):
         return self.spec.weights.fitness
 
     @computed_field(
-        description="learned parameters of best_x_values that ended on an edge of their box"
+        description="learned parameters of best_values that ended on an edge of their box"
     )
-    def best_x_on_bound(self) -> dict[str, Literal["lower", "upper"]]:
-        return self.spec.on_bound(self.best_x_values or {})
+    def best_on_bound(self) -> dict[str, Literal["lower", "upper"]]:
+        return self.spec.on_bound(self.best_values or {})
+
+
+Tag = Annotated[Line, Field(min_length=1, max_length=40)]
+
+
+class CampaignPatch(BaseModel):
+    """Housekeeping: rename, notes, tags, archive (hidden from the lists, kept), the study.
+    A field left out is unchanged; ``study_id: null`` takes the campaign out of its study."""
+
+    model_config = ConfigDict(extra="forbid")
+    name: Line | None = Field(default=None, min_length=1, max_length=200)
+    notes: Text | None = Field(default=None, max_length=10_000)
+    tags: list[Tag] | None = Field(default=None, max_length=20)
+    archived: bool | None = None
+    study_id: Id | None = None
+
+
+class LineageLink(BaseModel):
+    id: int
+    name: str
+    kind: Literal["branch", "handoff"] = Field(
+        description="handoff: a real campaign made from a simulated one; branch: any other"
+    )
+
+
+class LineageOut(BaseModel):
+    """Where a campaign comes from and what was made from it (branches, hand-offs)."""
+
+    parent: LineageLink | None
+    children: list[LineageLink]
 
 
 class CampaignAction(BaseModel):
     model_config = ConfigDict(extra="forbid")
     action: Literal["start", "pause", "resume", "cancel"]
+
+
+class BestSetOut(BaseModel):
+    """A best set, and how it is known (backend/services/outcome.py): ``best_rewalked``, the
+    X^i whose re-walks scored the best mean F; ``final``, without re-walks, the run's last X^i."""
+
+    model_config = ConfigDict(json_schema_serialization_defaults_required=True)
+    rule: Literal["best_rewalked", "final"]
+    run_key: int
+    run_name: str
+    iteration: int = Field(description="i of X^i (0: the start X^0)")
+    fitness: float | None = Field(description="best_rewalked: the mean F of X^i's re-walks")
+    fitness_sd: float | None = Field(description="their spread (population sd)")
+    policies_mean_fitness: float | None = Field(
+        description="the mean F of iteration i's policies (what final ranks runs by)"
+    )
+    parameters: dict[str, float] = Field(description="X^i: every parameter's value")
+
+
+class OutcomeOut(BestSetOut):
+    """A campaign's outcome: the parameter set to put on the robot (GET .../outcome.json is the
+    same as a file; its ``parameters`` are what a robot-side script loads)."""
+
+    format: Literal["stridelab.outcome/1"] = "stridelab.outcome/1"
+    campaign_id: int
+    campaign_name: str
+    finished: bool = Field(description="the campaign finished: its outcome, not one so far")
+    robot: str | None = Field(description="a real campaign's robot")
+    task: Task
 
 
 class RunOut(OrmModel):
@@ -80,10 +157,15 @@ class RunOut(OrmModel):
     frozen: dict[str, float]
     iteration: int
     finished: bool
-    best_fitness: float | None
-    best_values: dict[str, float] | None
+    best_walk_fitness: float | None = Field(description="the run's best single walk")
+    best_walk_values: dict[str, float] | None = Field(description="its values (the engine's X*)")
     x0_fitness: float | None = Field(default=None, description="the run's X^0 re-walked: mean F")
     x0_fitness_sd: float | None = None
+    best: BestSetOut | None = Field(
+        default=None,
+        description="the run's best set: its best re-walked X^i (or, without re-walks, its "
+        "final X^i); what a hand-off from this run starts from",
+    )
 
 
 class IterationOut(OrmModel):
@@ -93,7 +175,7 @@ class IterationOut(OrmModel):
     status: IterationStatus
     n_policies: int
     mean_fitness: float | None
-    best_fitness: float | None
+    best_walk_fitness: float | None = Field(description="the run's best single walk so far")
     experiments: int | None = Field(description="cumulative, at close")
     report: IterationReport | None = Field(description="the engine's report, once closed")
     opened_at: datetime
@@ -185,3 +267,34 @@ class TrialPathOut(BaseModel):
     com_xy_m: list[tuple[float, float]] = Field(description="the centre of mass, frame by frame")
     intended_path_xy_m: list[tuple[float, float]] = Field(description="the task's path")
     e_m: float | None = Field(description="the trial's final distance from the path (metrics)")
+
+
+class SizeOut(BaseModel):
+    """How many trials a spec makes and about how long they take on the workers connected
+    (the rule: backend/services/estimate.py, docs/server.md)."""
+
+    policies: int = Field(description="policy trials: N_iter x Lambda k (PGPR: at most)")
+    rewalks: int = Field(description="re-walks: (N_iter + 1) x R")
+    trials: int
+    exact: bool = Field(description="PG: exact; PGPR and splits: policies is an upper bound")
+    seconds_per_trial: float | None = Field(
+        description="the lab's recent wall seconds per simulated second x the walk's duration"
+    )
+    workers: int = Field(description="workers seen within the last lease")
+    parallel: int = Field(description="trials walked at once: min(workers, p + R)")
+    estimated_s: float | None = Field(description="trials x seconds_per_trial / parallel")
+    repeats: list[int] = Field(
+        description="campaigns of the same set-up and seed: the same walks again (warned)"
+    )
+
+
+class EtaOut(BaseModel):
+    """When a running simulated campaign should finish, from its own measured trials."""
+
+    campaign_id: int
+    remaining_trials: int
+    seconds_per_trial: float | None = Field(description="its last succeeded attempts' mean")
+    workers: int
+    parallel: int
+    eta_s: float | None = Field(description="null: not running, nothing measured, or no worker")
+    finishes_at: datetime | None

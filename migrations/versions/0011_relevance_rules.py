@@ -6,7 +6,7 @@ the new default. (The engine's stored state needs nothing: EngineSpec.from_json 
 without the key as `fixed`.)
 
 Revision ID: 0011
-Revises: 0007
+Revises: 0009
 Create Date: 2026-12-21
 """
 
@@ -20,7 +20,7 @@ import sqlalchemy as sa
 from alembic import op
 
 revision: str = "0011"
-down_revision: str | None = "0007"
+down_revision: str | None = "0009"
 branch_labels: str | Sequence[str] | None = None
 depends_on: str | Sequence[str] | None = None
 

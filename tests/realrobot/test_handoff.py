@@ -12,7 +12,7 @@ from sqlalchemy import select
 
 from backend.core.config import Settings
 from backend.db.enums import CampaignStatus, Role
-from backend.db.models import Campaign, Iteration, Run
+from backend.db.models import Campaign, Iteration
 from backend.db.session import session_scope
 from backend.engine.spec import DEFAULT_RELEVANCE, DEFAULT_T_R
 from backend.schemas.spec import CampaignSpec
@@ -64,19 +64,18 @@ def run_simulated_campaign(url: str) -> int:
 
 
 def best_run(url: str, campaign_id: int) -> tuple[dict[str, float], list[str]]:
-    """The best run's best values and the parameters its last iteration kept relevant."""
+    """The campaign's best set (its best re-walked X^i) and the parameters its run's last
+    iteration kept relevant."""
     with session_scope(url) as session:
-        run = session.scalars(
-            select(Run).where(Run.campaign_id == campaign_id).order_by(Run.best_fitness.desc())
-        ).first()
-        assert run is not None and run.best_values is not None
+        campaign = session.get_one(Campaign, campaign_id)
+        assert campaign.best_x_values is not None and campaign.best_x_run is not None
         report = session.scalars(
             select(Iteration.report)
-            .where(Iteration.campaign_id == campaign_id, Iteration.run_key == run.run_key)
+            .where(Iteration.campaign_id == campaign_id, Iteration.run_key == campaign.best_x_run)
             .order_by(Iteration.iteration.desc())
         ).first()
         assert report is not None
-        return dict(run.best_values), list(report["relevant"])
+        return dict(campaign.best_x_values), list(report["relevant"])
 
 
 @pytest.fixture
@@ -103,6 +102,9 @@ def test_a_real_campaign_learns_the_relevant_parameters_with_the_chosen_split(
     assert answer.status_code == 201, answer.text
     real = answer.json()
     assert (real["robot_kind"], real["robot_id"], real["status"]) == ("real", robot_id, "running")
+    assert real["parent_id"] == source_id
+    lineage = api.get(f"/api/campaigns/{source_id}/lineage", headers=scientist.headers).json()
+    assert lineage["children"] == [{"id": real["id"], "name": real["name"], "kind": "handoff"}]
     params = {p["name"]: p for p in real["spec"]["parameters"]}
     sides = {f"{n}_{side}" for n in split for side in ("left", "right")}
     expected_learned = (set(relevant) - set(split)) | {
@@ -151,7 +153,7 @@ def test_a_bad_hand_off_is_refused(
         ({"split": ["Q_x"]}, 422, "not a parameter of the source campaign"),
         ({"learn": ["X_tot", "X_tot"]}, 422, "names a parameter twice"),
         ({"learn": []}, 422, "at least 1 item"),
-        ({"run_key": 9}, 422, "has no finished run 9"),
+        ({"run_key": 9}, 422, "has no run 9 with a best set"),
     ]
     for change, code, words in cases:
         answer = hand_off(api, scientist, robot_id, {"source_campaign_id": source_id, **change})

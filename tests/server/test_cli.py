@@ -44,6 +44,9 @@ def test_create_watch_and_export_a_campaign(live_lab: Any, tmp_path: Path) -> No
     lines = [line for line in watched if line.startswith("run 0 iteration")]
     assert len(lines) == 2 and "experiments 4" in lines[-1], watched
     assert watched[-1] == f"campaign {campaign_id} finished" or "iteration   2" in watched[-1]
+    if watched[-1] == f"campaign {campaign_id} finished":  # it watched the campaign running
+        etas = [line for line in watched if line.startswith("ETA ")]
+        assert etas and all("trials left" in line for line in etas), watched
     exported = json.loads(stridelab("campaign", "export", campaign_id, env=env))
     assert exported["campaign"]["status"] == "finished"
     # 2 policies a iteration, and 4 re-walks each of X^0, X^1 and X^2 (the default)
@@ -81,3 +84,43 @@ def test_the_dashboard_is_served_with_an_spa_fallback(
         missing = client.get("/api/nothing-here")
         assert missing.status_code == 404 and "dashboard" not in missing.text
         assert client.get("/viser/").status_code == 200
+
+
+def test_account_commands_log_in_change_the_password_log_out_and_reset(live_lab: Any) -> None:
+    env = {**live_lab.env(), "STRIDELAB_SERVER": live_lab.url}
+
+    def run(
+        *args: str, stdin: str = "", token: str | None = None
+    ) -> subprocess.CompletedProcess[str]:
+        return subprocess.run(
+            [str(STRIDELAB), *args],
+            env={**env, "STRIDELAB_TOKEN": token or ""},
+            input=stdin,
+            capture_output=True,
+            text=True,
+            timeout=120,
+            start_new_session=True,  # no terminal: the password prompts read stdin
+        )
+
+    assert (
+        run("user", "create", "bob", "--role", "viewer", "--password", "first-pass").returncode == 0
+    )
+    login = run("account", "login", "--user", "bob", stdin="first-pass\n")
+    assert login.returncode == 0, login.stderr
+    token = login.stdout.strip()
+    assert token.startswith("sl_") and "\n" not in token  # the token alone: $(...) takes it
+    changed = run(
+        "account", "password", stdin="first-pass\nsecond-pass\nsecond-pass\n", token=token
+    )
+    assert changed.returncode == 0 and "password changed" in changed.stdout, changed.stderr
+    wrong = run("account", "login", "--user", "bob", stdin="first-pass\n")
+    assert wrong.returncode == 2 and "wrong username or password" in wrong.stderr
+    assert run("account", "logout", token=token).returncode == 0
+    again = run("account", "logout", token=token)
+    assert again.returncode == 2 and "refused the token" in again.stderr
+    reset = run("user", "password", "bob", "--generate")
+    assert reset.returncode == 0, reset.stderr
+    password = reset.stdout.split("new password: ")[1].strip()
+    assert run("account", "login", "--user", "bob", stdin=f"{password}\n").returncode == 0
+    short = run("user", "password", "bob", "--password", "short")
+    assert short.returncode == 2 and "at least 8 characters" in short.stderr

@@ -31,6 +31,9 @@ RULES: dict[str, frozenset[str]] = {
     "GET /api/health": ANYONE,
     "POST /api/auth/login": ANYONE,
     "GET /api/auth/me": USERS,
+    "POST /api/auth/logout": USERS,  # a log-in session's (an API token: 409)
+    "POST /api/auth/password": USERS,  # your own (a token-only account: 409)
+    "POST /api/users/{user_id}/password": ADMINS,
     "GET /api/users": ADMINS,
     "POST /api/users": ADMINS,
     "GET /api/tokens": USERS,
@@ -47,6 +50,13 @@ RULES: dict[str, frozenset[str]] = {
     "GET /api/campaigns/{campaign_id}/trial-points": VIEWERS,
     "GET /api/campaigns/{campaign_id}/export.json": VIEWERS,
     "GET /api/campaigns/{campaign_id}/export.csv": VIEWERS,
+    "GET /api/campaigns/{campaign_id}/outcome": VIEWERS,
+    "GET /api/campaigns/{campaign_id}/eta": VIEWERS,
+    "GET /api/campaigns/{campaign_id}/lineage": VIEWERS,
+    "PATCH /api/campaigns/{campaign_id}": SCIENTISTS,  # an empty body changes nothing
+    "GET /api/campaigns/eta": VIEWERS,
+    "POST /api/campaigns/estimate": VIEWERS,  # stores nothing
+    "GET /api/campaigns/{campaign_id}/outcome.json": VIEWERS,
     "GET /api/campaigns/{campaign_id}/events": VIEWERS,
     "GET /api/events": VIEWERS,
     "GET /api/examples": VIEWERS,

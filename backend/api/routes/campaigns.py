@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import secrets
+from dataclasses import asdict
+from datetime import timedelta
 from typing import Annotated, Literal
 
 from fastapi import APIRouter, HTTPException, Query, Response, status
@@ -13,18 +16,31 @@ from backend.api.deps import (
     CampaignId,
     QueryIndex,
     QueryOffset,
+    QueuePolicyDep,
     Scientist,
     SessionDep,
     Viewer,
 )
-from backend.db.enums import TrialPurpose, TrialStatus
+from backend.db.enums import CampaignStatus, TrialPurpose, TrialStatus
 from backend.db.models import Campaign, Iteration, Run, Trial
-from backend.schemas.campaigns import CampaignOut, IterationOut, RunOut, TrialOut, TrialPointOut
+from backend.schemas.campaigns import (
+    CampaignOut,
+    CampaignPatch,
+    EtaOut,
+    IterationOut,
+    LineageOut,
+    OutcomeOut,
+    RunOut,
+    SizeOut,
+    TrialOut,
+    TrialPointOut,
+)
 from backend.schemas.spec import CampaignSpec
-from backend.services import campaigns, export
+from backend.services import campaigns, estimate, export, outcome
 from backend.services.events import last_event_id
 
 router = APIRouter(prefix="/api/campaigns", tags=["campaigns"])
+FRESH_SEEDS = 2**31 - 1  # a form's fresh seed: 1 .. 2^31 - 1, short enough to read and type
 
 Action = Literal["start", "pause", "resume", "cancel"]
 ACTIONS = {
@@ -58,8 +74,32 @@ def get_campaign(session: SessionDep, campaign_id: int) -> Campaign:
 
 @router.get("/defaults")
 def default_spec(_: Viewer) -> CampaignSpec:
-    """A complete spec with every default filled in (the paper's section 6.1 PG set-up)."""
-    return CampaignSpec(name="PG, paper section 6.1", algorithm="pg")
+    """A complete spec with every default filled in (the paper's section 6.1 PG set-up) and a
+    fresh random seed (a spec sent without one gets seed 1)."""
+    return CampaignSpec(
+        name="PG, paper section 6.1", algorithm="pg", seed=1 + secrets.randbelow(FRESH_SEEDS)
+    )
+
+
+@router.post("/estimate")
+def estimate_size(
+    spec: CampaignSpec, session: SessionDep, policy: QueuePolicyDep, _: Viewer
+) -> SizeOut:
+    """How many trials ``spec`` makes and about how long they take on the workers connected
+    (the create form's line); stores nothing."""
+    return SizeOut(**asdict(estimate.size_of(session, spec, timedelta(seconds=policy.lease_s))))
+
+
+@router.get("/eta")
+def list_etas(session: SessionDep, policy: QueuePolicyDep, _: Viewer) -> list[EtaOut]:
+    """The ETA of every running campaign (the list's column)."""
+    running = session.scalars(select(Campaign).where(Campaign.status == CampaignStatus.running))
+    return [_eta(session, c, policy.lease_s) for c in running]
+
+
+def _eta(session: SessionDep, campaign: Campaign, lease_s: float) -> EtaOut:
+    eta = estimate.campaign_eta(session, campaign, timedelta(seconds=lease_s))
+    return EtaOut(campaign_id=campaign.id, **asdict(eta))
 
 
 @router.post("", status_code=status.HTTP_201_CREATED)
@@ -69,22 +109,47 @@ def create_campaign(
     user: Scientist,
     start: bool = Query(default=False, description="start it at once"),
     study_id: int | None = Query(default=None, ge=1, le=MAX_ID, description="the study it is in"),
+    parent_id: int | None = Query(
+        default=None, ge=1, le=MAX_ID, description="the campaign it is branched from"
+    ),
 ) -> CampaignOut:
-    campaign = campaigns.create_from_spec(session, spec, user.id, study_id)
+    campaign = campaigns.create_from_spec(session, spec, user.id, study_id, parent_id)
     if start:
         campaigns.start(session, campaign)
     return CampaignOut.model_validate(campaign)
 
 
 @router.get("")
-def list_campaigns(session: SessionDep, _: Viewer) -> list[CampaignOut]:
-    rows = session.scalars(select(Campaign).order_by(Campaign.id.desc()))
-    return [CampaignOut.model_validate(c) for c in rows]
+def list_campaigns(
+    session: SessionDep,
+    _: Viewer,
+    archived: bool = Query(default=False, description="also the archived campaigns"),
+) -> list[CampaignOut]:
+    query = select(Campaign).order_by(Campaign.id.desc())
+    if not archived:
+        query = query.where(Campaign.archived_at.is_(None))
+    return [CampaignOut.model_validate(c) for c in session.scalars(query)]
 
 
 @router.get("/{campaign_id}")
 def read_campaign(campaign_id: CampaignId, session: SessionDep, _: Viewer) -> CampaignOut:
     return CampaignOut.model_validate(get_campaign(session, campaign_id))
+
+
+@router.patch("/{campaign_id}")
+def update_campaign(
+    campaign_id: CampaignId, body: CampaignPatch, session: SessionDep, _: Scientist
+) -> CampaignOut:
+    """Rename, annotate, tag, archive (or bring back), or move to a study (null: out of it)."""
+    campaign = campaigns.lock_campaign(session, get_campaign(session, campaign_id).id)
+    campaigns.edit(session, campaign, body)
+    return CampaignOut.model_validate(campaign)
+
+
+@router.get("/{campaign_id}/lineage")
+def read_lineage(campaign_id: CampaignId, session: SessionDep, _: Viewer) -> LineageOut:
+    """The campaign it was branched or handed off from, and those made from it."""
+    return campaigns.lineage(session, get_campaign(session, campaign_id))
 
 
 @router.post("/{campaign_id}/{action}")
@@ -98,11 +163,35 @@ def control_campaign(
     return CampaignOut.model_validate(campaign)
 
 
+@router.get("/{campaign_id}/eta")
+def read_eta(
+    campaign_id: CampaignId, session: SessionDep, policy: QueuePolicyDep, _: Viewer
+) -> EtaOut:
+    """When the campaign should finish (its own measured trials, the workers connected)."""
+    return _eta(session, get_campaign(session, campaign_id), policy.lease_s)
+
+
 @router.get("/{campaign_id}/runs")
 def list_runs(campaign_id: CampaignId, session: SessionDep, _: Viewer) -> list[RunOut]:
-    get_campaign(session, campaign_id)
+    campaign = get_campaign(session, campaign_id)
     rows = session.scalars(select(Run).where(Run.campaign_id == campaign_id).order_by(Run.run_key))
-    return [RunOut.model_validate(r) for r in rows]
+    best = outcome.run_best_sets(session, campaign)
+    return [outcome.run_out(r, best.get(r.run_key)) for r in rows]
+
+
+@router.get("/{campaign_id}/outcome")
+def read_outcome(campaign_id: CampaignId, session: SessionDep, _: Viewer) -> OutcomeOut:
+    """The parameter set to put on the robot: the best re-walked X^i, or without re-walks the
+    final X^i (the rule is docs/learning.md's); 409 before the campaign has one."""
+    return outcome.outcome_of(session, get_campaign(session, campaign_id))
+
+
+@router.get("/{campaign_id}/outcome.json")
+def download_outcome(campaign_id: CampaignId, session: SessionDep, _: Viewer) -> JSONResponse:
+    """The outcome as a file (a download)."""
+    body = outcome.outcome_of(session, get_campaign(session, campaign_id))
+    disposition = f'attachment; filename="campaign-{campaign_id}-outcome.json"'
+    return JSONResponse(body.model_dump(mode="json"), headers={"Content-Disposition": disposition})
 
 
 def _event_cursor(session: SessionDep, response: Response) -> None:

@@ -34,6 +34,13 @@ export const queryKeys = {
   trialScores: (id: number) => [...trial(id), "scores"] as const,
   trialPath: (id: number) => [...trial(id), "path"] as const,
   campaignWithRuns: (id: number | null) => ["campaign-with-runs", id] as const,
+  /** Size and time (components/Eta.tsx): a spec's estimate, every running campaign's ETA (under
+   * the list, so its live refetch refreshes them), one campaign's. */
+  estimate: (body: string) => ["estimate", body] as const,
+  etas: ["campaigns", "etas"] as const,
+  eta: (id: number) => ["eta", id] as const,
+  lineage: (id: number) => ["lineage", id] as const,
+  outcome: (id: number, status: string) => ["outcome", id, status] as const,
   defaults: ["defaults"] as const,
   examples: ["examples"] as const,
   robots: ["robots"] as const,

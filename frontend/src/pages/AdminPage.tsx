@@ -1,7 +1,7 @@
-/** The admin's page: users (create, role, disable) and tokens (create and see once, revoke),
+/** The admin's page: users (create, role, disable, reset a password) and tokens (create and see once, revoke),
  * with the open log-in sessions, which can be ended the same way. */
 import { useState } from "react";
-import { useCreateToken, useCreateUser, useRevokeToken, useTokens, useUpdateUser, useUsers } from "../api/queries";
+import { useCreateToken, useCreateUser, useResetPassword, useRevokeToken, useTokens, useUpdateUser, useUsers } from "../api/queries";
 import type { components } from "../api/schema";
 import type { Role } from "../api/types";
 import { can, useSession } from "../auth";
@@ -88,6 +88,8 @@ function UsersSection({ myId }: { myId: number }) {
 
 function UserRow({ user, self }: { user: User; self: boolean }) {
   const update = useUpdateUser(user.id);
+  const resetPassword = useResetPassword(user.id);
+  const [reset, setReset] = useState<string | null>(null);
   return (
     <tr data-username={user.username}>
       <td className="num">{user.id}</td>
@@ -105,8 +107,27 @@ function UserRow({ user, self }: { user: User; self: boolean }) {
           <button type="button" className={user.active ? "danger" : ""} onClick={() => update.mutate({ active: !user.active })}>
             {user.active ? "Disable" : "Enable"}
           </button>
+        )}{" "}
+        {!self && (
+          <button
+            type="button"
+            disabled={resetPassword.isPending}
+            title="A random password, shown once; their log-in sessions end"
+            onClick={() => {
+              if (window.confirm(`Reset the password of ${user.username}? Their log-in sessions end.`))
+                resetPassword.mutate(undefined, { onSuccess: (answer) => setReset(answer.password ?? null) });
+            }}
+          >
+            Reset password
+          </button>
         )}
-        {update.error && <div className="field-error">{problem(update.error)}</div>}
+        {reset && (
+          <div className="notice" role="alert" aria-label={`New password of ${user.username}`}>
+            New password of {user.username}, shown once: <code className="secret" data-testid="reset-password">{reset}</code>{" "}
+            <button type="button" onClick={() => setReset(null)}>Done, hide it</button>
+          </div>
+        )}
+        {(update.error ?? resetPassword.error) && <div className="field-error">{problem(update.error ?? resetPassword.error)}</div>}
       </td>
     </tr>
   );

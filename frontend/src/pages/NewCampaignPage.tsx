@@ -8,6 +8,7 @@ import { NumberInput } from "../components/NumberInput";
 import { ParameterName } from "../components/ParameterName";
 import { ScaleFields } from "../components/ScaleFields";
 import { Empty, ErrorState, Loading } from "../components/States";
+import { CampaignSize } from "../components/Eta";
 import { branchForm, formFromSpec, INTEGER_PATHS, nameForAlgorithm, specFromForm, TASK_FIELDS, withTaskKind, type SpecForm } from "../transforms/specForm";
 import { FORM, fieldErrors } from "../transforms/validation";
 
@@ -19,14 +20,10 @@ function useStartingForm(fromId: number | null) {
   const parent = useCampaignWithRuns(fromId);
   const branched = useMemo(() => {
     if (!parent.data) return undefined;
-    const { campaign, runs } = parent.data;
-    // The campaign's best set is its best re-walked X^i; the best single walk only without re-walks.
-    if (campaign.best_x_values) {
-      const run = runs.find((r) => r.run_key === campaign.best_x_run);
-      return branchForm(formFromSpec(campaign.spec), campaign.name, campaign.best_x_values, Object.keys(run?.frozen ?? {}));
-    }
-    const best = [...runs].sort((a, b) => (b.best_fitness ?? -Infinity) - (a.best_fitness ?? -Infinity))[0];
-    return branchForm(formFromSpec(campaign.spec), campaign.name, best?.best_values ?? {}, Object.keys(best?.frozen ?? {}));
+    const { campaign, runs, outcome } = parent.data;
+    // The campaign's best set (its outcome): the best re-walked X^i, or without re-walks the final X^i.
+    const run = runs.find((r) => r.run_key === outcome.run_key);
+    return branchForm(formFromSpec(campaign.spec), campaign.name, outcome.parameters, Object.keys(run?.frozen ?? {}));
   }, [parent.data]);
   // One form object per fetched spec: the editor resets to `initial` when it changes, so a re-render
   // must not hand it a new (equal) object and wipe what was typed.
@@ -86,7 +83,7 @@ function SpecEditor({ initial, branchOf, studyId }: { initial: SpecForm; branchO
     if (Object.keys(read.problems).length > 0) return;
     setBusy(true);
     try {
-      const result = await createCampaign(read.body as CampaignSpecIn, startNow, studyId);
+      const result = await createCampaign(read.body as CampaignSpecIn, startNow, studyId, branchOf);
       if (result.data) {
         navigate(`/campaigns/${result.data.id}`);
         return;
@@ -242,6 +239,7 @@ function SpecEditor({ initial, branchOf, studyId }: { initial: SpecForm; branchO
           </tbody>
         </table>
       </fieldset>
+      <CampaignSize spec={specFromForm(form).body} />
       <div className="form-actions">
         <button type="submit" className="primary" disabled={busy}>{busy ? "Creating…" : "Create campaign"}</button>
         <label className="chip"><input type="checkbox" checked={startNow} onChange={(e) => setStartNow(e.target.checked)} /> start it at once</label>

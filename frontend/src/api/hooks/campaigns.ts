@@ -25,11 +25,12 @@ export function useCampaignWithRuns(id: number | null) {
     queryKey: queryKeys.campaignWithRuns(id),
     enabled: id !== null,
     queryFn: async () => {
-      const [campaign, runs] = await Promise.all([
+      const [campaign, runs, outcome] = await Promise.all([
         api.GET("/api/campaigns/{campaign_id}", path(id!)).then(unwrap),
         api.GET("/api/campaigns/{campaign_id}/runs", path(id!)).then(unwrap),
+        api.GET("/api/campaigns/{campaign_id}/outcome", path(id!)).then(unwrap),
       ]);
-      return { campaign, runs };
+      return { campaign, runs, outcome };
     },
   });
 }
@@ -85,8 +86,9 @@ export function useCampaignAction(id: number) {
 }
 
 /** Creates a campaign; the answer as it comes (the form shows a 422's messages at their fields). */
-export async function createCampaign(spec: CampaignSpecIn, start: boolean, studyId: number | null = null) {
-  const query = studyId === null ? { start } : { start, study_id: studyId };
+/** Creates a campaign (in a study, branched from a parent: its lineage, if given). */
+export async function createCampaign(spec: CampaignSpecIn, start: boolean, studyId: number | null = null, parentId: number | null = null) {
+  const query = { start, ...(studyId === null ? {} : { study_id: studyId }), ...(parentId === null ? {} : { parent_id: parentId }) };
   return api.POST("/api/campaigns", { body: spec, params: { query } });
 }
 

@@ -19,6 +19,11 @@ export function useUpdateUser(userId: number) {
   return useWrite(async (body: Schemas["UserPatch"]) => unwrap(await api.PATCH("/api/users/{user_id}", { params: { path: { user_id: userId } }, body })), queryKeys.users);
 }
 
+/** An admin's reset: a random password (shown once in the answer); the user's sessions end. */
+export function useResetPassword(userId: number) {
+  return useWrite(async () => unwrap(await api.POST("/api/users/{user_id}/password", { params: { path: { user_id: userId } }, body: {} })), queryKeys.tokens);
+}
+
 /** API tokens and log-in sessions. */
 export function useTokens() {
   return useQuery({ queryKey: queryKeys.tokens, queryFn: async () => unwrap(await api.GET("/api/tokens")) });
