@@ -216,13 +216,13 @@ def serve(
     import uvicorn
 
     from backend.db.session import is_sqlite
-    from backend.logs import log_config
     from backend.main import create_app, prepare_database
+    from backend.serving import uvicorn_options
 
     settings = get_settings()
     host, port = host or settings.host, port or settings.port
     if processes == 1:
-        uvicorn.run(create_app(settings), host=host, port=port, log_config=log_config())
+        uvicorn.run(create_app(settings), host=host, port=port, **uvicorn_options(settings))
         return
     if is_sqlite(settings.database_url):
         raise fail(
@@ -237,7 +237,7 @@ def serve(
         workers=processes,
         host=host,
         port=port,
-        log_config=log_config(),
+        **uvicorn_options(settings),
     )
 
 

@@ -18,8 +18,8 @@ from backend.db.migrate import upgrade
 from backend.db.models import ApiToken, User
 from backend.db.session import session_scope
 from backend.db.types import utcnow
-from backend.logs import log_config
 from backend.main import create_app
+from backend.serving import uvicorn_options
 from backend.services import auth
 
 ADMIN_USERNAME = "admin"
@@ -122,9 +122,8 @@ def run_lab(settings: Settings, host: str | None, port: int | None, workers: int
         )
     sys.stdout.flush()
     try:
-        uvicorn.run(
-            create_app(settings), host=host, port=port, access_log=False, log_config=log_config()
-        )
+        options = uvicorn_options(settings)
+        uvicorn.run(create_app(settings), host=host, port=port, access_log=False, **options)
     finally:
         for process in processes:
             process.terminate()

@@ -19,10 +19,12 @@ from fastapi.middleware.gzip import GZipMiddleware
 from fastapi.responses import JSONResponse
 from fastapi.staticfiles import StaticFiles
 from sqlalchemy.exc import DataError, DBAPIError
+from sqlalchemy.exc import TimeoutError as SQLAlchemyTimeoutError
 from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
-from backend.api.openapi import document_errors
+from backend.api.limits import BodyLimit
+from backend.api.openapi import UNAVAILABLE_DOC, document_errors
 from backend.api.routes import (
     auth,
     campaigns,
@@ -38,7 +40,12 @@ from backend.api.routes import (
 )
 from backend.core.config import Settings, get_settings
 from backend.db.migrate import upgrade
-from backend.db.session import SESSION_SLOTS, session_scope
+from backend.db.session import (
+    SESSION_SLOTS,
+    check_writable,
+    database_unavailable,
+    session_scope,
+)
 from backend.engine import EngineError
 from backend.services import auth as auth_service
 from backend.services import campaigns as campaign_service
@@ -202,14 +209,18 @@ def _install_error_handlers(app: FastAPI) -> None:
         return JSONResponse(body, status.HTTP_422_UNPROCESSABLE_CONTENT)
 
     @app.exception_handler(DBAPIError)
-    async def _database(_: Request, error: DBAPIError) -> JSONResponse:
-        """A lost database connection: try again (the pool renews its connections); anything
-        else is a server error, raised on."""
-        if not error.connection_invalidated:
+    @app.exception_handler(SQLAlchemyTimeoutError)
+    async def _database(_: Request, error: Exception) -> JSONResponse:
+        """A lost, unreachable, read-only or full database: 503, try again (one log line, no
+        traceback); anything else is a server error, raised on."""
+        unavailable = database_unavailable(error)
+        if unavailable is None:
             raise error
-        log.warning("database connection lost: %s", type(error.orig).__name__)
-        body = {"detail": "the database connection was lost; try again"}
-        return JSONResponse(body, status.HTTP_503_SERVICE_UNAVAILABLE, {"Retry-After": "1"})
+        log.warning("%s", unavailable)
+        retry_s = 1 if isinstance(error, DBAPIError) and error.connection_invalidated else 5
+        body = {"detail": f"{unavailable}; try again in {retry_s} s"}
+        headers = {"Retry-After": str(retry_s)}
+        return JSONResponse(body, status.HTTP_503_SERVICE_UNAVAILABLE, headers)
 
     @app.exception_handler(Conflict)
     async def _conflict(_: Request, error: Conflict) -> JSONResponse:
@@ -238,8 +249,13 @@ async def _sweep_forever(settings: Settings) -> None:
         await asyncio.sleep(settings.expiry_sweep_s)
         try:
             await run_in_threadpool(_sweep_once, settings)
-        except Exception:  # a busy database: logged, and tried again next period
-            log.exception("the lease sweep failed; it runs again in %s s", settings.expiry_sweep_s)
+        except Exception as error:  # logged, and tried again next period
+            again = f"the lease sweep runs again in {settings.expiry_sweep_s} s"
+            unavailable = database_unavailable(error)
+            if unavailable is not None:
+                log.warning("%s; %s", unavailable, again)
+            else:
+                log.exception("the lease sweep failed; %s", again)
 
 
 def prepare_database(settings: Settings) -> None:
@@ -290,8 +306,15 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.add_middleware(GZipMiddleware, minimum_size=1024)
 
     @app.get("/api/health", tags=["meta"])
-    def health() -> dict[str, str]:
+    async def health() -> dict[str, str]:
+        """Liveness: the process answers (it touches no database)."""
         return {"status": "ok"}
+
+    @app.get("/api/health/ready", tags=["meta"], responses=UNAVAILABLE_DOC)
+    def ready() -> dict[str, str]:
+        """Readiness: the database is reachable and takes a write (503 when it does not)."""
+        check_writable(settings.database_url)
+        return {"status": "ready"}
 
     routers = [module.router for module in ROUTERS]
     if importlib.util.find_spec(PLAYBACK_MODULE) is not None:
@@ -299,6 +322,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     for router in routers:
         document_errors(router)  # idempotent: the routers are module-level
         app.include_router(router)
+    app.add_middleware(BodyLimit, settings.json_body_bytes, settings.body_read_s)
     app.add_middleware(SecurityHeaders)
     viser_dir = viser_client_dir()
     if viser_dir is not None:

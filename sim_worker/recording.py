@@ -11,6 +11,7 @@ from __future__ import annotations
 import io
 import json
 import math
+import zipfile
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -21,6 +22,9 @@ import zstandard
 QUANTUM = 1e-5  # metres or radians per integer step of the stored qpos
 FORMAT_VERSION = 2  # 1: a deflated .npz (still read); 2: MAGIC, header length, JSON, zstd frame
 MAGIC = b"STRIDELAB-REC\n"
+# The largest decoded payload read (a 120 s walk at 50 Hz is under 1 MiB): a decompression bomb
+# is refused once it has given this much.
+MAX_PAYLOAD_BYTES = 4 * 1024 * 1024
 ZSTD_LEVEL = 3  # about 0.5 ms for a 20 s walk, smaller than format 1's deflate (12 ms)
 
 RecordingKind = Literal["simulated", "commanded"]
@@ -116,11 +120,16 @@ def _read_v2(data: bytes) -> tuple[Header, Arrays]:
     header: Header = json.loads(data[offset:header_end])
     if header.get("format_version") != FORMAT_VERSION:
         raise ValueError(f"unsupported recording format {header.get('format_version')!r}")
-    payload = zstandard.ZstdDecompressor().decompress(data[header_end:])
+    shapes = [tuple(int(n) for n in layout["shape"]) for layout in header["arrays"]]
+    size = sum(4 * math.prod(shape) for shape in shapes)
+    if size > MAX_PAYLOAD_BYTES or any(n < 0 for shape in shapes for n in shape):
+        raise ValueError(f"recording header says {size} bytes; at most {MAX_PAYLOAD_BYTES}")
+    # Streamed, and never past the header's size plus one byte: a bomb stops there.
+    with zstandard.ZstdDecompressor().stream_reader(io.BytesIO(data[header_end:])) as reader:
+        payload = reader.read(size + 1)
     arrays: Arrays = {}
     start = 0
-    for layout in header["arrays"]:
-        shape = tuple(int(n) for n in layout["shape"])
+    for layout, shape in zip(header["arrays"], shapes, strict=True):
         end = start + 4 * math.prod(shape)
         flat = np.frombuffer(payload, dtype="<i4", count=(end - start) // 4, offset=start)
         arrays[str(layout["name"])] = flat.reshape(shape, order="F")
@@ -131,6 +140,10 @@ def _read_v2(data: bytes) -> tuple[Header, Arrays]:
 
 
 def _read_v1(data: bytes) -> tuple[Header, Arrays]:
+    with zipfile.ZipFile(io.BytesIO(data)) as archive:  # a zip reads no more than it declares
+        declared = sum(info.file_size for info in archive.infolist())
+    if declared > MAX_PAYLOAD_BYTES:
+        raise ValueError(f"recording archive holds {declared} bytes; at most {MAX_PAYLOAD_BYTES}")
     with np.load(io.BytesIO(data), allow_pickle=False) as archive:
         header: Header = json.loads(archive["header"].tobytes().decode())
         if header.get("format_version") != 1:

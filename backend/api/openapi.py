@@ -2,7 +2,8 @@
 
 The statuses are read off each route: a body that cannot be parsed answers 400, a bearer-token
 dependency 401, a role check 403, an id in the path or body 404, a write 409 (a state that does
-not allow it, a duplicate name), and any parameter or body 422. Log-in adds 429 (throttled).
+not allow it, a duplicate name), a body over its bound 413, and any parameter or body 422.
+Log-in adds 429 (throttled); every route 503 (the database is unavailable).
 Every error body is ``ErrorOut``."""
 
 from __future__ import annotations
@@ -38,7 +39,13 @@ DESCRIPTIONS = {
     404: "no such resource (or not the caller's)",
     409: "the resource's state does not allow this, or it already exists",
     422: "invalid parameters or body; ``loc`` names the field",
+    413: "the body is larger than this route takes (backend.api.limits)",
     429: "too many failed log-ins; retry after the Retry-After header's seconds",
+    503: "the database is unavailable (lost, unreachable, read-only or full); retry after the "
+    "Retry-After header's seconds",
+}
+UNAVAILABLE_DOC: dict[int | str, dict[str, Any]] = {
+    503: {"model": ErrorOut, "description": DESCRIPTIONS[503]}
 }
 
 # Dependencies that answer an error status: filled in by backend.api.deps and the routes.
@@ -86,7 +93,8 @@ def error_statuses(route: APIRoute) -> set[int]:
     if any(d.path_params or d.query_params or d.header_params or d.body_params for d in dependants):
         found.add(422)
     if route.dependant.body_params:
-        found.add(400)
+        found.update((400, 413))
+    found.add(503)  # every route of a router reads the database (its caller's token at least)
     return found
 
 

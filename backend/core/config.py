@@ -51,6 +51,34 @@ class Settings(BaseSettings):
         default=Path(__file__).resolve().parents[2] / "examples",
         description="The example campaign specs (*.yaml) the create form offers.",
     )
+    playback_cache_bytes: int = Field(
+        default=512 * 1024 * 1024,
+        ge=0,
+        description="Bytes of built playback files kept under var/playback (oldest read first "
+        "out).",
+    )
+    json_body_bytes: int = Field(
+        default=1024 * 1024, ge=1024, description="The largest request body, except results."
+    )
+    body_read_s: float = Field(
+        default=30.0, gt=0, description="The longest wait for the next part of a request body."
+    )
+    header_read_s: float = Field(
+        default=10.0, gt=0, description="The longest wait for a request's headers to complete."
+    )
+    keep_alive_s: int = Field(
+        default=5, ge=1, description="How long an idle keep-alive connection stays open."
+    )
+    max_connections: int = Field(
+        default=4096,
+        ge=1,
+        description="Connections and requests of one server process before it answers 503.",
+    )
+    forwarded_allow_ips: str = Field(
+        default="",
+        description="Comma-separated proxy addresses whose X-Forwarded-For / -Proto are "
+        "believed; empty (the default): none, the client is the socket's peer.",
+    )
     migrate_on_start: bool = True
     prepare_on_start: bool = Field(
         default=True,

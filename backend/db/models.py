@@ -299,6 +299,15 @@ class Event(Base):
     created_at: Mapped[datetime] = mapped_column(default=utcnow)
 
 
+class Readiness(Base):
+    """One row, written by each readiness check (GET /api/health/ready): the database takes
+    writes."""
+
+    __tablename__ = "readiness"
+    id: Mapped[int] = mapped_column(Integer, primary_key=True)
+    checked_at: Mapped[datetime]
+
+
 __all__ = [
     "ApiToken",
     "AttemptOutcome",
@@ -306,6 +315,7 @@ __all__ = [
     "Campaign",
     "Event",
     "Iteration",
+    "Readiness",
     "Recording",
     "Robot",
     "Run",

@@ -12,9 +12,14 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
-from sqlalchemy import Connection, Engine, create_engine, event
+from sqlalchemy import Connection, Engine, create_engine, event, update
 from sqlalchemy.engine import make_url
+from sqlalchemy.exc import DBAPIError, InterfaceError, OperationalError
+from sqlalchemy.exc import TimeoutError as PoolTimeout
 from sqlalchemy.orm import Session, sessionmaker
+
+from backend.db.models import Readiness
+from backend.db.types import utcnow
 
 SQLITE_BUSY_TIMEOUT_MS = 30_000
 _HOLDS_WRITER = "holds_sqlite_writer"
@@ -126,3 +131,34 @@ def session_scope(url: str) -> Iterator[Session]:
     """A session that commits on success and rolls back on error."""
     with session_factory(url)() as session, session.begin():
         yield session
+
+
+READ_ONLY_SQLSTATE = "25006"  # PostgreSQL: read_only_sql_transaction
+
+
+def database_unavailable(error: BaseException) -> str | None:
+    """One line saying why the database cannot serve now (lost, unreachable, read-only, full,
+    its pool exhausted), or None for any other error (a bug, raised on)."""
+    if isinstance(error, PoolTimeout):
+        return "database unavailable: every pooled connection is busy"
+    if not isinstance(error, DBAPIError):
+        return None
+    orig = error.orig
+    read_only = getattr(orig, "sqlstate", None) == READ_ONLY_SQLSTATE
+    if not (
+        error.connection_invalidated
+        or read_only
+        or isinstance(error, OperationalError | InterfaceError)
+    ):
+        return None
+    first_line = str(orig).strip().splitlines()[0][:200] if str(orig).strip() else ""
+    return f"database unavailable ({type(orig).__name__}): {first_line}"
+
+
+def check_writable(url: str) -> None:
+    """Write the readiness row (raises the database's error when it takes no write)."""
+    with session_scope(url) as session:
+        now = utcnow()
+        done = session.execute(update(Readiness).where(Readiness.id == 1).values(checked_at=now))
+        if not getattr(done, "rowcount", 0):
+            session.add(Readiness(id=1, checked_at=now))

@@ -39,7 +39,7 @@ from backend.db.enums import AttemptOutcome, CampaignStatus, RobotKind, TrialSta
 from backend.db.models import Campaign, Recording, Trial, TrialAttempt, Worker
 from backend.db.session import lease_scope
 from backend.db.types import utcnow
-from backend.services import campaigns
+from backend.services import campaigns, recordings
 from backend.services.errors import BodyError, Conflict
 from backend.services.events import emit_trial
 from sim_worker.contract import ClaimedTrial
@@ -306,12 +306,16 @@ def submit_result(
     recording: bytes | None,
     recording_meta: tuple[str, float, int] | None,
 ) -> Trial:
-    """Take a result once: store it, tell the engine, advance the campaign (one transaction)."""
+    """Take a result once: store it, tell the engine, advance the campaign (one transaction).
+    A ``recording`` without its ``recording_meta`` (an upload) is decoded, with a bound, only
+    once the lease is known to be live."""
     fitness = metrics.fitness
     if not math.isfinite(fitness):
         raise BodyError(("metrics", "fitness"), "must be finite")
     campaign = _lock_campaign_of(session, trial_id)
     trial, attempt = _current_attempt(session, trial_id, lease_id)
+    if recording is not None and recording_meta is None:
+        recording_meta = recordings.recording_meta(recording)
     now = utcnow()
     if attempt.worker_id is not None:  # first: its execute would flush the changes below early
         session.execute(
@@ -353,7 +357,9 @@ def report_failure(
 
 
 def release(session: Session, trial_id: int, lease_id: str) -> Trial:
-    """Hand a trial back unrun (a worker stopping): requeued, no failure counted."""
+    """Hand a trial back unrun (a worker stopping): requeued, no failure counted. Under its
+    campaign's row lock, as every change that emits an event."""
+    _lock_campaign_of(session, trial_id)
     trial, attempt = _current_attempt(session, trial_id, lease_id)
     attempt.outcome = AttemptOutcome.released
     attempt.ended_at = utcnow()

@@ -29,7 +29,6 @@ from backend.schemas.queue import (
 from backend.services import queue
 from backend.services.errors import BodyError
 from backend.services.queue_wake import WAKE
-from backend.services.recordings import recording_meta
 
 router = APIRouter(prefix="/api/queue", tags=["queue"])
 
@@ -99,11 +98,11 @@ def _take_result(
             recording = base64.b64decode(body.recording_b64, validate=True)
         except (binascii.Error, ValueError) as error:  # padding, or not ASCII
             raise BodyError(("recording_b64",), "must be base64") from error
-    meta = recording_meta(recording) if recording is not None else None
     with session_scope(url) as session:
         if body.claim is not None:  # an unknown worker refuses the whole request, result too
             queue.check_worker(session, body.claim.worker_id, owner)
-        trial = queue.submit_result(session, trial_id, body.lease_id, body.metrics, recording, meta)
+        # the lease is checked before the recording is decoded (with a bound)
+        trial = queue.submit_result(session, trial_id, body.lease_id, body.metrics, recording, None)
         taken = _lease_out(trial)
     return taken, None if body.claim is None else _claim_once(url, policy, owner, body.claim)
 
