@@ -19,8 +19,8 @@ from backend.db.models import ApiToken, User
 from backend.db.session import session_scope
 from backend.db.types import utcnow
 from backend.main import create_app
-from backend.serving import uvicorn_options
 from backend.services import auth
+from backend.serving import uvicorn_options
 
 ADMIN_USERNAME = "admin"
 LAB_WORKER_USER = "lab-workers"

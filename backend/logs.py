@@ -3,7 +3,8 @@
 ``log_config()`` is uvicorn's default logging configuration with ``RedactTokens`` on every
 handler: the access log's request path keeps its query parameters but a ``token`` parameter's
 value is replaced by ``<redacted>``, and anything that looks like a StrideLab token (``sl_...``,
-``slp_...``) in any record is replaced too."""
+``slp_...``) in any record is replaced too, after percent-decoding the record (so a viewer URL's
+encoded file URL, or an encoded parameter name, hides no token; such a line is logged decoded)."""
 
 from __future__ import annotations
 
@@ -11,14 +12,31 @@ import copy
 import logging
 import re
 from typing import Any
+from urllib.parse import unquote
 
 REDACTED = "<redacted>"
 _TOKEN_PARAM = re.compile(r"((?:^|[?&;])(?:token|access_token)=)[^&;\s\"']*", re.IGNORECASE)
-_TOKEN_TEXT = re.compile(r"\bslp?_[A-Za-z0-9_\-]{8,}")
+# No word boundary: a token may follow any character (``...%3Dslp_...`` before decoding).
+_TOKEN_TEXT = re.compile(r"slp?_[A-Za-z0-9_\-]{8,}")
+DECODE_ROUNDS = 4  # percent-decoding repeated: a URL inside a URL, encoded twice or more
+
+
+def _decoded(text: str) -> str:
+    """``text`` percent-decoded until nothing changes (at most ``DECODE_ROUNDS`` times)."""
+    for _ in range(DECODE_ROUNDS):
+        if "%" not in text:
+            break
+        decoded = unquote(text)
+        if decoded == text:
+            break
+        text = decoded
+    return text
 
 
 def redact(text: str) -> str:
-    """``text`` with token query values and token-like words replaced by ``<redacted>``."""
+    """``text`` percent-decoded, with token query values (the key encoded or not) and
+    token-like words replaced by ``<redacted>``: a token hidden by any encoding is found."""
+    text = _decoded(text)
     return _TOKEN_TEXT.sub(REDACTED, _TOKEN_PARAM.sub(rf"\g<1>{REDACTED}", text))
 
 

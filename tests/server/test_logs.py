@@ -8,7 +8,7 @@ import subprocess
 import time
 from pathlib import Path
 from typing import Any
-from urllib.parse import parse_qs, urlsplit
+from urllib.parse import parse_qs, quote, urlsplit
 
 import httpx
 from browser.lab import free_port, stop_processes, wait_healthy
@@ -59,13 +59,26 @@ def exercise(url: str, username: str, password: str) -> tuple[list[str], str]:
             ).status_code
             == 401
         )
+        # Every token in every place a URL can carry it, whatever its encoding.
+        for token in issued:
+            for place in (
+                f"/viser/?playbackPath={quote(f'{path}?camera=follow&token={token}', safe='')}",
+                f"{path}?%74oken={token}",  # the key url-encoded
+                f"{path}?token={''.join(f'%{b:02X}' for b in token.encode())}",  # the value
+                f"/api/campaigns?q={quote(quote(f'token={token}', safe=''), safe='')}",  # twice
+                f"/api/{token}",  # in the path
+            ):
+                assert client.get(place).status_code < 500
     return issued, path
 
 
 def assert_no_token(log: str, issued: list[str]) -> None:
     for token in issued:
+        tail = token[-16:]
         assert token not in log, f"a token ({token[:6]}...) is in the log"
-        assert token[4:] not in log and token[-16:] not in log, f"part of {token[:6]}... logged"
+        assert token[4:] not in log and tail not in log, f"part of {token[:6]}... logged"
+        encoded = "".join(f"%{b:02X}" for b in tail.encode())
+        assert encoded not in log.upper(), f"part of {token[:6]}... logged percent-encoded"
 
 
 def test_stridelab_serve_logs_no_token(live_lab: Any) -> None:
