@@ -13,6 +13,7 @@ from backend.core.config import Settings
 from backend.db.enums import Role
 from backend.db.models import Recording as RecordingRow
 from backend.db.session import session_scope
+from backend.main import create_app
 
 from .viser_file import decode_viser_file
 from .walks import WALK_S, short_walk
@@ -82,7 +83,9 @@ def test_stored_trial_plays_back_and_is_cached(
     assert [p.read_bytes() for p in cached] == [answer.content]
     again = api.get(url, headers={**bearer(viewer), "If-None-Match": answer.headers["ETag"]})
     assert again.status_code == 304
-    free = api.get(url, params={"token": token, "camera": "free"})
+    # The link opens its own camera only; a viewer's bearer token, any.
+    assert api.get(url, params={"token": token, "camera": "free"}).status_code == 401
+    free = api.get(url, params={"camera": "free"}, headers=bearer(viewer))
     assert free.status_code == 200 and free.headers["ETag"] != answer.headers["ETag"]
     bad = api.get(url, params={"token": token, "camera": "orbit"})
     assert bad.status_code == 422 and bad.json()["detail"][0]["loc"] == ["query", "camera"]
@@ -129,3 +132,53 @@ def test_two_trials_play_on_one_timeline(
         headers=bearer(scientist),
     )
     assert missing.status_code == 404 and "999999" in missing.text
+
+
+def test_the_cache_is_bounded_its_offsets_normalised_and_a_link_fixes_them(
+    settings: Settings, make_token: Callable[[Role], str]
+) -> None:
+    """Offsets a few millimetres apart share one file; new files evict the least recently used
+    past the byte budget; a link's token opens its own offset and camera only."""
+    cache = settings.var_dir / "playback"
+    with TestClient(create_app(settings)) as probe:  # one file's size, to set the budget by
+        scientist = make_token(Role.scientist)
+        first, second = start_campaign(probe, scientist)[:2]
+        store_recording(settings, first, seed=1)
+        store_recording(settings, second, seed=2)
+        compare = "/api/playback/compare.viser"
+        pair = f"{first},{second}"
+        one = probe.get(compare, params={"trial_ids": pair}, headers=bearer(scientist))
+        assert one.status_code == 200, one.text
+        file_bytes = len(one.content)
+    budget = int(file_bytes * 2.5)
+    bounded = settings.model_copy(update={"playback_cache_bytes": budget})
+    with TestClient(create_app(bounded)) as api:
+        near = [
+            api.get(compare, params={"trial_ids": pair, "offset_m": o}, headers=bearer(scientist))
+            for o in (1.0, 1.004, 0.996)
+        ]
+        assert {a.headers["ETag"] for a in near} == {near[0].headers["ETag"]}
+        for offset in (2.0, 3.0, 4.0, 5.0):
+            answer = api.get(
+                compare, params={"trial_ids": pair, "offset_m": offset}, headers=bearer(scientist)
+            )
+            assert answer.status_code == 200
+            files = list(cache.glob("*.viser"))
+            assert sum(p.stat().st_size for p in files) <= budget, [p.stat() for p in files]
+            assert f"{answer.headers['ETag'].strip(chr(34))}.viser" in {p.name for p in files}
+        link = api.post(
+            "/api/playback/links",
+            json={"trial_ids": [first, second], "offset_m": 0.5},
+            headers=bearer(scientist),
+        )
+        assert link.status_code == 201, link.text
+        query = parse_qs(urlsplit(link.json()["file_url"]).query)
+        assert query["offset_m"] == ["0.50"]
+        token = query["token"][0]
+        opens = {"trial_ids": pair, "token": token, "camera": "free"}
+        assert api.get(compare, params={**opens, "offset_m": 0.51}).status_code == 200
+        assert api.get(compare, params={**opens, "offset_m": 1.0}).status_code == 401
+        assert (
+            api.get(compare, params={**opens, "offset_m": 0.5, "camera": "follow"}).status_code
+            == 401
+        )

@@ -4,21 +4,26 @@ viser's shipped client, mounted at ``/viser/``, plays the file at
 ``/viser/?playbackPath=<url-encoded file URL>``. Files are made lazily from the stored compact
 recordings (a real-robot trial's is its commanded gait, replayed kinematically) and kept under
 ``<var_dir>/playback``, keyed by the recordings' hashes, the options and the playback format
-and viser versions: after the first request a file is served from disk, with an ETag.
+and viser versions: after the first request a file is served from disk, with an ETag. The
+cache holds at most ``playback_cache_bytes``: a file built deletes the least recently used ones
+past that; ``offset_m`` is rounded to 5 cm steps, so that nearby offsets share one file.
 
 The client fetches the file without an Authorization header, so besides the usual bearer token
 these routes accept a ``token`` query parameter: never a session or API token, only the
 short-lived token of a link made by ``POST /api/playback/links``, which opens that one file
-(``scope``: one trial, or one set of compared trials) for ``playback_link_s`` seconds.
+(``scope``: one trial, or one set of compared trials, with its camera and offset) for
+``playback_link_s`` seconds.
 """
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import os
 import tempfile
 import threading
 from collections.abc import Callable
+from dataclasses import dataclass
 from datetime import timedelta
 from pathlib import Path
 from typing import Annotated, Literal
@@ -59,14 +64,25 @@ MEDIA_TYPE = "application/octet-stream"
 _bearer = HTTPBearer(auto_error=False, description="a login token or an API token")
 _key_locks: dict[str, threading.Lock] = {}
 _key_locks_guard = threading.Lock()
+_evict_lock = threading.Lock()
 
 
-def trial_scope(trial_id: int) -> str:
-    return f"trial:{trial_id}"
+OFFSET_STEP_M = 0.05  # side-by-side spacing is kept to 5 cm steps: one cache file per step
 
 
-def compare_scope(trial_ids: list[int]) -> str:
-    return "compare:" + ",".join(map(str, trial_ids))
+def offset_key(offset_m: float) -> str:
+    """``offset_m`` on the 5 cm grid, as the cache key and the link's scope write it."""
+    return f"{round(offset_m / OFFSET_STEP_M) * OFFSET_STEP_M:.2f}"
+
+
+def trial_scope(trial_id: int, camera: CameraMode) -> str:
+    """What a link's token opens: one trial's file, with that camera only."""
+    return f"trial:{trial_id}|camera={camera}"
+
+
+def compare_scope(trial_ids: list[int], camera: CameraMode, offset_m: str) -> str:
+    """One set of compared trials, with that camera and (normalised) offset only."""
+    return "compare:" + ",".join(map(str, trial_ids)) + f"|camera={camera}|offset_m={offset_m}"
 
 
 def check_viewer(
@@ -111,11 +127,23 @@ LinkToken = Annotated[
 ]
 
 
+CameraQuery = Annotated[
+    CameraMode,
+    Query(description="follow: a chase camera on the robot; free: an overview you steer"),
+]
+
+
 @answers(401, 403)
 def trial_viewer(
-    trial_id: TrialId, session: SessionDep, credentials: Credentials, token: LinkToken = None
-) -> None:
-    check_viewer(session, credentials, token, trial_scope(trial_id))
+    trial_id: TrialId,
+    session: SessionDep,
+    credentials: Credentials,
+    camera: CameraQuery = "follow",
+    token: LinkToken = None,
+) -> CameraMode:
+    """The camera asked for, once the caller may see it (a link: only its own camera)."""
+    check_viewer(session, credentials, token, trial_scope(trial_id, camera))
+    return camera
 
 
 def parse_trial_ids(raw: str) -> list[int]:
@@ -151,21 +179,40 @@ TrialIds = Annotated[
 ]
 
 
+@dataclass(frozen=True)
+class Compared:
+    """The trials, camera and normalised offset of a comparison the caller may see."""
+
+    ids: list[int]
+    camera: CameraMode
+    offset_m: str
+
+
 @answers(401, 403)
 def compare_viewer(
-    trial_ids: TrialIds, session: SessionDep, credentials: Credentials, token: LinkToken = None
-) -> list[int]:
+    trial_ids: TrialIds,
+    session: SessionDep,
+    credentials: Credentials,
+    offset_m: Annotated[
+        float,
+        Query(
+            ge=0.0,
+            le=MAX_OFFSET_M,
+            description="side-by-side spacing along y, in 5 cm steps (rounded); 0 overlays",
+        ),
+    ] = 0.0,
+    camera: CameraQuery = "free",
+    token: LinkToken = None,
+) -> Compared:
+    """A link opens only the trials, camera and offset it was made for."""
     ids = parse_trial_ids(trial_ids)
-    check_viewer(session, credentials, token, compare_scope(ids))
-    return ids
+    compared = Compared(ids, camera, offset_key(offset_m))
+    check_viewer(session, credentials, token, compare_scope(ids, camera, compared.offset_m))
+    return compared
 
 
-TrialViewer = Annotated[None, Depends(trial_viewer, scope="function")]
-CompareViewer = Annotated[list[int], Depends(compare_viewer, scope="function")]
-CameraQuery = Annotated[
-    CameraMode,
-    Query(description="follow: a chase camera on the robot; free: an overview you steer"),
-]
+TrialViewer = Annotated[CameraMode, Depends(trial_viewer, scope="function")]
+CompareViewer = Annotated[Compared, Depends(compare_viewer, scope="function")]
 
 
 def trial_recording(session: Session, trial_id: int) -> bytes:
@@ -191,25 +238,47 @@ def playback_key(parts: list[tuple[str, bytes]], options: str) -> str:
     return digest.hexdigest()
 
 
-def cached_playback(cache_dir: Path, key: str, build: Callable[[], bytes]) -> Path:
-    """The file for ``key``, built (once, even under concurrent requests) if not cached."""
+def cached_playback(
+    cache_dir: Path, key: str, build: Callable[[], bytes], budget_bytes: int
+) -> Path:
+    """The file for ``key``, built (once, even under concurrent requests) if not cached; a
+    file built makes room for itself (``evict``)."""
     path = cache_dir / f"{key}.viser"
     with _key_locks_guard:
         lock = _key_locks.setdefault(key, threading.Lock())
     try:
         with lock:
-            if not path.exists():
-                cache_dir.mkdir(parents=True, exist_ok=True)
-                data = build()
-                with tempfile.NamedTemporaryFile(
-                    dir=cache_dir, suffix=".part", delete=False
-                ) as part:
-                    part.write(data)
-                os.replace(part.name, path)
+            if path.exists():
+                os.utime(path)  # recently used: evicted last
+                return path
+            cache_dir.mkdir(parents=True, exist_ok=True)
+            data = build()
+            with tempfile.NamedTemporaryFile(dir=cache_dir, suffix=".part", delete=False) as part:
+                part.write(data)
+            os.replace(part.name, path)
     finally:
         with _key_locks_guard:
             _key_locks.pop(key, None)
+    evict(cache_dir, budget_bytes, keep=path)
     return path
+
+
+def evict(cache_dir: Path, budget_bytes: int, keep: Path) -> None:
+    """Delete the least recently used files until the cache holds at most ``budget_bytes``
+    (never ``keep``, the file just built)."""
+    with _evict_lock:
+        files = []
+        for path in cache_dir.glob("*.viser"):
+            with contextlib.suppress(FileNotFoundError):  # another process evicted it
+                stat = path.stat()
+                files.append((stat.st_mtime, stat.st_size, path))
+        total = sum(size for _, size, _ in files)
+        for _, size, path in sorted(files):
+            if total <= budget_bytes:
+                break
+            if path != keep:
+                path.unlink(missing_ok=True)
+                total -= size
 
 
 def serve_playback(
@@ -217,8 +286,9 @@ def serve_playback(
     cache_dir: Path,
     parts: list[tuple[str, bytes]],
     camera: CameraMode,
-    offset_m: float,
+    offset_m: str,
     filename: str,
+    budget_bytes: int,
 ) -> Response:
     models = {recording_model_name(data) for _, data in parts}
     if len(models) != 1:
@@ -231,7 +301,7 @@ def serve_playback(
         model_key = model_hash(model_name)
     except ValueError as error:  # a recording of a robot this server does not have
         raise HTTPException(status.HTTP_422_UNPROCESSABLE_CONTENT, str(error)) from error
-    options = f"camera={camera}|offset_m={offset_m!r}|model={model_name}:{model_key}"
+    options = f"camera={camera}|offset_m={offset_m}|model={model_name}:{model_key}"
     key = playback_key(parts, options)
     etag = f'"{key}"'
     # The dashboard frames viser's client sandboxed (an opaque origin), so the client's fetch
@@ -246,13 +316,15 @@ def serve_playback(
 
     def build() -> bytes:
         tracks = [
-            PlaybackTrack(Recording.from_bytes(data), label, offset_xy_m=(0.0, index * offset_m))
+            PlaybackTrack(
+                Recording.from_bytes(data), label, offset_xy_m=(0.0, index * float(offset_m))
+            )
             for index, (label, data) in enumerate(parts)
         ]
         return build_playback(tracks, load_model(model_name), camera=camera)
 
     try:
-        path = cached_playback(cache_dir, key, build)
+        path = cached_playback(cache_dir, key, build, budget_bytes)
     except ValueError as error:  # a recording that does not fit the model
         raise HTTPException(status.HTTP_422_UNPROCESSABLE_CONTENT, str(error)) from error
     headers["Content-Disposition"] = f'inline; filename="{filename}"'
@@ -269,13 +341,19 @@ def trial_playback(
     request: Request,
     session: SessionDep,
     settings: SettingsDep,
-    _: TrialViewer,
-    camera: CameraQuery = "follow",
+    camera: TrialViewer,
 ) -> Response:
     """The 3D playback of one trial, for ``/viser/?playbackPath=...``."""
     parts = [(f"trial {trial_id}", trial_recording(session, trial_id))]
-    cache_dir = settings.var_dir / "playback"
-    return serve_playback(request, cache_dir, parts, camera, 0.0, f"trial-{trial_id}.viser")
+    return serve_playback(
+        request,
+        settings.var_dir / "playback",
+        parts,
+        camera,
+        offset_key(0.0),
+        f"trial-{trial_id}.viser",
+        settings.playback_cache_bytes,
+    )
 
 
 @router.get(
@@ -287,17 +365,21 @@ def compare_playback(
     request: Request,
     session: SessionDep,
     settings: SettingsDep,
-    ids: CompareViewer,
-    offset_m: Annotated[
-        float,
-        Query(ge=0.0, le=MAX_OFFSET_M, description="side-by-side spacing along y; 0 overlays"),
-    ] = 0.0,
-    camera: CameraQuery = "free",
+    compared: CompareViewer,
 ) -> Response:
     """Several trials on one timeline: overlaid, or side by side ``offset_m`` apart."""
+    ids = compared.ids
     parts = [(f"trial {i}", trial_recording(session, i)) for i in ids]
     name = "compare-" + "-".join(map(str, ids)) + ".viser"
-    return serve_playback(request, settings.var_dir / "playback", parts, camera, offset_m, name)
+    return serve_playback(
+        request,
+        settings.var_dir / "playback",
+        parts,
+        compared.camera,
+        compared.offset_m,
+        name,
+        settings.playback_cache_bytes,
+    )
 
 
 class PlaybackLinkIn(BaseModel):
@@ -309,7 +391,13 @@ class PlaybackLinkIn(BaseModel):
     camera: CameraMode | None = Field(
         default=None, description="default: follow for one trial, free for a comparison"
     )
-    offset_m: float = Field(default=0.0, ge=0.0, le=MAX_OFFSET_M, allow_inf_nan=False)
+    offset_m: float = Field(
+        default=0.0,
+        ge=0.0,
+        le=MAX_OFFSET_M,
+        allow_inf_nan=False,
+        description="side-by-side spacing, rounded to 5 cm steps; the link opens that one",
+    )
 
 
 class PlaybackLinkOut(BaseModel):
@@ -342,15 +430,13 @@ def create_playback_link(
             raise HTTPException(status.HTTP_404_NOT_FOUND, f"trial {trial_id} not found")
     lifetime = timedelta(seconds=settings.playback_link_s)
     if len(ids) == 1:
-        scope, path = trial_scope(ids[0]), f"/api/trials/{ids[0]}/playback.viser"
-        query: dict[str, str] = {"camera": body.camera or "follow"}
+        camera: CameraMode = body.camera or "follow"
+        scope, path = trial_scope(ids[0], camera), f"/api/trials/{ids[0]}/playback.viser"
+        query: dict[str, str] = {"camera": camera}
     else:
-        scope, path = compare_scope(ids), "/api/playback/compare.viser"
-        query = {
-            "trial_ids": ",".join(map(str, ids)),
-            "offset_m": repr(body.offset_m),
-            "camera": body.camera or "free",
-        }
+        camera, offset_m = body.camera or "free", offset_key(body.offset_m)
+        scope, path = compare_scope(ids, camera, offset_m), "/api/playback/compare.viser"
+        query = {"trial_ids": ",".join(map(str, ids)), "offset_m": offset_m, "camera": camera}
     link = auth.issue_playback_token(session, user, scope, lifetime)
     file_url = f"{path}?{urlencode({**query, 'token': link.token})}"
     return PlaybackLinkOut(
