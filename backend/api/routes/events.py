@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import asyncio
 import json
+import logging
 from collections.abc import AsyncIterator, Callable
 from typing import Annotated, Any
 
@@ -13,11 +14,12 @@ from fastapi.responses import StreamingResponse
 
 from backend.api.deps import MAX_ID, CampaignId, QueryIndex, SessionDep, SettingsDep, Viewer
 from backend.api.routes.campaigns import get_campaign
-from backend.db.session import session_scope
+from backend.db.session import database_unavailable, session_scope
 from backend.schemas.events import LiveEvent
 from backend.services.events import events_after, last_event_id
 
 router = APIRouter(prefix="/api", tags=["events"])
+log = logging.getLogger("stridelab.server")
 
 KEEPALIVE_S = 15.0
 
@@ -58,7 +60,14 @@ async def _stream(
     yield "retry: 2000\n\n"
     idle_s = 0.0
     while not await request.is_disconnected():
-        events = await run_in_threadpool(_read, url, after_id, campaign_id)
+        try:
+            events = await run_in_threadpool(_read, url, after_id, campaign_id)
+        except Exception as error:  # an outage: one line, and the stream waits it out
+            unavailable = database_unavailable(error)
+            if unavailable is None:
+                raise
+            log.warning("event stream: %s", unavailable)
+            events = []
         for event in events:
             after_id = event["id"]
             yield f"id: {after_id}\nevent: {event['kind']}\ndata: {json.dumps(event)}\n\n"
