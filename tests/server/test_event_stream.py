@@ -10,13 +10,13 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import httpx
-from server.support import SHORT_TASK, bearer, lab_tokens, metrics, wait_for
-from server.test_limits import serve
 from sqlalchemy import select
 
 from backend.core.config import Settings
 from backend.db.models import Event
 from backend.db.session import session_scope
+from server.support import SHORT_TASK, bearer, lab_tokens, metrics, wait_for
+from server.test_limits import serve
 
 CAMPAIGNS = 4
 WORKERS = 6

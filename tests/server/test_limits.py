@@ -11,7 +11,6 @@ import os
 import resource
 import selectors
 import socket
-import subprocess
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -20,9 +19,9 @@ from pathlib import Path
 import httpx
 import zstandard
 from browser.lab import free_port, start_process, stop_processes, wait_healthy
-from server.support import SHORT_TASK, bearer, lab_tokens, metrics
 
 from backend.core.config import Settings
+from server.support import SHORT_TASK, bearer, lab_tokens, metrics
 from sim_worker.recording import MAGIC
 
 STRIDELAB = Path(__file__).resolve().parents[2] / ".venv" / "bin" / "stridelab"
@@ -59,13 +58,13 @@ def rss_bytes(pid: int) -> int:
     raise AssertionError("no VmRSS")
 
 
-def raw_request(port: int, head: bytes, body_chunks: Iterator[bytes] = iter(())) -> bytes:
+def raw_request(port: int, head: bytes, body_chunks: Iterator[bytes] | None = None) -> bytes:
     """Send ``head`` then ``body_chunks`` until the server answers (or closes); its answer."""
     with socket.create_connection(("127.0.0.1", port), timeout=30) as sock:
         sock.sendall(head)
         sock.setblocking(False)
         answer = b""
-        for chunk in body_chunks:
+        for chunk in body_chunks or iter(()):
             try:
                 answer += sock.recv(65536)
                 break  # the server answered before the body was all sent
@@ -228,14 +227,14 @@ def closed_by_server(sockets: list[socket.socket], timeout_s: float) -> int:
     deadline = time.monotonic() + timeout_s
     while closed < len(sockets) and time.monotonic() < deadline:
         for key, _ in selector.select(timeout=1):
-            sock = key.fileobj
-            assert isinstance(sock, socket.socket)
+            peer = key.fileobj
+            assert isinstance(peer, socket.socket)
             try:
-                data = sock.recv(65536)
+                data = peer.recv(65536)
             except ConnectionError:
                 data = b""
             if not data:
-                selector.unregister(sock)
+                selector.unregister(peer)
                 closed += 1
     selector.close()
     return closed

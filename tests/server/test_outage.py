@@ -17,11 +17,11 @@ from pathlib import Path
 import httpx
 import psycopg
 from browser.lab import free_port, stop_processes, wait_healthy
-from server.support import SHORT_TASK, bearer, lab_tokens, wait_for
 from sqlalchemy.engine import make_url
 
 from backend.db.migrate import upgrade
 from backend.db.session import is_sqlite
+from server.support import SHORT_TASK, bearer, lab_tokens, wait_for
 
 STRIDELAB = Path(__file__).resolve().parents[2] / ".venv" / "bin" / "stridelab"
 SPEC = {"name": "outage", "algorithm": "pg", "parameters": [{"name": "X_tot"}], "n_iter": 1}
