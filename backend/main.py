@@ -21,8 +21,10 @@ from fastapi.staticfiles import StaticFiles
 from sqlalchemy.exc import DataError, DBAPIError
 from sqlalchemy.exc import TimeoutError as SQLAlchemyTimeoutError
 from starlette.exceptions import HTTPException as StarletteHTTPException
+from starlette.routing import compile_path
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
+from backend.api.docs import install_docs
 from backend.api.limits import BodyLimit
 from backend.api.openapi import UNAVAILABLE_DOC, document_errors
 from backend.api.routes import (
@@ -84,12 +86,31 @@ def is_api_path(path: str) -> bool:
     return path == "/api" or path.startswith("/api/")
 
 
+def allowed_methods(scope: Scope) -> set[str]:
+    """The methods of the API's operations on ``scope``'s path (read off the OpenAPI schema
+    once per app)."""
+    app = scope["app"]
+    operations: list[tuple[re.Pattern[str], set[str]]] | None = getattr(
+        app.state, "api_operations", None
+    )
+    if operations is None:
+        paths = app.openapi()["paths"]
+        operations = [(compile_path(p)[0], {m.upper() for m in ops}) for p, ops in paths.items()]
+        app.state.api_operations = operations
+    path = str(scope.get("path", ""))
+    return {method for regex, methods in operations if regex.match(path) for method in methods}
+
+
 class SpaStaticFiles(StaticFiles):
     """The built dashboard; an unknown non-API path gets index.html (client-side routing).
     Any path under /api that no route answers is a JSON 404, never the dashboard."""
 
     async def get_response(self, path: str, scope: Scope) -> Any:
         if is_api_path(str(scope.get("path", ""))):
+            allowed = allowed_methods(scope)
+            if allowed:  # a route of another method: 405, as the router says without a mount
+                allow = {"Allow": ", ".join(sorted(allowed))}
+                raise StarletteHTTPException(status.HTTP_405_METHOD_NOT_ALLOWED, headers=allow)
             raise StarletteHTTPException(status.HTTP_404_NOT_FOUND)
         try:
             return await super().get_response(path, scope)
@@ -290,7 +311,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         summary="Learn a humanoid walking gait with PG and PGPR (Cherubini et al., 2009).",
         version="0.1.0",
         openapi_url="/api/openapi.json",
-        docs_url="/api/docs",
+        docs_url=None,  # backend.api.docs: served from the lab's own files
         redoc_url=None,
         lifespan=lifespan,
     )
@@ -322,6 +343,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     for router in routers:
         document_errors(router)  # idempotent: the routers are module-level
         app.include_router(router)
+    install_docs(app)
     app.add_middleware(BodyLimit, settings.json_body_bytes, settings.body_read_s)
     app.add_middleware(SecurityHeaders)
     viser_dir = viser_client_dir()

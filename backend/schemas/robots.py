@@ -6,7 +6,7 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from backend.schemas.common import Id, Index, Line
+from backend.schemas.common import Id, Index, Line, Text
 from backend.schemas.spec import MAX_ETA, RealScoring, TaskIn
 
 
@@ -51,5 +51,5 @@ class RobotPatch(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
 
-    notes: str | None = Field(default=None, max_length=4000)
+    notes: Text | None = Field(default=None, max_length=4000)
     retired: bool | None = None

@@ -19,7 +19,7 @@ from backend.db.enums import RobotKind
 from backend.engine import EngineSpec, EngineSpecError, ParameterSpec
 from backend.schemas.common import LINE_PATTERN, MAX_WEIGHT, Line, Weight
 from backend.services.errors import BodyError
-from sim_worker.gait import GAIT_PARAMETERS, PARAMETERS_BY_NAME, GaitParameter
+from sim_worker.gait import GAIT_PARAMETERS, PARAMETERS_BY_NAME, RAMP_S, STAND_S, GaitParameter
 from sim_worker.metrics import FitnessWeights
 from sim_worker.tasks import Task
 
@@ -136,10 +136,24 @@ class RealScoring(BaseModel):
         return stability_max
 
 
+# The shortest walk a campaign's trial may take: the gait's still stand then its amplitude ramp
+# (sim_worker.gait), so that every trial reaches the full gait its parameters describe; a
+# shorter walk scores a stand and a partial ramp, in which the parameters act at a fraction.
+MIN_WALK_S = STAND_S + RAMP_S
+
+
 class TaskIn(Task):
-    """The simulator's Task, with every number finite (NaN is not refused by a comparison)."""
+    """The simulator's Task, with every number finite (NaN is not refused by a comparison) and a
+    walk at least ``MIN_WALK_S`` long."""
 
     model_config = ConfigDict(allow_inf_nan=False)
+
+    duration_s: float = Field(
+        default=20.0,
+        ge=MIN_WALK_S,
+        le=120.0,
+        description=f"at least {MIN_WALK_S:g} s: the stand and the gait's amplitude ramp",
+    )
 
 
 class CampaignSpec(BaseModel):

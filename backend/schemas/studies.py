@@ -7,14 +7,14 @@ from datetime import datetime
 from pydantic import BaseModel, ConfigDict, Field
 
 from backend.schemas.campaigns import CampaignOut
-from backend.schemas.common import OrmModel
+from backend.schemas.common import Line, OrmModel, Text
 
 
 class StudyIn(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
-    name: str = Field(min_length=1, max_length=200, pattern=r"^[^\x00-\x1f]+$")
-    description: str = Field(default="", max_length=10_000)
+    name: Line = Field(min_length=1, max_length=200)
+    description: Text = Field(default="", max_length=10_000)
 
 
 class StudyOut(OrmModel):
