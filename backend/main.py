@@ -14,9 +14,10 @@ from typing import Any
 
 from fastapi import FastAPI, Request, status
 from fastapi.concurrency import run_in_threadpool
+from fastapi.exception_handlers import http_exception_handler
 from fastapi.exceptions import RequestValidationError
 from fastapi.middleware.gzip import GZipMiddleware
-from fastapi.responses import JSONResponse
+from fastapi.responses import JSONResponse, Response
 from fastapi.staticfiles import StaticFiles
 from sqlalchemy.exc import DataError, DBAPIError
 from sqlalchemy.exc import TimeoutError as SQLAlchemyTimeoutError
@@ -107,10 +108,8 @@ class SpaStaticFiles(StaticFiles):
 
     async def get_response(self, path: str, scope: Scope) -> Any:
         if is_api_path(str(scope.get("path", ""))):
-            allowed = allowed_methods(scope)
-            if allowed:  # a route of another method: 405, as the router says without a mount
-                allow = {"Allow": ", ".join(sorted(allowed))}
-                raise StarletteHTTPException(status.HTTP_405_METHOD_NOT_ALLOWED, headers=allow)
+            if allowed_methods(scope):  # a route of another method: 405, as without a mount
+                raise StarletteHTTPException(status.HTTP_405_METHOD_NOT_ALLOWED)
             raise StarletteHTTPException(status.HTTP_404_NOT_FOUND)
         try:
             return await super().get_response(path, scope)
@@ -242,6 +241,15 @@ def _install_error_handlers(app: FastAPI) -> None:
         body = {"detail": f"{unavailable}; try again in {retry_s} s"}
         headers = {"Retry-After": str(retry_s)}
         return JSONResponse(body, status.HTTP_503_SERVICE_UNAVAILABLE, headers)
+
+    @app.exception_handler(StarletteHTTPException)
+    async def _http(request: Request, error: StarletteHTTPException) -> Response:
+        """FastAPI's answer; a 405 names every method of the path (Starlette's names one
+        route's only)."""
+        if error.status_code == status.HTTP_405_METHOD_NOT_ALLOWED:
+            allow = ", ".join(sorted(allowed_methods(request.scope)))
+            error = StarletteHTTPException(error.status_code, error.detail, {"Allow": allow})
+        return await http_exception_handler(request, error)
 
     @app.exception_handler(Conflict)
     async def _conflict(_: Request, error: Conflict) -> JSONResponse:
