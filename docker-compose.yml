@@ -44,6 +44,9 @@ services:
     environment:
       STRIDELAB_DATABASE_URL: postgresql+psycopg://stridelab:stridelab@db:5432/stridelab
       STRIDELAB_VAR_DIR: /var/stridelab
+      # Clients reach the server directly here, so no forwarded header is believed. Behind a
+      # proxy, name its address (docs/server.md, Limits), e.g. STRIDELAB_FORWARDED_ALLOW_IPS: 172.18.0.5
+      STRIDELAB_FORWARDED_ALLOW_IPS: ""
     volumes:
       - var:/var/stridelab
     ports:
@@ -52,7 +55,8 @@ services:
       init:
         condition: service_completed_successfully
     healthcheck:
-      test: ["CMD", "python", "-c", "import httpx; httpx.get('http://127.0.0.1:8000/api/health').raise_for_status()"]
+      # readiness: the database is reachable and takes writes (liveness is /api/health)
+      test: ["CMD", "python", "-c", "import httpx; httpx.get('http://127.0.0.1:8000/api/health/ready').raise_for_status()"]
       interval: 2s
       retries: 30
 

@@ -32,12 +32,11 @@ from server.support import small_spec
 EXAMPLES = int(os.environ.get("STRIDELAB_FUZZ_EXAMPLES", "15"))
 # `make test` sees the same examples every run; a deeper run (`make fuzz`) explores anew each time.
 DERANDOMIZE = "STRIDELAB_FUZZ_EXAMPLES" not in os.environ
-CHECKS = [
-    st_checks.not_a_server_error,
-    st_checks.status_code_conformance,
-    st_checks.content_type_conformance,
-    st_checks.response_schema_conformance,
-]
+# Every check schemathesis has (`--checks all`): no 5xx, answers on the schema (statuses,
+# content types, headers, bodies), data off the schema refused and data on it taken, a missing
+# header, a wrong method (405 with Allow), a request without its token refused.
+st_checks.load_all_checks()
+CHECKS = st_checks.CHECKS.get_all()
 # Server-sent event streams never end: their parameters are fuzzed by the role and event tests.
 STREAMS = ("/api/events", "/api/campaigns/{campaign_id}/events")
 OPERATIONS = sorted(
@@ -102,7 +101,7 @@ def fuzz(lab: Lab, method: str, path: str, mode: GenerationMode, known: bool) ->
     @given(case=strategy)
     def check(case: Any) -> None:
         response = case.call(headers=headers)
-        case.validate_response(response, checks=CHECKS)
+        case.validate_response(response, checks=CHECKS, headers=headers)
 
     check()
 
