@@ -49,12 +49,20 @@ def gait_parameter(name: str) -> GaitParameter | None:
 Filled = Annotated[float | None, WithJsonSchema({"type": "number"}, mode="serialization")]
 
 
+# The schema names every parameter the spec takes (the validator below says which, on a miss).
+PARAMETER_NAME_PATTERN = "^(" + "|".join(p.name for p in GAIT_PARAMETERS) + ")(_left|_right)?$"
+
+
 class ParameterIn(BaseModel):
     """One parameter; bounds and initial value default to the gait table, eps to 5% of the box."""
 
     model_config = ConfigDict(extra="forbid", json_schema_serialization_defaults_required=True)
 
-    name: Line = Field(max_length=64, description="a gait parameter, or <name>_left / <name>_right")
+    name: str = Field(
+        max_length=64,
+        pattern=PARAMETER_NAME_PATTERN,
+        description="a gait parameter, or <name>_left / <name>_right",
+    )
     lower: Filled = Field(default=None, allow_inf_nan=False)
     upper: Filled = Field(default=None, allow_inf_nan=False)
     initial: Filled = Field(default=None, allow_inf_nan=False)

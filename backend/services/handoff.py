@@ -100,7 +100,7 @@ def handoff_spec(session: Session, robot: Robot, body: HandoffIn) -> CampaignSpe
         raise HandoffConflict(f"robot {robot.name!r} is retired")
     source = session.get(Campaign, body.source_campaign_id)
     if source is None:
-        raise BodyError(("source_campaign_id",), f"campaign {body.source_campaign_id} not found")
+        raise LookupError(f"campaign {body.source_campaign_id} not found")  # an unknown id: 404
     run = source_run(session, source, body.run_key)
     assert run.best_values is not None
     learn = body.learn if body.learn is not None else relevant_at_end(session, run)

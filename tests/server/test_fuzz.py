@@ -36,7 +36,28 @@ DERANDOMIZE = "STRIDELAB_FUZZ_EXAMPLES" not in os.environ
 # content types, headers, bodies), data off the schema refused and data on it taken, a missing
 # header, a wrong method (405 with Allow), a request without its token refused.
 st_checks.load_all_checks()
-CHECKS = st_checks.CHECKS.get_all()
+# Operations whose rules span fields, which JSON Schema cannot say: a body that fits the schema
+# may break one, and is a 422 located at its field (docs/server.md, Errors).
+CROSS_FIELD_RULES = {
+    "POST /api/campaigns": "a task's fields by its kind, lower < upper, bounds in the gait box",
+    "POST /api/robots/{robot_id}/handoff": "the learned and split names of the source's run",
+    "POST /api/robots/{robot_id}/handoff/preview": "the same as the hand-off",
+    "GET /api/playback/compare.viser": "the trial ids distinct",
+}
+
+
+def positive_data_acceptance(ctx: Any, response: Any, case: Any) -> bool | None:
+    """schemathesis' check, but a 422 of an operation with rules across fields."""
+    if response.status_code == 422 and f"{case.method} {case.path}" in CROSS_FIELD_RULES:
+        return None
+    result: bool | None = st_checks.positive_data_acceptance(ctx, response, case)
+    return result
+
+
+CHECKS = [
+    positive_data_acceptance if check is st_checks.positive_data_acceptance else check
+    for check in st_checks.CHECKS.get_all()
+]
 # Server-sent event streams never end: their parameters are fuzzed by the role and event tests.
 STREAMS = ("/api/events", "/api/campaigns/{campaign_id}/events")
 OPERATIONS = sorted(

@@ -432,11 +432,15 @@ def test_unknown_api_paths_are_a_json_404_never_the_dashboard(
     static.mkdir()
     (static / "index.html").write_text("<!doctype html><title>dashboard</title>")
     with TestClient(create_app(settings.model_copy(update={"static_dir": static}))) as api:
-        for path in ("/api/tokens/..", "/api/tokens/%2e%2e", "/api/", "/api", "/api/nope/deeper"):
+        for path in ("/api/tokens/..", "/api/", "/api", "/api/nope/deeper"):
             answer = api.get(path)
             assert answer.status_code == 404, path
             assert answer.headers["content-type"] == "application/json", path
             assert answer.json() == {"detail": "Not Found"}
+        # ".." kept encoded is a token id: DELETE's path, as the router says without the mount.
+        answer = api.get("/api/tokens/%2e%2e")
+        assert answer.status_code == 405 and answer.headers["Allow"] == "DELETE"
+        assert answer.json() == {"detail": "Method Not Allowed"}
         assert "dashboard" in api.get("/campaigns/3").text  # client-side routes still work
 
 
@@ -465,7 +469,7 @@ def test_the_openapi_schema_lists_every_error_status(api: TestClient) -> None:
     for path, operations in schema["paths"].items():
         for method, operation in operations.items():
             codes = set(operation["responses"])
-            secured = path not in ("/api/health", "/api/auth/login")
+            secured = path not in ("/api/health", "/api/health/ready", "/api/auth/login")
             if secured:
                 assert "401" in codes, (method, path, codes)
             if "{" in path:

@@ -173,8 +173,8 @@ TrialIds = Annotated[
     str,
     Query(
         max_length=MAX_COMPARED_TRIALS * 20,
-        pattern=r"^[0-9]+(,[0-9]+)*$",
-        description="2 to 4 comma-separated trial ids",
+        pattern=rf"^[1-9][0-9]{{0,17}}(,[1-9][0-9]{{0,17}}){{1,{MAX_COMPARED_TRIALS - 1}}}$",
+        description="2 to 4 distinct comma-separated trial ids",
     ),
 ]
 
