@@ -57,6 +57,7 @@ from backend.services.errors import BodyError, Conflict
 from backend.services.queue_wake import start_listener
 
 log = logging.getLogger("stridelab.server")
+NUMERIC_OUT_OF_RANGE = "22003"  # PostgreSQL's numeric_value_out_of_range
 
 ROUTERS = (
     auth,
@@ -225,6 +226,12 @@ def _install_error_handlers(app: FastAPI) -> None:
 
     @app.exception_handler(DataError)
     async def _data(_: Request, error: DataError) -> JSONResponse:
+        """A value the database cannot hold. A number out of a column's range is an id (every
+        other number a request carries is bounded below its column's range): no row has it, a
+        404 (PostgreSQL's INTEGER ids end at 2^31 - 1, the API's at 2^63 - 1). Else a 422."""
+        if getattr(error.orig, "sqlstate", None) == NUMERIC_OUT_OF_RANGE:
+            body: dict[str, Any] = {"detail": "not found: no row has an id that large"}
+            return JSONResponse(body, status.HTTP_404_NOT_FOUND)
         body = _errors(("body",), "a value cannot be stored (NUL byte or out of range)", "data")
         return JSONResponse(body, status.HTTP_422_UNPROCESSABLE_CONTENT)
 

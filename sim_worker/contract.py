@@ -30,6 +30,8 @@ Text = Annotated[str, Field(pattern=TEXT_PATTERN)]
 LeaseId = Annotated[str, Field(min_length=1, max_length=36, pattern=LINE_PATTERN)]
 
 MAX_RECORDING_B64_CHARS = 64 * 1024 * 1024
+# Exactly what base64.b64decode(validate=True) takes: groups of four, padded at the end.
+BASE64_PATTERN = r"^(?:[A-Za-z0-9+/]{4})*(?:[A-Za-z0-9+/]{2}==|[A-Za-z0-9+/]{3}=)?$"
 MAX_CLAIM_WAIT_S = 25.0  # below the clients' 30 s read timeout
 
 
@@ -94,7 +96,7 @@ class ResultRequest(BaseModel):
     recording_b64: str | None = Field(
         default=None,
         max_length=MAX_RECORDING_B64_CHARS,
-        pattern=r"^[A-Za-z0-9+/]*={0,2}$",
+        pattern=BASE64_PATTERN,
         description="Recording.to_bytes(), base64",
     )
     claim: ClaimRequest | None = Field(
