@@ -43,6 +43,7 @@ CROSS_FIELD_RULES = {
     "POST /api/robots/{robot_id}/handoff": "the learned and split names of the source's run",
     "POST /api/robots/{robot_id}/handoff/preview": "the same as the hand-off",
     "GET /api/playback/compare.viser": "the trial ids distinct",
+    "POST /api/playback/links": "the trial ids distinct",
 }
 
 
