@@ -24,9 +24,9 @@ from backend.db.migrate import upgrade
 from backend.db.models import ApiToken, User
 from backend.db.session import session_scope
 from backend.db.types import utcnow
-from backend.logs import log_config
 from backend.main import create_app
 from backend.services import auth
+from backend.serving import uvicorn_options
 
 ADMIN_USERNAME = "admin"
 LAB_WORKER_USER = "lab-workers"
@@ -171,8 +171,8 @@ def run_lab(settings: Settings, host: str | None, port: int | None, workers: int
         host=host,
         port=port,
         access_log=False,
-        log_config=log_config(),
         timeout_graceful_shutdown=SERVER_STOP_S,
+        **uvicorn_options(settings),
     )
     try:
         LabServer(config, processes).run()

@@ -14,15 +14,20 @@ from typing import Any
 
 from fastapi import FastAPI, Request, status
 from fastapi.concurrency import run_in_threadpool
+from fastapi.exception_handlers import http_exception_handler
 from fastapi.exceptions import RequestValidationError
 from fastapi.middleware.gzip import GZipMiddleware
-from fastapi.responses import JSONResponse
+from fastapi.responses import JSONResponse, Response
 from fastapi.staticfiles import StaticFiles
 from sqlalchemy.exc import DataError, DBAPIError
+from sqlalchemy.exc import TimeoutError as SQLAlchemyTimeoutError
 from starlette.exceptions import HTTPException as StarletteHTTPException
+from starlette.routing import compile_path
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
-from backend.api.openapi import document_errors
+from backend.api.docs import install_docs
+from backend.api.limits import BodyLimit
+from backend.api.openapi import UNAVAILABLE_DOC, document_errors
 from backend.api.routes import (
     auth,
     campaigns,
@@ -38,7 +43,12 @@ from backend.api.routes import (
 )
 from backend.core.config import Settings, get_settings
 from backend.db.migrate import upgrade
-from backend.db.session import SESSION_SLOTS, session_scope
+from backend.db.session import (
+    SESSION_SLOTS,
+    check_writable,
+    database_unavailable,
+    session_scope,
+)
 from backend.engine import EngineError
 from backend.services import auth as auth_service
 from backend.services import campaigns as campaign_service
@@ -47,6 +57,7 @@ from backend.services.errors import BodyError, Conflict
 from backend.services.queue_wake import start_listener
 
 log = logging.getLogger("stridelab.server")
+NUMERIC_OUT_OF_RANGE = "22003"  # PostgreSQL's numeric_value_out_of_range
 
 ROUTERS = (
     auth,
@@ -77,12 +88,29 @@ def is_api_path(path: str) -> bool:
     return path == "/api" or path.startswith("/api/")
 
 
+def allowed_methods(scope: Scope) -> set[str]:
+    """The methods of the API's operations on ``scope``'s path (read off the OpenAPI schema
+    once per app)."""
+    app = scope["app"]
+    operations: list[tuple[re.Pattern[str], set[str]]] | None = getattr(
+        app.state, "api_operations", None
+    )
+    if operations is None:
+        paths = app.openapi()["paths"]
+        operations = [(compile_path(p)[0], {m.upper() for m in ops}) for p, ops in paths.items()]
+        app.state.api_operations = operations
+    path = str(scope.get("path", ""))
+    return {method for regex, methods in operations if regex.match(path) for method in methods}
+
+
 class SpaStaticFiles(StaticFiles):
     """The built dashboard; an unknown non-API path gets index.html (client-side routing).
     Any path under /api that no route answers is a JSON 404, never the dashboard."""
 
     async def get_response(self, path: str, scope: Scope) -> Any:
         if is_api_path(str(scope.get("path", ""))):
+            if allowed_methods(scope):  # a route of another method: 405, as without a mount
+                raise StarletteHTTPException(status.HTTP_405_METHOD_NOT_ALLOWED)
             raise StarletteHTTPException(status.HTTP_404_NOT_FOUND)
         try:
             return await super().get_response(path, scope)
@@ -198,18 +226,37 @@ def _install_error_handlers(app: FastAPI) -> None:
 
     @app.exception_handler(DataError)
     async def _data(_: Request, error: DataError) -> JSONResponse:
+        """A value the database cannot hold. A number out of a column's range is an id (every
+        other number a request carries is bounded below its column's range): no row has it, a
+        404 (PostgreSQL's INTEGER ids end at 2^31 - 1, the API's at 2^63 - 1). Else a 422."""
+        if getattr(error.orig, "sqlstate", None) == NUMERIC_OUT_OF_RANGE:
+            body: dict[str, Any] = {"detail": "not found: no row has an id that large"}
+            return JSONResponse(body, status.HTTP_404_NOT_FOUND)
         body = _errors(("body",), "a value cannot be stored (NUL byte or out of range)", "data")
         return JSONResponse(body, status.HTTP_422_UNPROCESSABLE_CONTENT)
 
     @app.exception_handler(DBAPIError)
-    async def _database(_: Request, error: DBAPIError) -> JSONResponse:
-        """A lost database connection: try again (the pool renews its connections); anything
-        else is a server error, raised on."""
-        if not error.connection_invalidated:
+    @app.exception_handler(SQLAlchemyTimeoutError)
+    async def _database(_: Request, error: Exception) -> JSONResponse:
+        """A lost, unreachable, read-only or full database: 503, try again (one log line, no
+        traceback); anything else is a server error, raised on."""
+        unavailable = database_unavailable(error)
+        if unavailable is None:
             raise error
-        log.warning("database connection lost: %s", type(error.orig).__name__)
-        body = {"detail": "the database connection was lost; try again"}
-        return JSONResponse(body, status.HTTP_503_SERVICE_UNAVAILABLE, {"Retry-After": "1"})
+        log.warning("%s", unavailable)
+        retry_s = 1 if isinstance(error, DBAPIError) and error.connection_invalidated else 5
+        body = {"detail": f"{unavailable}; try again in {retry_s} s"}
+        headers = {"Retry-After": str(retry_s)}
+        return JSONResponse(body, status.HTTP_503_SERVICE_UNAVAILABLE, headers)
+
+    @app.exception_handler(StarletteHTTPException)
+    async def _http(request: Request, error: StarletteHTTPException) -> Response:
+        """FastAPI's answer; a 405 names every method of the path (Starlette's names one
+        route's only)."""
+        if error.status_code == status.HTTP_405_METHOD_NOT_ALLOWED:
+            allow = ", ".join(sorted(allowed_methods(request.scope)))
+            error = StarletteHTTPException(error.status_code, error.detail, {"Allow": allow})
+        return await http_exception_handler(request, error)
 
     @app.exception_handler(Conflict)
     async def _conflict(_: Request, error: Conflict) -> JSONResponse:
@@ -238,8 +285,13 @@ async def _sweep_forever(settings: Settings) -> None:
         await asyncio.sleep(settings.expiry_sweep_s)
         try:
             await run_in_threadpool(_sweep_once, settings)
-        except Exception:  # a busy database: logged, and tried again next period
-            log.exception("the lease sweep failed; it runs again in %s s", settings.expiry_sweep_s)
+        except Exception as error:  # logged, and tried again next period
+            again = f"the lease sweep runs again in {settings.expiry_sweep_s} s"
+            unavailable = database_unavailable(error)
+            if unavailable is not None:
+                log.warning("%s; %s", unavailable, again)
+            else:
+                log.exception("the lease sweep failed; %s", again)
 
 
 def prepare_database(settings: Settings) -> None:
@@ -274,7 +326,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         summary="Learn a humanoid walking gait with PG and PGPR (Cherubini et al., 2009).",
         version="0.1.0",
         openapi_url="/api/openapi.json",
-        docs_url="/api/docs",
+        docs_url=None,  # backend.api.docs: served from the lab's own files
         redoc_url=None,
         lifespan=lifespan,
     )
@@ -290,8 +342,15 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.add_middleware(GZipMiddleware, minimum_size=1024)
 
     @app.get("/api/health", tags=["meta"])
-    def health() -> dict[str, str]:
+    async def health() -> dict[str, str]:
+        """Liveness: the process answers (it touches no database)."""
         return {"status": "ok"}
+
+    @app.get("/api/health/ready", tags=["meta"], responses=UNAVAILABLE_DOC)
+    def ready() -> dict[str, str]:
+        """Readiness: the database is reachable and takes a write (503 when it does not)."""
+        check_writable(settings.database_url)
+        return {"status": "ready"}
 
     routers = [module.router for module in ROUTERS]
     if importlib.util.find_spec(PLAYBACK_MODULE) is not None:
@@ -299,6 +358,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     for router in routers:
         document_errors(router)  # idempotent: the routers are module-level
         app.include_router(router)
+    install_docs(app)
+    app.add_middleware(BodyLimit, settings.json_body_bytes, settings.body_read_s)
     app.add_middleware(SecurityHeaders)
     viser_dir = viser_client_dir()
     if viser_dir is not None:

@@ -30,7 +30,7 @@ from backend.engine.spec import (
 )
 from backend.schemas.common import LINE_PATTERN, MAX_WEIGHT, Line, Weight
 from backend.services.errors import BodyError
-from sim_worker.gait import GAIT_PARAMETERS, PARAMETERS_BY_NAME, GaitParameter
+from sim_worker.gait import GAIT_PARAMETERS, PARAMETERS_BY_NAME, RAMP_S, STAND_S, GaitParameter
 from sim_worker.metrics import FitnessWeights
 from sim_worker.tasks import Task
 
@@ -62,12 +62,20 @@ def gait_parameter(name: str) -> GaitParameter | None:
 Filled = Annotated[float | None, WithJsonSchema({"type": "number"}, mode="serialization")]
 
 
+# The schema names every parameter the spec takes (the validator below says which, on a miss).
+PARAMETER_NAME_PATTERN = "^(" + "|".join(p.name for p in GAIT_PARAMETERS) + ")(_left|_right)?$"
+
+
 class ParameterIn(BaseModel):
     """One parameter; bounds and initial value default to the gait table, eps to 5% of the box."""
 
     model_config = ConfigDict(extra="forbid", json_schema_serialization_defaults_required=True)
 
-    name: Line = Field(max_length=64, description="a gait parameter, or <name>_left / <name>_right")
+    name: str = Field(
+        max_length=64,
+        pattern=PARAMETER_NAME_PATTERN,
+        description="a gait parameter, or <name>_left / <name>_right",
+    )
     lower: Filled = Field(default=None, allow_inf_nan=False)
     upper: Filled = Field(default=None, allow_inf_nan=False)
     initial: Filled = Field(default=None, allow_inf_nan=False)
@@ -169,10 +177,24 @@ class RealScoring(BaseModel):
         return stability_max
 
 
+# The shortest walk a campaign's trial may take: the gait's still stand then its amplitude ramp
+# (sim_worker.gait), so that every trial reaches the full gait its parameters describe; a
+# shorter walk scores a stand and a partial ramp, in which the parameters act at a fraction.
+MIN_WALK_S = STAND_S + RAMP_S
+
+
 class TaskIn(Task):
-    """The simulator's Task, with every number finite (NaN is not refused by a comparison)."""
+    """The simulator's Task, with every number finite (NaN is not refused by a comparison) and a
+    walk at least ``MIN_WALK_S`` long."""
 
     model_config = ConfigDict(allow_inf_nan=False)
+
+    duration_s: float = Field(
+        default=20.0,
+        ge=MIN_WALK_S,
+        le=120.0,
+        description=f"at least {MIN_WALK_S:g} s: the stand and the gait's amplitude ramp",
+    )
 
 
 class CampaignSpec(BaseModel):

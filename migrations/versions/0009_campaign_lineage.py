@@ -1,7 +1,7 @@
 """campaign lineage and housekeeping: parent (a branch's or a hand-off's), notes, tags, archived
 
 Revision ID: 0009
-Revises: 0007
+Revises: 0008
 Create Date: 2026-12-21
 """
 
@@ -15,7 +15,7 @@ from alembic import op
 import backend.db.types
 
 revision: str = "0009"
-down_revision: str | None = "0007"
+down_revision: str | None = "0008"
 branch_labels: str | Sequence[str] | None = None
 depends_on: str | Sequence[str] | None = None
 

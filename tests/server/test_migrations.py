@@ -9,6 +9,7 @@ import pytest
 from alembic import command
 from alembic.autogenerate import compare_metadata
 from alembic.migration import MigrationContext
+from alembic.script import ScriptDirectory
 from sqlalchemy import Enum, inspect, text
 from sqlalchemy.exc import IntegrityError
 
@@ -102,7 +103,10 @@ def test_the_relevance_migration_marks_older_specs_fixed(blank_database_url: str
         campaign = campaigns.create_from_spec(session, small_spec(), user.id)
         campaigns.start(session, campaign)
         campaign_id = campaign.id
-    command.downgrade(config, "0007")
+    # just below 0011 (the columns of the migrations before it stay, as the ORM expects)
+    below = ScriptDirectory.from_config(config).get_revision("0011").down_revision
+    assert isinstance(below, str)
+    command.downgrade(config, below)
     with session_scope(blank_database_url) as session:
         old = session.get_one(Campaign, campaign_id)
         assert old.spec["T_r"] == small_spec().T_r and "relevance" not in old.spec
