@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import re
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from io import BytesIO
 
 import numpy as np
@@ -23,6 +23,7 @@ WEBGL_ARGS = [
     "--use-angle=swiftshader",
     "--enable-unsafe-swiftshader",
 ]
+DRAW_TIMEOUT_S = 60.0  # how long to wait for viser's client to show a change (never a bound)
 SPEC = {
     "name": "playback in the browser",
     "algorithm": "pg",
@@ -52,13 +53,16 @@ def orange_pixels(png: bytes) -> int:
     return int(np.count_nonzero((r > 150) & (r - g > 50) & (g - b > 40)))
 
 
-def most_orange_pixels(page: Page, clip: FloatRect, shots: int) -> int:
-    """The most orange pixels in a few screenshots 0.4 s apart (the walk moves on a busy CPU)."""
-    counts = []
-    for _ in range(shots):
+def orange_pixels_once(page: Page, clip: FloatRect, shown: Callable[[int], bool]) -> int:
+    """Screenshots of ``clip`` until its orange pixels satisfy ``shown`` (what the page shows
+    once it has drawn the change; CPU-rendered WebGL takes its time), their count then."""
+    deadline = time.monotonic() + DRAW_TIMEOUT_S
+    counts = [orange_pixels(page.screenshot(clip=clip))]
+    while not shown(counts[-1]) and time.monotonic() < deadline:
+        page.wait_for_timeout(250)
         counts.append(orange_pixels(page.screenshot(clip=clip)))
-        page.wait_for_timeout(400)
-    return max(counts)
+    assert shown(counts[-1]), f"orange pixels in each screenshot: {counts}"
+    return counts[-1]
 
 
 def test_trial_page_plays_the_walk_in_viser(lab: Lab, webgl_page: Page) -> None:
@@ -78,7 +82,7 @@ def test_trial_page_plays_the_walk_in_viser(lab: Lab, webgl_page: Page) -> None:
     )
     frame = frame_element.content_frame
     frame.locator("canvas").first.wait_for(timeout=60_000)
-    deadline = time.monotonic() + 60
+    deadline = time.monotonic() + DRAW_TIMEOUT_S
     while not any("File loaded" in text for text in loaded) and time.monotonic() < deadline:
         page.wait_for_timeout(250)
     assert any("File loaded" in text for text in loaded), loaded
@@ -96,10 +100,12 @@ def test_trial_page_plays_the_walk_in_viser(lab: Lab, webgl_page: Page) -> None:
     full_screen.goto(f"{lab.url}{frame_element.get_attribute('src')}")
     assert full_screen.evaluate("window.origin") == "null"
     assert full_screen.evaluate(no_storage) == "SecurityError"
-    tab_deadline = time.monotonic() + 60
+    deadline = time.monotonic() + DRAW_TIMEOUT_S
     while not any(t.startswith("full screen: File loaded") for t in loaded):
-        assert time.monotonic() < tab_deadline, loaded
+        if time.monotonic() > deadline:
+            break
         full_screen.wait_for_timeout(250)
+    assert any(t.startswith("full screen: File loaded") for t in loaded), loaded
     full_screen.close()
     frame.get_by_label("Show scene tree").click()
     robot = f"/trial_{trial_id}/robot"
@@ -108,7 +114,6 @@ def test_trial_page_plays_the_walk_in_viser(lab: Lab, webgl_page: Page) -> None:
     for body in ("neck", "l_shoulder", "r_shoulder", "l_pelvis", "r_pelvis"):
         frame.locator(f'[data-scene-node="{robot}/torso/{body}"]').wait_for()
     page.mouse.move(0, 0)  # no hover label over the robot
-    page.wait_for_timeout(1500)  # a few rendered frames of the walk
     box = frame_element.bounding_box()
     assert box is not None
     centre: FloatRect = {
@@ -117,14 +122,11 @@ def test_trial_page_plays_the_walk_in_viser(lab: Lab, webgl_page: Page) -> None:
         "width": box["width"] * 0.6,
         "height": box["height"] * 0.7,
     }
-    drawn = most_orange_pixels(page, centre, shots=4)
-    assert drawn > 100, f"the robot is not drawn ({drawn} orange pixels)"
+    drawn = orange_pixels_once(page, centre, lambda count: count > 100)  # the robot is drawn
     # Hide the robot's node in viser's scene tree: its orange parts go with it.
     frame.locator(f'[data-scene-node="{robot}"] svg').nth(1).click()
     page.mouse.move(0, 0)
-    page.wait_for_timeout(1000)
-    hidden = most_orange_pixels(page, centre, shots=3)
-    assert hidden < drawn / 20, f"{hidden} orange pixels left with the robot hidden"
+    orange_pixels_once(page, centre, lambda count: count < drawn / 20)
     # The Content-Security-Policy lets the dashboard and viser's client do all of this.
     refused = [t for t in loaded if "Content Security Policy" in t or "Refused to" in t]
     assert not refused, refused

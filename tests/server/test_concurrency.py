@@ -1,11 +1,10 @@
 """Many more concurrent requests than the server has threads and pooled connections: every one
-is answered, none waits for the pool's 30 s timeout (the deadlock of a sync session dependency:
-threads waiting for connections held by requests that wait for a thread to commit)."""
+is answered 200 (the deadlock of a sync session dependency, threads waiting for connections held
+by requests that wait for a thread to commit, ends in the pool's timeout: an error answer)."""
 
 from __future__ import annotations
 
 import asyncio
-import time
 from typing import Any
 
 import httpx
@@ -36,8 +35,5 @@ def test_more_concurrent_requests_than_threads_and_connections_are_all_answered(
             api.post("/api/workers", json={"name": f"w{i}"}).json()["id"]
             for i in range(CONCURRENT_REQUESTS)
         ]
-    began = time.monotonic()
     statuses = asyncio.run(claim_all(live_lab.url, live_lab.worker_token, worker_ids))
-    took_s = time.monotonic() - began
     assert statuses == [200] * CONCURRENT_REQUESTS, (statuses, live_lab.logs())
-    assert took_s < 25, f"{took_s:.1f} s: requests waited for the pool's timeout"

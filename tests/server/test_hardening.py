@@ -508,15 +508,18 @@ def test_the_lease_sweeper_logs_its_exceptions(
     monkeypatch.setattr(backend.main, "_sweep_once", broken)
     quick = settings.model_copy(update={"expiry_sweep_s": 0.01})
 
+    def failures() -> list[logging.LogRecord]:
+        return [r for r in caplog.records if r.name == "stridelab.server"]
+
     async def run_a_while() -> None:
         task = asyncio.create_task(_sweep_forever(quick))
-        await asyncio.sleep(0.2)
+        while len(failures()) < 2 and not task.done():  # it goes on after a failure
+            await asyncio.sleep(0.01)
         task.cancel()
         with pytest.raises(asyncio.CancelledError):
             await task
 
     with caplog.at_level(logging.ERROR, logger="stridelab.server"):
         asyncio.run(run_a_while())
-    failures = [r for r in caplog.records if r.name == "stridelab.server"]
-    assert failures and failures[0].exc_info is not None
+    assert failures()[0].exc_info is not None
     assert "the database went away" in caplog.text

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import os
 import subprocess
-import time
 from pathlib import Path
 from typing import Any
 from urllib.parse import parse_qs, urlsplit
@@ -123,7 +122,6 @@ def test_stridelab_lab_logs_no_token(settings: Settings, tmp_path: Path) -> None
             line.split(": ", 1) for line in (var / "initial-admin.txt").read_text().splitlines()
         )
         issued, _ = exercise(url, credentials["username"], credentials["password"])
-        time.sleep(0.5)
     finally:
-        stop_processes([lab])
+        stop_processes([lab])  # it has exited: all it wrote is in the log
     assert_no_token(log.read_text(), issued)

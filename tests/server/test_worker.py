@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 import signal
 import time
-from datetime import datetime
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
@@ -69,9 +69,11 @@ def test_heartbeats_keep_a_trial_longer_than_its_lease(live_lab: Any) -> None:
         wait_for(leased, 60, f"a leased trial\n{live_lab.logs()}")
         for child in children:
             os.kill(child, signal.SIGSTOP)
+        paused_at = datetime.now(UTC)
         try:
             time.sleep(PAUSE_S)
         finally:
+            resumed_at = datetime.now(UTC)
             for child in children:
                 os.kill(child, signal.SIGCONT)
 
@@ -80,12 +82,14 @@ def test_heartbeats_keep_a_trial_longer_than_its_lease(live_lab: Any) -> None:
 
         wait_for(finished, 120, f"the campaign to finish\n{live_lab.logs()}")
         attempts = attempts_of(api, campaign_id)
+    # No lease expired (no attempt but the two that succeeded), and one of them was held
+    # through the whole pause, several leases long.
     assert [a["outcome"] for a in attempts] == ["succeeded", "succeeded"], attempts
-    held = max(
-        datetime.fromisoformat(a["ended_at"]) - datetime.fromisoformat(a["started_at"])
+    assert any(
+        datetime.fromisoformat(a["started_at"]) < paused_at
+        and datetime.fromisoformat(a["ended_at"]) > resumed_at
         for a in attempts
-    )
-    assert held.total_seconds() > PAUSE_S - LEASE_S > 2 * LEASE_S, attempts
+    ), (paused_at, resumed_at, attempts)
 
 
 def test_sigterm_hands_the_trial_back(live_lab: Any) -> None:
