@@ -10,10 +10,12 @@ from __future__ import annotations
 
 import os
 import secrets
+import shutil
 import signal
 import subprocess
 import time
 from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -39,6 +41,14 @@ ROOT = Path(__file__).resolve().parents[1]
 STRIDELAB = ROOT / ".venv" / "bin" / "stridelab"
 PG_ADMIN_URL = os.environ.get("STRIDELAB_TEST_PG_URL", "postgresql://postgres@127.0.0.1:5432/test")
 TEST_LEASE_S = 3.0
+# Cheap password hashes for this process and every server, worker and CLI it starts (argon2id
+# with 1 pass over 8 KiB: microseconds, where the production cost takes 0.3 to 0.7 s a hash);
+# tests/server/test_password_hashing.py checks the production cost. Read at the first hash.
+os.environ |= {
+    "STRIDELAB_ARGON2_TIME_COST": "1",
+    "STRIDELAB_ARGON2_MEMORY_KIB": "8",
+    "STRIDELAB_ARGON2_PARALLELISM": "1",
+}
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
@@ -63,46 +73,103 @@ def _sqlalchemy_pg_url(database: str) -> str:
     return url.render_as_string(hide_password=False)
 
 
-@pytest.fixture(scope="session")
-def pg_database() -> Iterator[str]:
-    """A throwaway, migrated PostgreSQL database for this test session, dropped at the end."""
-    name = f"stridelab_test_{secrets.token_hex(4)}"
+def _create_pg_database(prefix: str, template: str | None = None) -> str:
+    """A new PostgreSQL database (a copy of ``template``, if given); its SQLAlchemy URL."""
+    name = f"{prefix}_{secrets.token_hex(4)}"
+    copy = f' TEMPLATE "{make_url(template).database}"' if template else ""
     with _pg_connect() as connection:
-        connection.execute(f'CREATE DATABASE "{name}"')
-    url = _sqlalchemy_pg_url(name)
+        connection.execute(f'CREATE DATABASE "{name}"{copy}')
+    return _sqlalchemy_pg_url(name)
+
+
+def _drop_pg_database(url: str) -> None:
+    engine_for(url).dispose()
+    with _pg_connect() as connection:
+        connection.execute(f'DROP DATABASE IF EXISTS "{make_url(url).database}" WITH (FORCE)')
+
+
+@pytest.fixture(scope="session")
+def pg_template() -> Iterator[str]:
+    """A PostgreSQL database migrated once per test session, never connected to again: the
+    template the session's and the modules' databases are copied from (CREATE DATABASE ...
+    TEMPLATE, 40 ms where a migration takes 0.2 to 3 s)."""
+    url = _create_pg_database("stridelab_template")
     try:
         upgrade(url)
+        engine_for(url).dispose()  # a template must have no connection when it is copied
         yield url
     finally:
-        engine_for(url).dispose()
-        with _pg_connect() as connection:
-            connection.execute(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)')
+        _drop_pg_database(url)
+
+
+@pytest.fixture(scope="session")
+def pg_database(pg_template: str) -> Iterator[str]:
+    """A throwaway, migrated PostgreSQL database for this test session, dropped at the end."""
+    url = _create_pg_database("stridelab_test", pg_template)
+    try:
+        yield url
+    finally:
+        _drop_pg_database(url)
 
 
 def _emptied(url: str) -> str:
-    """The session's PostgreSQL database with every table emptied (ids restart at 1)."""
+    """The session's PostgreSQL database with every table emptied (ids restart at 1): 60 ms,
+    where a fresh copy of the template costs 40 ms to make and 115 ms to drop."""
     tables = ", ".join(f'"{t.name}"' for t in Base.metadata.sorted_tables)
     with engine_for(url).begin() as connection:
         connection.execute(text(f"TRUNCATE {tables} RESTART IDENTITY CASCADE"))
     return url
 
 
-@pytest.fixture
-def sqlite_database_url(tmp_path: Path) -> str:
-    """A fresh, migrated SQLite database file."""
-    url = f"sqlite:///{tmp_path / 'stridelab.db'}"
+@pytest.fixture(scope="session")
+def sqlite_template(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A SQLite database file migrated once per test session (per xdist process), copied for
+    each test that needs a fresh database (a file copy is under a millisecond, a migration 0.5
+    to 3 s)."""
+    path = tmp_path_factory.mktemp("template") / "stridelab.db"
+    url = f"sqlite:///{path}"
     upgrade(url)
-    return url
+    engine_for(url).dispose()  # its last connection closed: the WAL is checkpointed and gone
+    return path
+
+
+def _sqlite_copy(template: Path, folder: Path) -> str:
+    """A fresh, migrated SQLite database in ``folder``: a copy of the template."""
+    target = folder / "stridelab.db"
+    shutil.copyfile(template, target)
+    return f"sqlite:///{target}"
+
+
+@pytest.fixture
+def sqlite_database_url(sqlite_template: Path, tmp_path: Path) -> str:
+    """A fresh, migrated SQLite database file."""
+    return _sqlite_copy(sqlite_template, tmp_path)
 
 
 @pytest.fixture(params=["sqlite", "postgresql"])
 def database_url(request: pytest.FixtureRequest, tmp_path: Path) -> str:
     """A fresh, migrated database: each test using it runs on SQLite and on PostgreSQL."""
     if request.param == "sqlite":
-        url = f"sqlite:///{tmp_path / 'stridelab.db'}"
-        upgrade(url)
-        return url
+        return _sqlite_copy(request.getfixturevalue("sqlite_template"), tmp_path)
     return _emptied(request.getfixturevalue("pg_database"))
+
+
+@pytest.fixture(scope="module", params=["sqlite", "postgresql"])
+def module_database_url(
+    request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory
+) -> Iterator[str]:
+    """A fresh, migrated database shared by a module's tests (its own PostgreSQL database, so
+    that the tests using ``database_url`` meanwhile leave it alone), on SQLite and PostgreSQL."""
+    if request.param == "sqlite":
+        yield _sqlite_copy(
+            request.getfixturevalue("sqlite_template"), tmp_path_factory.mktemp("db")
+        )
+        return
+    url = _create_pg_database("stridelab_module", request.getfixturevalue("pg_template"))
+    try:
+        yield url
+    finally:
+        _drop_pg_database(url)
 
 
 @pytest.fixture(params=["sqlite", "postgresql"])
@@ -111,29 +178,34 @@ def blank_database_url(request: pytest.FixtureRequest, tmp_path: Path) -> Iterat
     if request.param == "sqlite":
         yield f"sqlite:///{tmp_path / 'blank.db'}"
         return
-    name = f"stridelab_blank_{secrets.token_hex(4)}"
-    with _pg_connect() as connection:
-        connection.execute(f'CREATE DATABASE "{name}"')
-    url = _sqlalchemy_pg_url(name)
+    url = _create_pg_database("stridelab_blank")
     try:
         yield url
     finally:
-        engine_for(url).dispose()
-        with _pg_connect() as connection:
-            connection.execute(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)')
+        _drop_pg_database(url)
+
+
+def _test_settings(database_url: str, folder: Path) -> Settings:
+    return Settings(
+        database_url=database_url,
+        var_dir=folder / "var",
+        lease_s=TEST_LEASE_S,
+        expiry_sweep_s=0.5,
+        events_poll_s=0.1,
+        static_dir=folder / "no-static",
+    )
 
 
 @pytest.fixture
 def settings(database_url: str, tmp_path: Path) -> Settings:
     """Settings for tests: short leases, quick sweeps, no dashboard."""
-    return Settings(
-        database_url=database_url,
-        var_dir=tmp_path / "var",
-        lease_s=TEST_LEASE_S,
-        expiry_sweep_s=0.5,
-        events_poll_s=0.1,
-        static_dir=tmp_path / "no-static",
-    )
+    return _test_settings(database_url, tmp_path)
+
+
+@pytest.fixture(scope="module")
+def module_settings(module_database_url: str, tmp_path_factory: pytest.TempPathFactory) -> Settings:
+    """``settings`` on the module's shared database (``module_database_url``)."""
+    return _test_settings(module_database_url, tmp_path_factory.mktemp("module"))
 
 
 @pytest.fixture
@@ -197,7 +269,7 @@ class LiveLab:
         self.server = None
 
     def start_worker(self, *args: str) -> subprocess.Popen[bytes]:
-        name = f"w{len(self.workers)}"
+        name = f"w{len(list(self.log_dir.glob('worker-*.log')))}"  # one log each, kept
         work = [str(STRIDELAB), "worker", "--server", self.url, "--name", name, *args]
         process = start_process(work, self.env(), self.log_dir / f"worker-{name}.log")
         self.workers.append(process)
@@ -218,15 +290,40 @@ class LiveLab:
         stop_processes([*self.workers, *([self.server] if self.server else [])])
 
 
-@pytest.fixture
-def live_lab(settings: Settings, tmp_path: Path) -> Iterator[LiveLab]:
-    """A running server with an admin token and a worker token; start workers with
-    ``live_lab.start_worker()``. Everything is stopped at the end of the test."""
+@contextmanager
+def _running_lab(settings: Settings, folder: Path) -> Iterator[LiveLab]:
     admin_token, worker_token = lab_tokens(settings.database_url, "admin-password")
-    (tmp_path / "logs").mkdir()
-    lab = LiveLab(settings, free_port(), admin_token, worker_token, tmp_path / "logs")
+    (folder / "logs").mkdir()
+    lab = LiveLab(settings, free_port(), admin_token, worker_token, folder / "logs")
     lab.start_server()
     try:
         yield lab
     finally:
         lab.stop()
+
+
+@pytest.fixture
+def live_lab(settings: Settings, tmp_path: Path) -> Iterator[LiveLab]:
+    """A running server with an admin token and a worker token; start workers with
+    ``live_lab.start_worker()``. Everything is stopped at the end of the test."""
+    with _running_lab(settings, tmp_path) as lab:
+        yield lab
+
+
+@pytest.fixture(scope="module")
+def module_lab(
+    module_settings: Settings, tmp_path_factory: pytest.TempPathFactory
+) -> Iterator[LiveLab]:
+    """``live_lab`` started once for a module (on ``module_settings``), stopped at its end."""
+    with _running_lab(module_settings, tmp_path_factory.mktemp("lab")) as lab:
+        yield lab
+
+
+@pytest.fixture
+def shared_lab(module_lab: LiveLab) -> Iterator[LiveLab]:
+    """The module's lab (``module_lab``), for tests that need a running lab but not a fresh
+    one: the workers a test starts are stopped at its end, the server and data go on."""
+    before = len(module_lab.workers)
+    yield module_lab
+    stop_processes(module_lab.workers[before:])
+    del module_lab.workers[before:]

@@ -40,6 +40,13 @@ class Settings(BaseSettings):
     login_window_s: float = Field(
         default=300.0, gt=0, description="The sliding window of the log-in throttle."
     )
+    argon2_time_cost: int = Field(
+        default=3, ge=1, description="argon2id passes of a new password hash (RFC 9106 low-memory)."
+    )
+    argon2_memory_kib: int = Field(
+        default=65536, ge=8, description="argon2id memory of a new password hash, in KiB."
+    )
+    argon2_parallelism: int = Field(default=4, ge=1, description="argon2id lanes of a new hash.")
     events_poll_s: float = Field(
         default=0.5, gt=0, description="SSE poll period of the events table."
     )

@@ -10,6 +10,7 @@ from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from datetime import datetime, timedelta
+from functools import lru_cache
 from itertools import chain
 
 from argon2 import PasswordHasher
@@ -17,6 +18,7 @@ from argon2.exceptions import InvalidHashError, VerificationError
 from sqlalchemy import delete, event, select
 from sqlalchemy.orm import Session, UOWTransaction
 
+from backend.core.config import Settings, get_settings
 from backend.db.enums import Role, TokenKind
 from backend.db.models import ApiToken, User
 from backend.db.session import session_scope
@@ -25,10 +27,25 @@ from backend.db.types import utcnow
 TOKEN_PREFIX = "sl_"
 PLAYBACK_TOKEN_PREFIX = "slp_"
 MIN_TOKEN_CHARS = 32
-_hasher = PasswordHasher()
-# Verified for an unknown user (or one without a password), so that it answers in the time a
-# known user with a wrong password takes: user names cannot be told apart by timing.
-_DUMMY_HASH = _hasher.hash(secrets.token_urlsafe(16))
+
+
+def password_hasher(settings: Settings) -> PasswordHasher:
+    """argon2id with the settings' cost (the production defaults; the tests set cheap ones)."""
+    return PasswordHasher(
+        time_cost=settings.argon2_time_cost,
+        memory_cost=settings.argon2_memory_kib,
+        parallelism=settings.argon2_parallelism,
+    )
+
+
+@lru_cache(maxsize=1)
+def _argon2() -> tuple[PasswordHasher, str]:
+    """The process's hasher (its settings read once), and a dummy hash verified for an unknown
+    user (or one without a password), so that it answers in the time a known user with a wrong
+    password takes: user names cannot be told apart by timing."""
+    hasher = password_hasher(get_settings())
+    return hasher, hasher.hash(secrets.token_urlsafe(16))
+
 
 # Which roles satisfy a requirement: admin can do everything a scientist can, and so on down.
 # Workers sit apart: they may only use the queue.
@@ -111,12 +128,12 @@ class IssuedToken:
 
 
 def hash_password(password: str) -> str:
-    return _hasher.hash(password)
+    return _argon2()[0].hash(password)
 
 
 def verify_password(password_hash: str, password: str) -> bool:
     try:
-        return _hasher.verify(password_hash, password)
+        return _argon2()[0].verify(password_hash, password)
     except (VerificationError, InvalidHashError):
         return False
 
@@ -187,7 +204,7 @@ def login(
         throttle.check(username, client)
     user = session.scalar(select(User).where(User.username == username))
     usable = user is not None and user.active and user.password_hash is not None
-    stored = user.password_hash if user is not None and user.password_hash else _DUMMY_HASH
+    stored = user.password_hash if user is not None and user.password_hash else _argon2()[1]
     verified = verify_password(stored, password)
     if user is None or not usable or not verified:
         if throttle is not None:
