@@ -1,5 +1,6 @@
 """Schemathesis over the whole OpenAPI schema, on SQLite and PostgreSQL: no answer is a 5xx and
-every answer matches the schema (its status is documented, its body and content type too).
+every answer matches the schema (its status is documented, its body and content type too). One
+app and database per database kind serve all the operations' tests.
 
 Each operation is fuzzed with data that fits the schema and with data that does not, and once
 more with the ids of rows that exist. Bounded for `make test` (STRIDELAB_FUZZ_EXAMPLES examples
@@ -9,9 +10,7 @@ from __future__ import annotations
 
 import os
 import secrets
-from collections.abc import Iterator
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import pytest
@@ -55,12 +54,21 @@ class Lab:
     known_ids: dict[str, int]
 
 
+@pytest.fixture(scope="module")
+def schema(module_settings: Settings) -> Any:
+    """A schemathesis schema of the app in process, made once per database for all operations."""
+    app = create_app(module_settings.model_copy(update={"migrate_on_start": False}))
+    return schemathesis.openapi.from_asgi("/api/openapi.json", app)
+
+
 @pytest.fixture
-def lab(settings: Settings, tmp_path: Path) -> Iterator[Lab]:
-    """The app in process on a database with a running campaign, a robot, a worker and a spare
-    token, and a schemathesis schema of it."""
-    with session_scope(settings.database_url) as session:
-        admin = auth.create_user(session, "fuzz-admin", Role.admin, "fuzz-password")
+def lab(schema: Any, module_settings: Settings) -> Lab:
+    """The module's app and database, and for each test a new admin and token, a running
+    campaign, a robot, a worker and a spare token (what an earlier test did to its own rows,
+    such as revoking its token, does not reach this one)."""
+    with session_scope(module_settings.database_url) as session:
+        name = f"fuzz-admin-{secrets.token_hex(3)}"
+        admin = auth.create_user(session, name, Role.admin, "fuzz-password")
         token = auth.issue_token(session, admin, "fuzz", TokenKind.api).token
         spare = auth.issue_token(session, admin, "spare", TokenKind.api).row.id
         campaign = campaigns.create_from_spec(session, small_spec(), admin.id)
@@ -77,8 +85,7 @@ def lab(settings: Settings, tmp_path: Path) -> Iterator[Lab]:
             "robot_id": robot.id,
             "token_id": spare,
         }
-    app = create_app(settings.model_copy(update={"migrate_on_start": False}))
-    yield Lab(schemathesis.openapi.from_asgi("/api/openapi.json", app), token, known)
+    return Lab(schema, token, known)
 
 
 def fuzz(lab: Lab, method: str, path: str, mode: GenerationMode, known: bool) -> None:
