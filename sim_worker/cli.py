@@ -17,7 +17,6 @@ from sim_worker.tasks import (
     NoiseLevel,
     Task,
 )
-from sim_worker.trial import run_trial
 
 TaskKind = Literal["circle", "line", "turn"]
 
@@ -61,6 +60,8 @@ def trial(
     json_output: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
 ) -> None:
     """Run one simulated trial of the NAO gait and print its metrics."""
+    from sim_worker.trial import run_trial  # MuJoCo: imported by this command alone
+
     values = read_params(params)
     try:
         chosen = Task(

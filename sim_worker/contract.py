@@ -10,13 +10,15 @@ from __future__ import annotations
 
 import base64
 from datetime import datetime
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 from pydantic import BaseModel, ConfigDict, Field
 
 from sim_worker.metrics import FitnessWeights, TrialMetrics
 from sim_worker.tasks import Task
-from sim_worker.trial import TrialOutcome, run_trial
+
+if TYPE_CHECKING:  # sim_worker.trial imports MuJoCo: only the processes that walk need it
+    from sim_worker.trial import TrialOutcome
 
 MAX_ID = 2**63 - 1  # the largest value a BIGINT (and SQLite's INTEGER) holds
 # A database id: 1 .. 2^63 - 1.
@@ -117,6 +119,8 @@ class FailureRequest(BaseModel):
 
 def run_claimed(claimed: ClaimedTrial) -> TrialOutcome:
     """Run one claimed trial exactly as the server described it."""
+    from sim_worker.trial import run_trial
+
     return run_trial(claimed.values, claimed.task, seed=claimed.seed, weights=claimed.weights)
 
 
