@@ -459,7 +459,9 @@ def test_every_answer_has_the_security_headers(settings: Settings, tmp_path: Pat
     )
 
 
-def test_the_openapi_schema_lists_every_error_status(api: TestClient) -> None:
+def test_the_openapi_schema_lists_every_error_status() -> None:
+    # The schema needs no database: the app is not started (no lifespan), the test runs once.
+    api = TestClient(create_app(Settings(migrate_on_start=False)))
     schema = api.get("/api/openapi.json").json()
     error_ref = "#/components/schemas/ErrorOut"
     for path, operations in schema["paths"].items():
@@ -498,15 +500,16 @@ def test_cli_user_create_takes_the_apis_password_rule(sqlite_database_url: str) 
 
 
 def test_the_lease_sweeper_logs_its_exceptions(
-    settings: Settings, monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture
+    monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture
 ) -> None:
+    """No database is opened (the sweep itself fails): the test runs once, not per database."""
     import backend.main
 
     def broken(_: Settings) -> None:
         raise RuntimeError("the database went away")
 
     monkeypatch.setattr(backend.main, "_sweep_once", broken)
-    quick = settings.model_copy(update={"expiry_sweep_s": 0.01})
+    quick = Settings(expiry_sweep_s=0.01)
 
     def failures() -> list[logging.LogRecord]:
         return [r for r in caplog.records if r.name == "stridelab.server"]

@@ -1,5 +1,6 @@
 """No idle worker while work exists: a claim that finds the queue empty waits on the server and
-is woken when trials are queued (in-process on SQLite, LISTEN/NOTIFY on PostgreSQL).
+is woken when trials are queued (in-process on SQLite, LISTEN/NOTIFY on PostgreSQL). One lab
+serves the module's tests (``shared_lab``).
 
 The claims wait far longer than any wake-up plausibly takes (WAIT_S): a claim that leases a trial
 before its own wait is over was woken by the queueing, not by its timeout. How fast the wake-up
@@ -30,11 +31,11 @@ WAIT_S = 10.0  # a claim's wait on the server: its timeout, 100 times the usual 
 WAIT = timedelta(seconds=WAIT_S)
 
 
-def test_a_waiting_claim_is_woken_when_a_campaign_starts(live_lab: Any) -> None:
-    with live_lab.client() as api:
+def test_a_waiting_claim_is_woken_when_a_campaign_starts(shared_lab: Any) -> None:
+    with shared_lab.client() as api:
         campaign_id = api.post("/api/campaigns", json=SPEC).json()["id"]  # a draft: no trials
-        worker = live_lab.client()
-        worker.headers.update(bearer(live_lab.worker_token))
+        worker = shared_lab.client()
+        worker.headers.update(bearer(shared_lab.worker_token))
         worker_id = worker.post("/api/workers", json={"name": "w"}).json()["id"]
         answers: list[list[dict[str, Any]]] = []
         claim = {"worker_id": worker_id, "wait_s": WAIT_S}
@@ -50,26 +51,27 @@ def test_a_waiting_claim_is_woken_when_a_campaign_starts(live_lab: Any) -> None:
     assert len(answers) == 1 and len(answers[0]) == 1, answers
     claimed = answers[0][0]
     assert claimed["campaign_id"] == campaign_id and claimed["task"]["kind"] == "circle"
-    queued_at, leased_at = queued_and_leased(live_lab.settings.database_url, claimed["trial_id"])
+    queued_at, leased_at = queued_and_leased(shared_lab.settings.database_url, claimed["trial_id"])
     assert sent_at < queued_at < leased_at < sent_at + WAIT, "the claim timed out, not woken"
 
 
-def test_a_waiting_worker_starts_a_new_iterations_trial_when_it_is_queued(live_lab: Any) -> None:
-    with live_lab.client() as api:
+def test_a_waiting_worker_starts_a_new_iterations_trial_when_it_is_queued(shared_lab: Any) -> None:
+    with shared_lab.client() as api:
         campaign_id = api.post("/api/campaigns", json=SPEC).json()["id"]
         idle = ("--exit-when-idle", "--idle-s", str(WAIT_S))  # also each claim's wait
-        workers = [live_lab.start_worker(*idle) for _ in range(2)]
+        registered = len(api.get("/api/workers").json())
+        workers = [shared_lab.start_worker(*idle) for _ in range(2)]
         # Both registered (and so claiming) before the first trial is queued.
-        wait_for(lambda: len(api.get("/api/workers").json()) == 2, 60, live_lab.logs())
+        wait_for(lambda: len(api.get("/api/workers").json()) == registered + 2, 60, "workers")
         assert api.post(f"/api/campaigns/{campaign_id}/start").status_code == 200
 
         def finished() -> bool:
             return bool(api.get(f"/api/campaigns/{campaign_id}").json()["status"] == "finished")
 
-        wait_for(finished, 180, f"the campaign to finish\n{live_lab.logs()}")
+        wait_for(finished, 180, f"the campaign to finish\n{shared_lab.logs()}")
     for worker in workers:
-        assert worker.wait(timeout=3 * WAIT_S) == 0, live_lab.logs()
-    rows = attempts(live_lab.settings.database_url, campaign_id)
+        assert worker.wait(timeout=3 * WAIT_S) == 0, shared_lab.logs()
+    rows = attempts(shared_lab.settings.database_url, campaign_id)
     assert sorted({row.iteration for row in rows}) == [1, 2, 3]
     started_at = min(row.queued_at for row in rows)
     for iteration in (2, 3):
