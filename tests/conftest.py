@@ -1,9 +1,13 @@
 """Shared fixtures: a database on SQLite and on PostgreSQL, settings, users and tokens, an
 in-process API client, and a live lab (a real uvicorn server and real worker processes).
 
-PostgreSQL is the server at 127.0.0.1:5432 (user postgres, or STRIDELAB_TEST_PG_URL); each test
-session makes a throwaway database ``stridelab_test_<random>``, migrated once and emptied before
-each test, and drops it at the end. An unreachable PostgreSQL fails the tests, never skips them.
+Set-up is paid once: a SQLite template file is migrated once per test session (per xdist
+process) and copied for each test; PostgreSQL is the server at 127.0.0.1:5432 (user postgres, or
+STRIDELAB_TEST_PG_URL), where each session migrates a template database once, copies it
+(CREATE DATABASE ... TEMPLATE) into its throwaway ``stridelab_test_<random>``, emptied before each
+test, and into one database per module for the module-scoped fixtures, and drops them all at the
+end. Password hashes use a cheap argon2 cost (below). A test that opens no database asks for no
+database fixture, so it runs once. An unreachable PostgreSQL fails the tests, never skips them.
 """
 
 from __future__ import annotations
