@@ -9,9 +9,14 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
-from playwright.sync_api import Browser, Page, sync_playwright
+from playwright.sync_api import Browser, Page, expect, sync_playwright
 
 from .lab import CHROMIUM_ARGS, Lab, chromium_path, running_lab
+
+# How long an expect() waits for the page to show what it asserts (Playwright's default is 5 s):
+# a deadline for a busy machine, never a bound the test measures (tests and actions set their own).
+EXPECT_TIMEOUT_MS = 30_000
+expect.set_options(timeout=EXPECT_TIMEOUT_MS)
 
 
 @pytest.fixture(scope="module")
