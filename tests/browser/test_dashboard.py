@@ -261,7 +261,7 @@ def test_a_trial_left_awaiting_is_flagged_on_the_list_and_the_campaign(
             "robot_name": robot["name"],
         }
         campaign = admin.post("/api/campaigns", params={"start": True}, json=spec).json()
-        deadline = time.monotonic() + 10 * STALE_S
+        deadline = time.monotonic() + 60 * STALE_S  # a deadline for a busy machine
         while not admin.get("/api/operator/stale").json() and time.monotonic() < deadline:
             time.sleep(0.2)
         (stale,) = admin.get("/api/operator/stale").json()

@@ -80,7 +80,7 @@ def test_an_operator_scores_an_iteration_and_gets_the_next_one(
     first_heading = trial.get_by_role("heading").inner_text()
 
     page.get_by_role("button", name="Start").click()
-    expect(page.get_by_role("timer")).not_to_have_text("0.0 s / 20 s", timeout=5_000)
+    expect(page.get_by_role("timer")).not_to_have_text("0.0 s / 20 s")
     page.get_by_role("button", name="Stop").click()
     with page.expect_download() as download:
         page.get_by_role("button", name="Download JSON").click()
