@@ -138,9 +138,11 @@ def sqlite_template(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def _sqlite_copy(template: Path, folder: Path) -> str:
-    """A fresh, migrated SQLite database in ``folder``: a copy of the template."""
+    """A fresh, migrated SQLite database in ``folder``: a copy of the template (a test asking
+    for two of them in one folder gets the one database, as when each was migrated in place)."""
     target = folder / "stridelab.db"
-    shutil.copyfile(template, target)
+    if not target.exists():
+        shutil.copyfile(template, target)
     return f"sqlite:///{target}"
 
 
