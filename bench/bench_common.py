@@ -13,6 +13,7 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Any
 
+import httpx
 import psycopg
 from sqlalchemy.engine import make_url
 
@@ -77,6 +78,19 @@ def throwaway_pg_database(database_url: str | None) -> Iterator[str]:
         engine_for(rendered).dispose()
         with psycopg.connect(PG_ADMIN_URL, autocommit=True) as connection:
             connection.execute(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)')
+
+
+def admin_client(base_url: str, admin_token: str, timeout_s: float = 60.0) -> httpx.Client:
+    """A client of the server at ``base_url`` as the admin, once the server answers."""
+    api = httpx.Client(base_url=base_url, headers={"Authorization": f"Bearer {admin_token}"})
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        try:
+            api.get("/api/health")
+            return api
+        except httpx.TransportError:
+            time.sleep(0.1)
+    raise TimeoutError(f"no answer from {base_url} within {timeout_s} s")
 
 
 def tokens(url: str) -> tuple[str, str]:

@@ -18,9 +18,8 @@ from datetime import datetime
 from pathlib import Path
 from typing import Any
 
-import httpx
 import yaml
-from bench_common import tokens
+from bench_common import admin_client, tokens
 
 from backend.db.migrate import upgrade
 from sim_worker.metrics import FitnessWeights
@@ -46,13 +45,7 @@ def through_server(folder: Path, spec: dict[str, Any], n_workers: int) -> dict[s
     )
     base = f"http://127.0.0.1:{PORT}"
     try:
-        api = httpx.Client(base_url=base, headers={"Authorization": f"Bearer {admin_token}"})
-        for _ in range(300):
-            try:
-                api.get("/api/health")
-                break
-            except httpx.TransportError:
-                time.sleep(0.1)
+        api = admin_client(base, admin_token)
         campaign_id = api.post("/api/campaigns", params={"start": "true"}, json=spec).json()["id"]
         workers = [
             subprocess.Popen(

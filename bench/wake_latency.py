@@ -16,14 +16,12 @@ import os
 import statistics
 import subprocess
 import tempfile
-import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-import httpx
-from bench_common import machine, report, throwaway_pg_database, tokens
+from bench_common import admin_client, machine, report, throwaway_pg_database, tokens
 from sqlalchemy import select
 
 from backend.db.migrate import upgrade
@@ -56,13 +54,7 @@ def run_campaign(url: str, iterations: int, folder: Path) -> int:
     quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
     server = subprocess.Popen([str(STRIDELAB), "serve", "--port", str(PORT)], env=env, **quiet)
     try:
-        api = httpx.Client(base_url=base, headers={"Authorization": f"Bearer {admin_token}"})
-        for _ in range(600):
-            try:
-                api.get("/api/health")
-                break
-            except httpx.TransportError:
-                time.sleep(0.1)
+        api = admin_client(base, admin_token)
         spec: dict[str, Any] = {
             "name": "wake-up",
             "algorithm": "pg",
