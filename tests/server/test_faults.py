@@ -1,15 +1,16 @@
 """Faults: a worker SIGKILLed mid-trial, and the server killed and restarted mid-campaign. The
 campaign still finishes, every trial is counted once, and the final parameters equal those of
-an uninterrupted run with the same seed."""
+an uninterrupted run with the same seed. One lab serves the module's tests (``shared_lab``): the
+restart test leaves it running again."""
 
 from __future__ import annotations
 
 import signal
 from collections import Counter
-from pathlib import Path
 from typing import Any
 
 import httpx
+import pytest
 
 from backend.schemas.spec import CampaignSpec
 from backend.services.local_run import LocalRun
@@ -25,9 +26,12 @@ SPEC: dict[str, Any] = {
 }
 
 
-def uninterrupted_final_values(tmp_path: Path) -> dict[str, Any]:
-    """The final parameters and each X^i's re-walked fitness of an uninterrupted local run."""
-    summary = LocalRun(CampaignSpec.model_validate(SPEC), tmp_path, workers=1).run(lambda _: None)
+@pytest.fixture(scope="module")
+def expected(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
+    """The final parameters and each X^i's re-walked fitness of an uninterrupted local run of
+    SPEC (its seed fixes them: one run serves every test and database of the module)."""
+    folder = tmp_path_factory.mktemp("uninterrupted")
+    summary = LocalRun(CampaignSpec.model_validate(SPEC), folder, workers=1).run(lambda _: None)
     assert summary["status"] == "finished"
     walked = [summary["x0_fitness"], *(line["x_fitness"] for line in summary["iterations"])]
     return {"values": summary["final_values"], "x_fitness": walked}
@@ -77,16 +81,15 @@ def check_counted_once_and_final(
     return list(trials)
 
 
-def test_a_worker_killed_mid_trial_loses_nothing(live_lab: Any, tmp_path: Path) -> None:
-    expected = uninterrupted_final_values(tmp_path)
-    with live_lab.client() as api:
+def test_a_worker_killed_mid_trial_loses_nothing(shared_lab: Any, expected: dict[str, Any]) -> None:
+    with shared_lab.client() as api:
         campaign_id = start(api)
-        doomed = live_lab.start_worker()
+        doomed = shared_lab.start_worker()
         wait_for(lambda: experiments(api, campaign_id) >= 2, 60, "two results")
         doomed.send_signal(signal.SIGKILL)  # it holds the lease of the trial it is running
         doomed.wait(timeout=10)
-        live_lab.start_worker()
-        trials = check_counted_once_and_final(api, campaign_id, expected, live_lab.logs())
+        shared_lab.start_worker()
+        trials = check_counted_once_and_final(api, campaign_id, expected, shared_lab.logs())
         attempts = [a for t in trials for a in api.get(f"/api/trials/{t['id']}/attempts").json()]
     expired = [a for a in attempts if a["outcome"] == "expired"]
     # The killed worker held the lease of the walk it was running, and one more if it was still
@@ -96,14 +99,15 @@ def test_a_worker_killed_mid_trial_loses_nothing(live_lab: Any, tmp_path: Path) 
     assert {a["outcome"] for a in attempts} == {"succeeded", "expired"}
 
 
-def test_a_server_restarted_mid_campaign_loses_nothing(live_lab: Any, tmp_path: Path) -> None:
-    expected = uninterrupted_final_values(tmp_path)
-    with live_lab.client() as api:
+def test_a_server_restarted_mid_campaign_loses_nothing(
+    shared_lab: Any, expected: dict[str, Any]
+) -> None:
+    with shared_lab.client() as api:
         campaign_id = start(api)
-        workers = [live_lab.start_worker(), live_lab.start_worker()]
+        workers = [shared_lab.start_worker(), shared_lab.start_worker()]
         wait_for(lambda: experiments(api, campaign_id) >= 3, 60, "three results")
-    live_lab.kill_server()
-    live_lab.start_server()
-    with live_lab.client() as api:
-        check_counted_once_and_final(api, campaign_id, expected, live_lab.logs())
+    shared_lab.kill_server()
+    shared_lab.start_server()
+    with shared_lab.client() as api:
+        check_counted_once_and_final(api, campaign_id, expected, shared_lab.logs())
     assert all(w.poll() is None for w in workers), "a worker died with the server"
