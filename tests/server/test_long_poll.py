@@ -27,7 +27,10 @@ SPEC = {
     "task": SHORT_TASK,
     "rewalks": 0,
 }
-WAIT_S = 10.0  # a claim's wait on the server: its timeout, 100 times the usual wake-up
+# A claim's wait on the server (its timeout): hundreds of times the usual wake-up, and longer
+# than a worker waits for the iteration's last walks (with --exit-when-idle, a worker whose
+# claim waited that long in vain stops).
+WAIT_S = 20.0
 WAIT = timedelta(seconds=WAIT_S)
 
 
