@@ -20,6 +20,11 @@ from typing import Any
 
 import httpx
 
+from backend.db.enums import Role
+from backend.db.migrate import upgrade
+from backend.db.session import session_scope
+from backend.services import auth
+
 REPO = Path(__file__).resolve().parents[2]
 STRIDELAB = str(Path(sys.executable).with_name("stridelab"))
 ADMIN_USER = "admin"
@@ -122,16 +127,21 @@ def _process(args: list[str], env: dict[str, str], log: Path) -> Iterator[subpro
 
 @contextmanager
 def running_lab(var_dir: Path, workers: int = 1) -> Iterator[Lab]:
-    """Migrate, create the admin and a worker token, start the server and ``workers`` workers."""
+    """Migrate, create the admin and a worker token, start the server and ``workers`` workers.
+
+    The migration and the admin are made in this process (two CLI processes fewer to start);
+    the worker token by `stridelab token create --new-worker`, which no other test runs."""
     var_dir.mkdir(parents=True, exist_ok=True)
+    database_url = f"sqlite:///{var_dir / 'lab.db'}"
     env = {
         **os.environ,
-        "STRIDELAB_DATABASE_URL": f"sqlite:///{var_dir / 'lab.db'}",
+        "STRIDELAB_DATABASE_URL": database_url,
         "STRIDELAB_VAR_DIR": str(var_dir),
         "STRIDELAB_EVENTS_POLL_S": "0.2",
     }
-    _cli(env, "migrate")
-    _cli(env, "user", "create", ADMIN_USER, "--role", "admin", "--password", ADMIN_PASSWORD)
+    upgrade(database_url)
+    with session_scope(database_url) as session:
+        auth.create_user(session, ADMIN_USER, Role.admin, ADMIN_PASSWORD)
     token = _cli(env, "token", "create", "--user", "sim-worker", "--new-worker").strip().split()[-1]
     url = f"http://127.0.0.1:{free_port()}"
     port = url.rsplit(":", 1)[1]
