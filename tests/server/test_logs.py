@@ -3,7 +3,6 @@
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 from typing import Any
 from urllib.parse import parse_qs, quote, urlsplit
@@ -119,7 +118,6 @@ def test_stridelab_lab_logs_no_token(settings: Settings, tmp_path: Path) -> None
         wait_healthy(url, lab, log)
         credentials = lab_admin(var)
         issued, _ = exercise(url, credentials["username"], credentials["password"])
-        time.sleep(0.5)
     finally:
-        stop_processes([lab])
+        stop_processes([lab])  # it has exited: all it wrote is in the log
     assert_no_token(log.read_text(), issued)
