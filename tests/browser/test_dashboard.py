@@ -81,7 +81,15 @@ def test_the_example_buttons_load_the_examples(page: Page, lab: Lab) -> None:
         expect(page.locator('input[name="name"]')).to_have_value(spec["name"])
         expect(page.locator('select[name="algorithm"]')).to_have_value(spec["algorithm"])
         expect(page.locator('input[name="n_iter"]')).to_have_value(str(spec["n_iter"]))
-        assert float(page.locator('input[name="T_r"]').input_value()) == spec["T_r"]
+        # the relevance rule, and the fields of that rule only
+        expect(page.locator('select[name="relevance"]')).to_have_value(spec["relevance"])
+        if spec["relevance"] == "fixed":
+            assert float(page.locator('input[name="T_r"]').input_value()) == spec["T_r"]
+            expect(page.locator('input[name="null_quantile"]')).to_have_count(0)
+        else:
+            quantile = page.locator('input[name="null_quantile"]').input_value()
+            assert float(quantile) == spec["null_quantile"]
+            expect(page.locator('input[name="T_r"]')).to_have_count(0)
         for parameter in spec["parameters"]:
             row = page.locator(f'tr[data-parameter="{parameter["name"]}"]')
             expect(row.get_by_role("checkbox")).to_be_checked(checked=parameter["learned"])

@@ -83,8 +83,8 @@ def shot(page: Page, name: str) -> None:
 
 def test_the_operator_page_goes_step_by_step(lab: Lab, tablet: Page) -> None:
     page = tablet
-    # Two iterations of p = 2 trials of a 1 s walk.
-    made = prepare(lab, task={"kind": "line", "duration_s": 1})
+    # Two iterations of p = 2 trials of a 2 s walk (a walk is at least the stand and the ramp).
+    made = prepare(lab, task={"kind": "line", "duration_s": 2})
     robot, campaign = made["robot"], made["campaign"]
     log_in(page, lab, made["user"]["username"], OPERATOR_PASSWORD)
     page.get_by_role("link", name=robot["name"]).click()
@@ -100,11 +100,11 @@ def test_the_operator_page_goes_step_by_step(lab: Lab, tablet: Page) -> None:
     shot(page, "first")
     first = trial_on(page)
 
-    # Step 2: the timer says when the walk's 1 s is over.
+    # Step 2: the timer says when the walk's 2 s are over.
     walk = page.get_by_role("region", name="Step 2: walk")
     walk.get_by_role("button", name="Start").click()
     expect(walk.get_by_label("Timer")).to_have_attribute("data-state", "over")
-    expect(walk.get_by_role("alert")).to_contain_text("Time is up: 1 s")
+    expect(walk.get_by_role("alert")).to_contain_text("Time is up: 2 s")
     walk.get_by_role("button", name="Stop").click()
     expect(walk.get_by_label("Timer")).to_have_attribute("data-state", "stopped")
     expect(walk.get_by_role("alert")).to_have_count(0)

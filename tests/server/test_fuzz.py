@@ -39,6 +39,9 @@ st_checks.load_all_checks()
 # may break one, and is a 422 located at its field (docs/server.md, Errors).
 CROSS_FIELD_RULES = {
     "POST /api/campaigns": "a task's fields by its kind, lower < upper, bounds in the gait box",
+    "POST /api/campaigns/estimate": "the same as POST /api/campaigns (it sizes such a spec)",
+    "PATCH /api/campaigns/{campaign_id}": "study_id names a study that exists",
+    "POST /api/auth/password": "current_password is the caller's password (the stored hash)",
     "POST /api/robots/{robot_id}/handoff": "the learned and split names of the source's run",
     "POST /api/robots/{robot_id}/handoff/preview": "the same as the hand-off",
     "GET /api/playback/compare.viser": "the trial ids distinct",

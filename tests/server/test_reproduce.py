@@ -22,7 +22,7 @@ def test_reproduce_runs_the_study_and_writes_the_report(tmp_path: Path) -> None:
     url = f"sqlite:///{tmp_path / 'lab.db'}"
     report = tmp_path / "docs" / "reproduction.md"
     report.parent.mkdir()
-    command = ["reproduce", "--sessions", "2", "--iterations", "2", "--duration", "1"]
+    command = ["reproduce", "--sessions", "2", "--iterations", "2", "--duration", "1.5"]
     done = subprocess.run(
         [str(STRIDELAB), *command, "--workers", "2", "--out", str(report)],
         env={**os.environ, "STRIDELAB_DATABASE_URL": url},

@@ -29,6 +29,7 @@ WORKERS = frozenset({"worker", "admin"})
 
 RULES: dict[str, frozenset[str]] = {
     "GET /api/health": ANYONE,
+    "GET /api/health/ready": ANYONE,
     "POST /api/auth/login": ANYONE,
     "GET /api/auth/me": USERS,
     "POST /api/auth/logout": USERS,  # a log-in session's (an API token: 409)
