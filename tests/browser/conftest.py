@@ -11,12 +11,9 @@ from pathlib import Path
 import pytest
 from playwright.sync_api import Browser, Page, expect, sync_playwright
 
-from .lab import CHROMIUM_ARGS, Lab, chromium_path, running_lab
+from .lab import CHROMIUM_ARGS, PAGE_DEADLINE_MS, Lab, chromium_path, running_lab
 
-# How long an expect() waits for the page to show what it asserts (Playwright's default is 5 s):
-# a deadline for a busy machine, never a bound the test measures (tests and actions set their own).
-EXPECT_TIMEOUT_MS = 30_000
-expect.set_options(timeout=EXPECT_TIMEOUT_MS)
+expect.set_options(timeout=PAGE_DEADLINE_MS)  # Playwright's default is 5 s
 
 
 @pytest.fixture(scope="module")
@@ -40,7 +37,7 @@ def browser_page(browser: Browser) -> Iterator[Page]:
     """A page in a fresh browser context (no session)."""
     context = browser.new_context(viewport={"width": 1400, "height": 900}, accept_downloads=True)
     page = context.new_page()
-    page.set_default_timeout(20_000)
+    page.set_default_timeout(PAGE_DEADLINE_MS)
     yield page
     context.close()
 

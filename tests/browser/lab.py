@@ -26,6 +26,10 @@ from backend.db.session import session_scope
 from backend.services import auth
 
 REPO = Path(__file__).resolve().parents[2]
+# How long a page action (a click, a fill) or an expect() waits for the page to be ready or to show
+# what it asserts: a deadline for a state that never comes on a busy machine (a 20 s click timed
+# out beside a loaded CI host), never a bound that a test measures.
+PAGE_DEADLINE_MS = 60_000
 STRIDELAB = str(Path(sys.executable).with_name("stridelab"))
 ADMIN_USER = "admin"
 ADMIN_PASSWORD = "browser-test-password"

@@ -8,7 +8,7 @@ import pytest
 from playwright.sync_api import Browser, Page, expect
 
 from .conftest import log_in
-from .lab import Lab
+from .lab import PAGE_DEADLINE_MS, Lab
 
 pytestmark = pytest.mark.browser
 
@@ -30,7 +30,7 @@ def test_change_password_log_out_and_reset(browser: Browser, page: Page, lab: La
 
     context = browser.new_context(viewport={"width": 1024, "height": 768})
     carol = context.new_page()
-    carol.set_default_timeout(20_000)
+    carol.set_default_timeout(PAGE_DEADLINE_MS)
     log_in(carol, lab, "carol", "carol-first")
     carol.get_by_role("link", name="carol").click()
     form = carol.get_by_role("form", name="Change your password")

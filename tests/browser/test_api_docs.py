@@ -26,7 +26,7 @@ def test_the_api_docs_render_from_the_labs_own_files(
         page.on("console", lambda message: console.append(message.text))
         page.on("request", lambda request: requested.append(request.url))
         page.goto(f"{url}/api/docs")
-        page.locator(".opblock").first.wait_for(timeout=30_000)
+        page.locator(".opblock").first.wait_for()
         operations = page.locator(".opblock").count()
         context.close()
     assert operations >= 40, operations  # every operation of the schema is listed

@@ -159,7 +159,7 @@ def test_a_pg_campaign_runs_live_and_exports(page: Page, lab: Lab) -> None:
     expect(frame).to_have_attribute("sandbox", "allow-scripts")  # its own renderer process
     expect(
         page.frame_locator('[data-testid="playback-frame"]').locator("canvas").first
-    ).to_be_attached(timeout=30_000)
+    ).to_be_attached()
 
     # CSV export: one row per trial of the campaign, as the API lists them.
     page.get_by_role("link", name=re.compile("tiny PG from the browser")).click()

@@ -159,7 +159,7 @@ def test_the_campaign_page_applies_trial_events_without_refetching(
     expect(page.locator(".page-head [data-live]")).to_have_attribute("data-live", "offline")
     missed = walker.walk_in_process(server.database_url, 0.625)
     server.start()
-    expect(table.locator(f'tr[data-trial-id="{missed}"]')).to_contain_text("0.625", timeout=30_000)
+    expect(table.locator(f'tr[data-trial-id="{missed}"]')).to_contain_text("0.625")
     streams = [r for r in reads if urlparse(r.url).path.endswith("/events")]
     assert len(streams) >= 2 and all(r.headers.get("last-event-id") for r in streams)
     # Each list was read whole once, when it first showed (the charts appear with iteration 1);

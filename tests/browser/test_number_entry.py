@@ -14,7 +14,7 @@ import pytest
 from playwright.sync_api import Browser, Page, expect
 
 from .conftest import log_in
-from .lab import Lab
+from .lab import PAGE_DEADLINE_MS, Lab
 from .operators import OPERATOR_PASSWORD, admin_api, finished_simulated_campaign, prepare
 
 pytestmark = pytest.mark.browser
@@ -27,7 +27,7 @@ def localised(request: pytest.FixtureRequest, browser: Browser) -> Iterator[Page
     """A page in the locale's browser context (not yet logged in)."""
     context = browser.new_context(locale=request.param, viewport={"width": 1280, "height": 900})
     page = context.new_page()
-    page.set_default_timeout(20_000)
+    page.set_default_timeout(PAGE_DEADLINE_MS)
     yield page
     context.close()
 

@@ -14,7 +14,7 @@ import pytest
 from playwright.sync_api import Browser, ConsoleMessage, Page, ViewportSize, expect
 
 from .conftest import log_in
-from .lab import Lab
+from .lab import PAGE_DEADLINE_MS, Lab
 from .operators import OPERATOR_PASSWORD, admin_api, prepare
 
 pytestmark = pytest.mark.browser
@@ -28,7 +28,7 @@ COMMANDED_LABEL = "Commanded gait (kinematic preview, no physics)"
 def tablet(browser: Browser) -> Iterator[Page]:
     context = browser.new_context(viewport=TABLET, accept_downloads=True, has_touch=True)
     page = context.new_page()
-    page.set_default_timeout(20_000)
+    page.set_default_timeout(PAGE_DEADLINE_MS)
     yield page
     context.close()
 
@@ -97,7 +97,7 @@ def commanded_preview_loads(page: Page, open_page: Callable[[], None]) -> None:
     preview = page.get_by_role("region", name=COMMANDED_LABEL)
     expect(preview.get_by_role("heading", name=COMMANDED_LABEL)).to_be_visible()
     frame = preview.get_by_test_id("commanded-frame").content_frame
-    frame.locator("canvas").first.wait_for(timeout=30_000)
+    frame.locator("canvas").first.wait_for()
     deadline = time.monotonic() + 30
     while not any("File loaded" in text for text in loaded) and time.monotonic() < deadline:
         page.wait_for_timeout(250)
@@ -111,7 +111,7 @@ def test_a_phone_sized_operator_form_previews_the_commanded_gait(
     made = prepare(lab)
     context = browser.new_context(viewport=PHONE, has_touch=True)
     page = context.new_page()
-    page.set_default_timeout(20_000)
+    page.set_default_timeout(PAGE_DEADLINE_MS)
     log_in(page, lab, made["user"]["username"], OPERATOR_PASSWORD)
     topbar = page.locator(".topbar")
     sizes = topbar.evaluate("bar => [bar.scrollWidth, bar.clientWidth, bar.offsetHeight]")

@@ -14,7 +14,7 @@ import pytest
 from playwright.sync_api import Browser, Locator, Page, ViewportSize, expect
 
 from .conftest import log_in
-from .lab import Lab
+from .lab import PAGE_DEADLINE_MS, Lab
 from .operators import OPERATOR_PASSWORD, admin_api, prepare, start_real_campaign
 
 pytestmark = pytest.mark.browser
@@ -30,7 +30,7 @@ def tablet(request: pytest.FixtureRequest, browser: Browser) -> Iterator[Page]:
     viewport, locale = VIEWPORTS[request.param]
     context = browser.new_context(viewport=viewport, locale=locale, has_touch=True)
     page = context.new_page()
-    page.set_default_timeout(20_000)
+    page.set_default_timeout(PAGE_DEADLINE_MS)
     yield page
     context.close()
 

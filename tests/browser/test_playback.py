@@ -13,7 +13,7 @@ from PIL import Image
 from playwright.sync_api import FloatRect, Page, expect, sync_playwright
 
 from .conftest import log_in
-from .lab import CHROMIUM_ARGS, Lab, chromium_path, succeeded_trial
+from .lab import CHROMIUM_ARGS, PAGE_DEADLINE_MS, Lab, chromium_path, succeeded_trial
 
 # alone: beside other tests, viser's WebGL page (rendered on the CPU) took minutes to settle
 pytestmark = [pytest.mark.browser, pytest.mark.alone]
@@ -39,7 +39,7 @@ def webgl_page(lab: Lab) -> Iterator[Page]:
         browser = playwright.chromium.launch(executable_path=chromium_path(), args=WEBGL_ARGS)
         try:
             page = browser.new_page(viewport={"width": 1400, "height": 1000})
-            page.set_default_timeout(30_000)
+            page.set_default_timeout(PAGE_DEADLINE_MS)
             log_in(page, lab)
             yield page
         finally:
@@ -74,7 +74,7 @@ def test_trial_page_plays_the_walk_in_viser(lab: Lab, webgl_page: Page) -> None:
     page.on("request", lambda request: files.append(request.url))
     page.goto(f"{lab.url}/trials/{trial_id}")
     frame_element = page.get_by_test_id("playback-frame")
-    frame_element.wait_for(timeout=30_000)
+    frame_element.wait_for()
     # viser's client fetches the file with a one-file token from /api/playback/links, never
     # the session token the dashboard holds.
     expect(frame_element).to_have_attribute(

@@ -14,7 +14,7 @@ import pytest
 from playwright.sync_api import Browser, Page, ViewportSize, expect
 
 from .conftest import log_in
-from .lab import Lab
+from .lab import PAGE_DEADLINE_MS, Lab
 from .operators import admin_api, finished_simulated_campaign
 
 pytestmark = pytest.mark.browser
@@ -26,7 +26,7 @@ PASSWORD = "operator-password-1"
 def context_page(browser: Browser, locale: str, viewport: ViewportSize) -> Iterator[Page]:
     context = browser.new_context(locale=locale, viewport=viewport, has_touch=True)
     page = context.new_page()
-    page.set_default_timeout(20_000)
+    page.set_default_timeout(PAGE_DEADLINE_MS)
     yield page
     context.close()
 
@@ -253,7 +253,7 @@ def test_the_campaign_list_fits_a_tablet_and_filters(lab: Lab, browser: Browser)
             api.post("/api/campaigns", json=body).raise_for_status()
     context = browser.new_context(viewport=TABLET)
     page = context.new_page()
-    page.set_default_timeout(20_000)
+    page.set_default_timeout(PAGE_DEADLINE_MS)
     log_in(page, lab)
     table = page.get_by_test_id("campaign-table")
     expect(table).to_contain_text(f"PGPR list {suffix}")
