@@ -30,6 +30,9 @@ SESSION_SEEDS = (2009, 2010, 2011, 2012, 2013)  # the 5 sessions of 6.1.1, PG an
 # 6.1.2's four initial sets, good and bad (sim_worker/parameter_sets.py), and each tree's seed
 SPLIT_STARTS = ("search-reference", "0X", "bad-short-steps", "bad-no-sway")
 SPLIT_SEED = 2009
+# PG scored by docs/fitness.md's robot-safe instead of the paper's F: the same sessions' settings
+# and seeds (decided before the run: every 6.1.1 session seed, not a subset)
+ROBOT_SAFE = "6.1.1 PG robot-safe"
 # line 15's rules under test, each at the examples' level (docs/engine.md, fixed before the runs)
 RULES: tuple[RelevanceRule, ...] = RELEVANCE_RULES
 USER = "reproduce"
@@ -53,9 +56,9 @@ def example(name: str) -> dict[str, Any]:
 
 
 def plan(sessions: int, iterations: int | None, duration_s: float | None) -> list[Planned]:
-    """6.1.1: ``sessions`` PG sessions from 0X and as many PGPR sessions under each rule; 6.1.2:
-    split mode from the four sets under each rule. Same seeds throughout, so PG and each PGPR
-    session draw the same policies until the first freeze."""
+    """6.1.1: ``sessions`` PG sessions from 0X, as many PG sessions scored by robot-safe and as
+    many PGPR sessions under each rule; 6.1.2: split mode from the four sets under each rule. Same
+    seeds throughout, so PG and each PGPR session draw the same policies until the first freeze."""
 
     def spec(base: dict[str, Any], **fields: Any) -> CampaignSpec:
         data = {**base, **fields}
@@ -70,6 +73,15 @@ def plan(sessions: int, iterations: int | None, duration_s: float | None) -> lis
     seeds = SESSION_SEEDS[:sessions]
     planned = [
         Planned("6.1.1 PG", str(seed), spec(pg, name=f"6.1.1 PG session {seed}", seed=seed))
+        for seed in seeds
+    ]
+    safe = {**pg["weights"], "fitness": "robot-safe"}
+    planned += [
+        Planned(
+            ROBOT_SAFE,
+            str(seed),
+            spec(pg, name=f"6.1.1 PG (robot-safe) session {seed}", seed=seed, weights=safe),
+        )
         for seed in seeds
     ]
     for rule in RULES:
@@ -126,8 +138,8 @@ def run(
         study = studies.create(
             session,
             f"Paper section 6.1 reproduction, {date.today().isoformat()}",
-            "stridelab reproduce: 6.1.1 (PG and PGPR sessions from 0X) and 6.1.2 (split mode), "
-            f"PGPR under each relevance rule ({', '.join(RULES)}).",
+            "stridelab reproduce: 6.1.1 (PG, PG scored by robot-safe and PGPR sessions from 0X) "
+            f"and 6.1.2 (split mode), PGPR under each relevance rule ({', '.join(RULES)}).",
             owner,
         )
         ids: dict[str, list[tuple[str, int]]] = {}
