@@ -29,12 +29,13 @@ from collections.abc import Callable, Iterable
 from concurrent.futures import ProcessPoolExecutor
 from functools import cache
 from pathlib import Path
-from statistics import fmean, pstdev
+from statistics import fmean
 from typing import Any
 
 import mujoco
 import numpy as np
 
+from sim_worker.batch import spread
 from sim_worker.diagnostics import walk_diagnostics
 from sim_worker.gait import GAIT_PARAMETERS, T_TOT_S, resolve_parameters
 from sim_worker.model import load_model
@@ -137,11 +138,6 @@ def perturbed(
             np.clip(params[p.name] + rng.uniform(-0.05, 0.05) * size, p.lower, p.upper)
         )
     return moved
-
-
-def spread(values: Iterable[float]) -> float:
-    data = list(values)
-    return pstdev(data) / abs(fmean(data)) if data and fmean(data) else float("nan")
 
 
 def summary(rows: list[dict[str, Any]], task: Task) -> dict[str, Any]:

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -51,6 +52,10 @@ class GaitParameter:
         """What limits the box (BOX_SOURCES)."""
         return BOX_SOURCES[self.name]
 
+    def bound_kind(self, edge: Literal["lower", "upper"]) -> BoundKind:
+        """What kind of limit sets that edge of the box (BOUND_KINDS)."""
+        return BOUND_KINDS[self.name][edge == "upper"]
+
 
 # The stance leg's reach: the straight leg (ThighLength + TibiaLength, kinematics.MAX_REACH_M).
 # [NQ] NAOqi's walk (move config, doc.aldebaran.com/2-1/naoqi/motion/control-walk.html; the same
@@ -68,6 +73,24 @@ BOX_SOURCES: dict[str, str] = {
     "Y_ds": "ours: below Y_ss's bound (the sway peaks in single support)",
     "K_R": "ours, well inside [DS] HipRoll's range (-0.379..0.790 rad)",
     "K_S": "[DS] ShoulderPitch range: pi/2 + K_S <= 2.0857 rad",
+}
+# The kind of limit at each edge (lower, upper), as BOX_SOURCES and docs/gait.md give it:
+# "NAOqi walk limit" [NQ], "datasheet" [DS], "kinematics" (the leg's reach), "definition" (0: none
+# of the motion) or "ours" (no physical limit sets the edge: a search that ends there is stopped
+# by our box, not by the robot).
+BoundKind = Literal["NAOqi walk limit", "datasheet", "kinematics", "definition", "ours"]
+BOUND_KINDS: dict[str, tuple[BoundKind, BoundKind]] = {
+    "ss_ratio": ("ours", "ours"),
+    "X_tot": ("definition", "NAOqi walk limit"),
+    "X_sw0": ("ours", "ours"),
+    "X_ds": ("definition", "ours"),
+    "Z_st": ("ours", "kinematics"),
+    "Z_sw": ("NAOqi walk limit", "NAOqi walk limit"),
+    "Y_ft": ("datasheet", "NAOqi walk limit"),
+    "Y_ss": ("definition", "ours"),
+    "Y_ds": ("definition", "ours"),
+    "K_R": ("definition", "ours"),
+    "K_S": ("definition", "datasheet"),
 }
 GAIT_PARAMETERS: tuple[GaitParameter, ...] = (
     GaitParameter("ss_ratio", "1", 0.35, 0.90, 0.60, "single-support share of a step (ss%)"),

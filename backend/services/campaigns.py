@@ -57,10 +57,11 @@ def trial_seed(
     run_key: int,
     iteration: int,
     index: int,
-    purpose: TrialPurpose = TrialPurpose.policy,
+    purpose: TrialPurpose | str = TrialPurpose.policy,
 ) -> int:
     """The simulation seed of a policy (or of a re-walk of X^i, from a stream of its own that
-    the learner never sees): the same for every attempt and every proposal."""
+    the learner never sees; or of another named stream, such as the reproduction report's own
+    walks): the same for every attempt and every proposal."""
     prefix = "" if purpose == TrialPurpose.policy else f"{purpose}/"
     text = f"{prefix}{campaign_seed}/{run_key}/{iteration}/{index}".encode()
     return int.from_bytes(hashlib.blake2b(text, digest_size=8).digest(), "big") >> 33

@@ -3,7 +3,7 @@ campaigns in the database, side by side with the paper's numbers (section 6.1)."
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from statistics import fmean, pstdev
@@ -16,8 +16,12 @@ import matplotlib.pyplot as plt
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
-from backend.db.models import Campaign, Iteration, Run
-from backend.services.reproduce import RULES, Reproduction, group_of
+from backend.db.enums import TrialPurpose
+from backend.db.models import Campaign, Iteration, Run, Trial
+from backend.schemas.spec import BOUND_TOLERANCE, CampaignSpec, gait_parameter
+from backend.services.reproduce import ROBOT_SAFE, RULES, Reproduction, group_of
+from backend.services.reproduction_walks import REAL_SEEDS, SessionWalks, walk_sessions
+from backend.services.reproduction_walks import Session as Walked
 
 LEARNED = ("Z_st", "Y_ds", "Y_ss", "Z_sw", "X_tot", "X_sw0", "X_ds", "K_R")  # Table 1's order
 PAPER_TABLE1_SD_PCT = (1.8, 3.6, 3.3, 55.9, 3.8, 5.3, 7.9, 18.8, 2.45)
@@ -75,6 +79,20 @@ class CampaignData:
     label: str
     experiments: int
     runs: dict[int, RunData]
+    spec: CampaignSpec
+    final_drive_cost: float | None = None  # robot-safe's C, mean over the root's last re-walks
+
+    def walked(self) -> Walked:
+        """What the report's own walks need of this session (reproduction_walks.Session)."""
+        root = self.root
+        return Walked(
+            self.label, self.spec, self.spec.seed, max(root.curve), root.final_values,
+            root.curve[0][0], root.final,
+        )  # fmt: skip
+
+    def on_bound(self) -> Mapping[str, str]:
+        """The root's learned parameters that ended on an edge of their box (spec.on_bound)."""
+        return self.spec.on_bound(self.root.final_values)
 
     @property
     def root(self) -> RunData:
@@ -129,7 +147,22 @@ def load(session: Session, campaign_id: int, label: str) -> CampaignData:
             parent = runs[run.parent]
             if run.forked_at in parent.curve:
                 run.curve.setdefault(run.forked_at, parent.curve[run.forked_at])
-    return CampaignData(campaign_id, label, campaign.experiments, runs)
+    data = CampaignData(
+        campaign_id, label, campaign.experiments, runs, CampaignSpec.model_validate(campaign.spec)
+    )
+    root, last = data.root, max(data.root.curve)
+    costs = session.scalars(
+        select(Trial.metrics).where(
+            Trial.campaign_id == campaign_id,
+            Trial.purpose == TrialPurpose.rewalk,
+            Trial.run_key == root.key,
+            Trial.iteration == last,
+            Trial.counted.is_(True),
+        )
+    ).all()
+    drive = [m["drive_cost"] for m in costs if m and m.get("drive_cost") is not None]
+    data.final_drive_cost = fmean(drive) if drive else None
+    return data
 
 
 def _mean_sd(values: Sequence[float]) -> str:
@@ -210,8 +243,171 @@ def _span(values: Sequence[float], unit: str = "") -> str:
     return f"{low:.0f}{unit}" if low == high else f"{low:.0f} to {high:.0f}{unit}"
 
 
+def _share(value: float) -> str:
+    return "n/a (no rise)" if value != value else f"{100 * value:.0f} %"
+
+
+def _sessions_of(labels: Sequence[str], total: int) -> str:
+    return f"{len(labels)} of {total} sessions ({', '.join(labels)})"
+
+
+def bound_findings(sessions: list[CampaignData]) -> list[str]:
+    """One line per learned parameter that ended on an edge of its box in some session: in how
+    many, the edge's value and the kind of limit that sets it (sim_worker/gait.py BOUND_KINDS)."""
+    ended: dict[tuple[str, str], list[str]] = {}
+    for c in sessions:
+        for name, edge in c.on_bound().items():
+            ended.setdefault((name, edge), []).append(c.label)
+    if not ended:
+        return [
+            f"- No learned parameter ended on a bound of its box (within {BOUND_TOLERANCE:.1%} of "
+            f"the box) in any of the {len(sessions)} sessions."
+        ]
+    boxes = {p.name: p for p in sessions[0].spec.engine_spec().parameters}
+    lines = []
+    for (name, edge), labels in sorted(ended.items(), key=lambda item: (-len(item[1]), item[0])):
+        box, table = boxes[name], gait_parameter(name)
+        kind = table.bound_kind("upper" if edge == "upper" else "lower") if table else "ours"
+        value = box.upper if edge == "upper" else box.lower
+        stopped = "our box, not the robot, stopped it" if kind == "ours" else "a sourced limit"
+        lines.append(
+            f"- {name} ended on its {edge} bound ({value:g}; what sets it: {kind}, {stopped}) in "
+            f"{_sessions_of(labels, len(sessions))}."
+        )
+    return lines
+
+
+def _section_learned(
+    title: str, sessions: list[CampaignData], walks: list[SessionWalks]
+) -> list[str]:
+    """On-bound parameters, the single most-moved parameter's share of the rise, and the learned
+    sets at `real` noise (backend/services/reproduction_walks.py)."""
+    rewalks = sessions[0].spec.rewalk_count
+    lines = [
+        "",
+        f"**What {title} learned.** Learned parameters that ended on a bound of their box (within "
+        f"{BOUND_TOLERANCE:.1%} of the box, as the campaign page marks them), with what sets that "
+        "bound (docs/gait.md):",
+        "",
+        *bound_findings(sessions),
+        "",
+        "The single most-moved parameter (|X^N - X^0| as a share of its box) alone: X^0 with only "
+        f"that parameter at the session's learned value, re-walked on X^0's own {rewalks} held-out "
+        "re-walk seeds; its share of the rise = (F_single - F(X^0)) / (F(X^N) - F(X^0)).",
+        "",
+        "| session | most-moved parameter (moved, of its box) | F(X^0) | F_single | F(X^N) "
+        "| share of the rise |",
+        "|---|---|---|---|---|---|",
+    ]
+    for c, w in zip(sessions, walks, strict=True):
+        lines.append(
+            f"| {c.label} | {w.moved} ({100 * w.moved_share_of_box:.0f} %) "
+            f"| {c.root.curve[0][0]:.3f} | {w.f_single:.3f} | {c.root.final:.3f} "
+            f"| {_share(w.share)} |"
+        )
+    shares = [w.share for w in walks if w.share == w.share]
+    by_name: dict[str, list[str]] = {}
+    for c, w in zip(sessions, walks, strict=True):
+        by_name.setdefault(w.moved, []).append(c.label)
+    moved = "; ".join(
+        f"{j} in {_sessions_of(labels, len(sessions))}" for j, labels in by_name.items()
+    )
+    lines += [
+        "",
+        f"The most-moved parameter was {moved}. Alone it explains "
+        + (
+            f"{_share(fmean(shares))} of the rise on average (sessions: "
+            f"{_share(min(shares))} to {_share(max(shares))})."
+            if shares
+            else "nothing measurable: no session rose."
+        ),
+        "",
+        f"At `real` noise (docs/fitness.md), {REAL_SEEDS} walks of each session's learned set X^N "
+        "and of X^0 on the same seeds (derived from the session seed):",
+        "",
+        "| session | X^N: falls | X^N: mean F | X^N: sd / mean F | X^0: falls | X^0: mean F "
+        "| X^0: sd / mean F |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for c, w in zip(sessions, walks, strict=True):
+        a, b = w.learned_real, w.x0_real
+        lines.append(
+            f"| {c.label} | {a.falls} of {a.walks} | {a.mean_f:.3f} | {100 * a.spread:.1f} % "
+            f"| {b.falls} of {b.walks} | {b.mean_f:.3f} | {100 * b.spread:.1f} % |"
+        )
+    walked = sum(w.learned_real.walks for w in walks)
+    fell = [c.label for c, w in zip(sessions, walks, strict=True) if w.learned_real.falls]
+    where = _sessions_of(fell, len(sessions)) if fell else "no session"
+    lines += [
+        "",
+        f"At `real` noise the learned sets fell in {sum(w.learned_real.falls for w in walks)} of "
+        f"{walked} walks (a fall in {where}), X^0 in {sum(w.x0_real.falls for w in walks)} of "
+        f"{walked}; the spread of F (sd / mean) was "
+        f"{100 * fmean(w.learned_real.spread for w in walks):.1f} % for the learned sets and "
+        f"{100 * fmean(w.x0_real.spread for w in walks):.1f} % for X^0 (means over the sessions).",
+    ]
+    return lines
+
+
+def _section_robot_safe(
+    pg: list[CampaignData],
+    pg_walks: list[SessionWalks],
+    safe: list[CampaignData],
+    safe_walks: list[SessionWalks],
+) -> list[str]:
+    """PG scored by robot-safe beside PG scored by the paper's F, session by session."""
+    by_seed = {c.label: (c, w) for c, w in zip(pg, pg_walks, strict=True)}
+    lines = [
+        "",
+        "## PG scored by robot-safe, beside the paper's fitness",
+        "",
+        "The same sessions' settings and seeds as 6.1.1's PG, with `weights.fitness: robot-safe` "
+        "(docs/fitness.md: a fall scores 0; the drive and foot cost C is subtracted). Each "
+        "learned set X^N is also walked under the other fitness on X^N's own re-walk seeds, so "
+        "both studies' sets are compared under both; falls at `real` noise as above.",
+        "",
+        "| session | robot-safe F: X^0 -> X^N re-walked | C of X^N | X^N's paper F: robot-safe's "
+        "set, PG's set | X^N's robot-safe F (C): PG's set | falls at `real`: robot-safe's set, "
+        "PG's set | X_tot: robot-safe's, PG's |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for c, w in zip(safe, safe_walks, strict=True):
+        p, pw = by_seed[c.label]
+        cost = "-" if c.final_drive_cost is None else f"{c.final_drive_cost:.3f}"
+        pcost = pw.learned_other_drive_cost
+        lines.append(
+            f"| {c.label} | {c.root.curve[0][0]:.3f} -> {c.root.final:.3f} | {cost} "
+            f"| {w.learned_other_f:.3f}, {p.root.final:.3f} "
+            f"| {pw.learned_other_f:.3f} ({'-' if pcost is None else f'{pcost:.3f}'}) "
+            f"| {w.learned_real.falls} of {w.learned_real.walks}, {pw.learned_real.falls} of "
+            f"{pw.learned_real.walks} | {c.root.final_values.get('X_tot', float('nan')):.4f}, "
+            f"{p.root.final_values.get('X_tot', float('nan')):.4f} |"
+        )
+    paired = [(c, w, *by_seed[c.label]) for c, w in zip(safe, safe_walks, strict=True)]
+    gain = fmean(c.root.final for c in safe) / fmean(c.root.curve[0][0] for c in safe)
+    paper_gap = fmean(_pct(w.learned_other_f, p.root.final) for _, w, p, _ in paired)
+    safe_gap = fmean(_pct(c.root.final, pw.learned_other_f) for c, _, _, pw in paired)
+    lines += [
+        "",
+        f"- Under robot-safe, PG raised the re-walked F by a factor {gain:.2f} "
+        f"({_mean_sd([c.root.curve[0][0] for c in safe])} -> "
+        f"{_mean_sd([c.root.final for c in safe])}).",
+        f"- Scored by the paper's F, robot-safe's learned sets reached {paper_gap:+.1f} % of PG's "
+        f"(mean over the sessions); scored by robot-safe, they reached {safe_gap:+.1f} % against "
+        "PG's learned sets.",
+        f"- At `real` noise robot-safe's learned sets fell in "
+        f"{sum(w.learned_real.falls for w in safe_walks)} of "
+        f"{sum(w.learned_real.walks for w in safe_walks)} walks, PG's in "
+        f"{sum(w.learned_real.falls for w in pg_walks)} of "
+        f"{sum(w.learned_real.walks for w in pg_walks)}.",
+        *_section_learned("robot-safe's PG", safe, safe_walks),
+    ]
+    return lines
+
+
 def _section_611(
     pg: list[CampaignData],
+    pg_walks: list[SessionWalks],
     pgpr: dict[str, list[CampaignData]],
     settings: dict[str, Any],
     figures: str,
@@ -252,6 +448,7 @@ def _section_611(
     pct = [100 * pstdev(v) / abs(fmean(v)) for v in columns]
     lines.append("| sd % | " + " | ".join(f"{p:.1f} %" for p in pct) + " |")
     lines.append("| paper sd % | " + " | ".join(f"{p} %" for p in PAPER_TABLE1_SD_PCT) + " |")
+    lines += _section_learned("PG", pg, pg_walks)
     by_seed = {c.label: c for c in pg}
     for rule, sessions in pgpr.items():
         lines += [
@@ -383,10 +580,11 @@ def _against_paper(
             f"the deepest run's best re-walked F was above PG's in {beat} of "
             f"{sum(d > 0 for d in depth)} trees that split."
         )
+    f_0x = fmean(c.root.curve[0][0] for c in pg)
     lines += [
-        f"- The fitness scale differs: here F of 0X is {fmean(c.root.curve[0][0] for c in pg):.2f} "
-        "against the paper's 1.55 (docs/fitness.md); the `fixed` rule's T_r is in these units, "
-        "the `null-quantile` rule's threshold in none.",
+        f"- F of 0X re-walked is {f_0x:.2f} here, the paper's first F 1.55 ({f_0x / 1.55:.2f} "
+        "times; docs/fitness.md); the `fixed` rule's T_r is in these units, the `null-quantile` "
+        "rule's threshold in none.",
         "- The robot is this project's MuJoCo NAO (docs/nao-model.md), not Webots' official "
         "model; what the paper left open is listed in docs/gait.md and docs/fitness.md.",
         "- The re-walked F of X^i measures the learned set itself on seeds the learner never "
@@ -408,7 +606,9 @@ def write(
         group: [load(session, cid, label) for label, cid in members]
         for group, members in reproduction.campaign_ids.items()
     }
-    pg = groups["6.1.1 PG"]
+    pg, safe = groups["6.1.1 PG"], groups[ROBOT_SAFE]
+    walks = walk_sessions([c.walked() for c in (*pg, *safe)], settings["cpus"])
+    pg_walks, safe_walks = walks[: len(pg)], walks[len(pg) :]
     pgpr: dict[str, list[CampaignData]] = {r: groups[group_of("6.1.1 PGPR", r)] for r in RULES}
     trees: dict[str, list[CampaignData]] = {r: groups[group_of("6.1.2", r)] for r in RULES}
     figures = out.parent / out.stem
@@ -430,9 +630,14 @@ def write(
         f"{settings['T_r']:g}, `null-quantile` at the {settings['null_quantile']:g} quantile of "
         f"a {settings['null_draws']}-draw permutation null; the guards beyond Fig. 5 off.",
         f"X^i re-walked on {settings['rewalks']} held-out seeds after every iteration (noise "
-        f"`{settings['noise']}`). Sessions: seeds {', '.join(c.label for c in pg)}.",
+        f"`{settings['noise']}`). Sessions: seeds {', '.join(c.label for c in pg)}; PG also with "
+        "`weights.fitness: robot-safe` on the same seeds. The report's own walks (the single "
+        f"parameter, {REAL_SEEDS} walks at `real` noise, each set under the other fitness) run "
+        "in-process through sim_worker's run_trial on seeds derived from each session's seed "
+        "(backend/services/reproduction_walks.py), so they repeat on a rerun.",
         "",
-        *_section_611(pg, pgpr, settings, figures.name),
+        *_section_611(pg, pg_walks, pgpr, settings, figures.name),
+        *_section_robot_safe(pg, pg_walks, safe, safe_walks),
         *_section_612(trees, figures.name),
         *_against_paper(pg, pgpr, trees),
     ]
