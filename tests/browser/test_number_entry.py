@@ -35,7 +35,7 @@ def localised(request: pytest.FixtureRequest, browser: Browser) -> Iterator[Page
 @pytest.fixture(scope="module")
 def robot(lab: Lab) -> str:
     with admin_api(lab) as api:
-        name = f"Nao-num-{secrets.token_hex(2)}"
+        name = f"Nao-num-{secrets.token_hex(4)}"
         api.post("/api/robots", json={"name": name}).raise_for_status()
     return name
 

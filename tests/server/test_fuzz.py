@@ -91,13 +91,13 @@ def lab(schema: Any, module_settings: Settings) -> Lab:
     campaign, a robot, a worker and a spare token (what an earlier test did to its own rows,
     such as revoking its token, does not reach this one)."""
     with session_scope(module_settings.database_url) as session:
-        name = f"fuzz-admin-{secrets.token_hex(3)}"
+        name = f"fuzz-admin-{secrets.token_hex(8)}"
         admin = auth.create_user(session, name, Role.admin, "fuzz-password")
         token = auth.issue_token(session, admin, "fuzz", TokenKind.api).token
         spare = auth.issue_token(session, admin, "spare", TokenKind.api).row.id
         campaign = campaigns.create_from_spec(session, small_spec(), admin.id)
         campaigns.start(session, campaign)
-        robot = Robot(name=f"nao-{secrets.token_hex(2)}", notes="")
+        robot = Robot(name=f"nao-{secrets.token_hex(8)}", notes="")
         session.add(robot)
         session.flush()
         queue.register_worker(session, admin.id, "fuzz-worker", "here")
