@@ -10,6 +10,7 @@ from typing import Any
 
 import httpx
 
+from backend.api.routes.playback import trial_scope
 from backend.db.enums import Role, TokenKind
 from backend.db.models import Robot, Trial, User
 from backend.db.session import session_scope
@@ -162,8 +163,9 @@ def test_every_route_lets_through_exactly_the_identities_of_its_rule(live_lab: A
             "user_id": viewer.id,  # an empty PATCH changes nothing
             "token_id": 10**12,  # none: a revoked identity would muddle the test
         }
+        # the link of the file as the route serves it by default (the follow camera)
         link = auth.issue_playback_token(
-            session, owner, f"trial:{trial_ids[0]}", timedelta(seconds=600)
+            session, owner, trial_scope(trial_ids[0], "follow"), timedelta(seconds=600)
         )
         tokens[LINK] = link.token
     pair = ",".join(map(str, trial_ids))
