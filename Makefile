@@ -49,6 +49,7 @@ run: install frontend
 lint: install
 	$(BIN)/ruff check backend sim_worker tests bench migrations
 	$(BIN)/ruff format --check backend sim_worker tests bench migrations
+	$(BIN)/lint-imports
 
 typecheck: install
 	$(BIN)/mypy

@@ -15,9 +15,9 @@ import typer
 import yaml
 from pydantic import ValidationError
 
-import sim_worker.cli
+import sim_worker.simulation.cli
 from backend.core.config import get_settings
-from sim_worker.contract import MAX_CLAIM_WAIT_S
+from sim_worker.worker.contract import MAX_CLAIM_WAIT_S
 
 app = typer.Typer(
     help="StrideLab: learn a NAO walking gait with PG and PGPR.", no_args_is_help=True
@@ -46,7 +46,7 @@ def main() -> None:
     """StrideLab command line."""
 
 
-app.command("trial")(sim_worker.cli.trial)
+app.command("trial")(sim_worker.simulation.cli.trial)
 
 
 def fail(message: str) -> typer.Exit:
@@ -361,8 +361,8 @@ def worker(
     idle_s: Annotated[float, typer.Option(min=0.0, max=MAX_CLAIM_WAIT_S)] = 2.0,
 ) -> None:
     """Claim trials from SERVER over HTTP, run them, upload the results (until SIGTERM)."""
-    from sim_worker.worker import WorkerOptions, default_name
-    from sim_worker.worker import main as run_worker
+    from sim_worker.worker.runner import WorkerOptions, default_name
+    from sim_worker.worker.runner import main as run_worker
 
     idle = idle_s if exit_when_idle else None
     run_worker(WorkerOptions(server, token, name or default_name(), max_trials, idle_s=idle))
@@ -457,8 +457,8 @@ def reproduce(
     from rich.progress import Progress
 
     from backend.db.session import session_scope
-    from backend.services import reproduce as reproduction
-    from backend.services.reproduction_report import write
+    from backend.reproduction import run as reproduction
+    from backend.reproduction.report import write
 
     settings = get_settings()
     planned = reproduction.plan(sessions, iterations, duration)

@@ -1,5 +1,5 @@
 """The Python client of the StrideLab REST API for the CLI and scripts (the worker has its own,
-sim_worker.queue_client, on the same HTTP base)."""
+sim_worker.worker.queue_client, on the same HTTP base)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import json
 from collections.abc import Iterator
 from typing import Any, Literal
 
-from sim_worker.http_api import ApiError, HttpApi
+from sim_worker.worker.http_api import ApiError, HttpApi
 
 __all__ = ["ApiError", "Client"]
 

@@ -42,6 +42,7 @@ from backend.api.routes import (
     workers,
 )
 from backend.core.config import Settings, get_settings
+from backend.core.errors import BodyError, Conflict
 from backend.db.migrate import upgrade
 from backend.db.session import (
     SESSION_SLOTS,
@@ -50,11 +51,10 @@ from backend.db.session import (
     session_scope,
 )
 from backend.engine import EngineError
+from backend.queue import leases as queue_service
+from backend.queue.wake import start_listener
 from backend.services import auth as auth_service
 from backend.services import campaigns as campaign_service
-from backend.services import queue as queue_service
-from backend.services.errors import BodyError, Conflict
-from backend.services.queue_wake import start_listener
 
 log = logging.getLogger("stridelab.server")
 NUMERIC_OUT_OF_RANGE = "22003"  # PostgreSQL's numeric_value_out_of_range

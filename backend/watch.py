@@ -54,7 +54,7 @@ def local_progress(
     spec: CampaignSpec, folder: Path, workers: int | None, quiet: bool
 ) -> dict[str, Any]:
     """Run ``spec`` locally; lines go to stdout, or stderr when ``quiet`` (JSON on stdout)."""
-    from backend.services.local_run import LocalRun
+    from backend.queue.local_run import LocalRun
 
     run = LocalRun(spec, folder, workers)
     with Printer(spec.n_iter, sys.stderr if quiet else sys.stdout) as printer:

@@ -20,7 +20,7 @@ from sqlalchemy.engine import make_url
 from backend.db.enums import Role, TokenKind
 from backend.db.session import engine_for, session_scope
 from backend.services import auth
-from sim_worker.metrics import TrialMetrics
+from sim_worker.simulation.metrics import TrialMetrics
 
 PG_ADMIN_URL = "postgresql://postgres@127.0.0.1:5432/test"
 

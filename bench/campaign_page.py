@@ -29,8 +29,9 @@ from backend.db.enums import Role, TokenKind
 from backend.db.migrate import upgrade
 from backend.db.models import Campaign, Trial
 from backend.db.session import session_scope
+from backend.queue import leases as queue
 from backend.schemas.spec import CampaignSpec
-from backend.services import auth, campaigns, queue
+from backend.services import auth, campaigns
 from backend.services.events import last_event_id
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -23,8 +23,9 @@ from backend.db.enums import Role, TrialStatus
 from backend.db.migrate import upgrade
 from backend.db.models import Trial
 from backend.db.session import engine_for, lease_scope, session_scope
+from backend.queue import leases as queue
 from backend.schemas.spec import CampaignSpec
-from backend.services import auth, campaigns, queue
+from backend.services import auth, campaigns
 
 POLICY = queue.QueuePolicy(lease_s=3600.0, max_attempts=3, max_proposals=2)
 

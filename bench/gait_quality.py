@@ -3,20 +3,20 @@ self-contact, re-walk spread and robustness, in one run.
 
     python bench/gait_quality.py --json
 
-For each parameter set (0X and the search reference, sim_worker/parameter_sets.py) on the circle
-R = +1 m and -1 m, the line and the turn on the spot: --seeds seeds at 20 s and 60 s (falls, speed,
-e, mean path error, mean F, sd F / mean F) with the 20 s walks' diagnostics
-(sim_worker/diagnostics.py); the re-walk spread of F on the circle at each noise level; the fall
-rate over --perturbations random changes of every parameter by up to +-5 % of its value and of its
-range (on the circle); falls over sole friction 0.5 to 1.2 and with the datasheet's stall torques
-(no gear losses) on every task; and the over-turning ratios F(commanded R 0.6 m, scored on 1 m) /
-F(commanded 1 m) and, on the line, F(commanded R 2 m) / F(straight). Per set also: falls and F on
-the circle with every leg servo at each corner of the evidence's range (sim_worker/servo.py),
-falls at `real` noise over --seeds seeds, executed speed against X_tot / T_tot and footprint length
-against X_tot on the line, and each leg joint's torque-limit share, RMS torque over its continuous
-rating and peak speed over its no-load speed. --campaign-seed S first runs a fresh PG campaign
-(examples/paper-pg.yaml, seed S, --campaign-fitness) and evaluates its learned set ("learned").
-Trials run in a process pool, one per core.
+For each parameter set (0X and the search reference, sim_worker/simulation/parameter_sets.py) on the
+circle R = +1 m and -1 m, the line and the turn on the spot: --seeds seeds at 20 s and 60 s (falls,
+speed, e, mean path error, mean F, sd F / mean F) with the 20 s walks' diagnostics
+(sim_worker/simulation/diagnostics.py); the re-walk spread of F on the circle at each noise level;
+the fall rate over --perturbations random changes of every parameter by up to +-5 % of its value and
+of its range (on the circle); falls over sole friction 0.5 to 1.2 and with the datasheet's stall
+torques (no gear losses) on every task; and the over-turning ratios F(commanded R 0.6 m, scored on 1
+m) / F(commanded 1 m) and, on the line, F(commanded R 2 m) / F(straight). Per set also: falls and F
+on the circle with every leg servo at each corner of the evidence's range
+(sim_worker/simulation/servo.py), falls at `real` noise over --seeds seeds, executed speed against
+X_tot / T_tot and footprint length against X_tot on the line, and each leg joint's torque-limit
+share, RMS torque over its continuous rating and peak speed over its no-load speed. --campaign-seed
+S first runs a fresh PG campaign (examples/paper-pg.yaml, seed S, --campaign-fitness) and evaluates
+its learned set ("learned"). Trials run in a process pool, one per core.
 """
 
 from __future__ import annotations
@@ -35,22 +35,22 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from sim_worker.batch import spread
-from sim_worker.diagnostics import walk_diagnostics
-from sim_worker.gait import GAIT_PARAMETERS, T_TOT_S, resolve_parameters
-from sim_worker.model import load_model
-from sim_worker.parameter_sets import PARAMETER_SETS
-from sim_worker.robot import GEAR_EFFICIENCY, NAO
-from sim_worker.servo import (
+from sim_worker.simulation.batch import spread
+from sim_worker.simulation.diagnostics import walk_diagnostics
+from sim_worker.simulation.gait import GAIT_PARAMETERS, T_TOT_S, resolve_parameters
+from sim_worker.simulation.model import load_model
+from sim_worker.simulation.parameter_sets import PARAMETER_SETS
+from sim_worker.simulation.robot import GEAR_EFFICIENCY, NAO
+from sim_worker.simulation.servo import (
     DAMPING_RATIO_RANGE,
     TIME_CONSTANT_RANGE_S,
     JointResponse,
     servo_for_response,
     set_servo,
 )
-from sim_worker.tasks import NoiseLevel, Task
-from sim_worker.trial import RECORDING_RATE_HZ, run_trial, setup_trial, simulate
-from sim_worker.walk_load import footprints_x_m
+from sim_worker.simulation.tasks import NoiseLevel, Task
+from sim_worker.simulation.trial import RECORDING_RATE_HZ, run_trial, setup_trial, simulate
+from sim_worker.simulation.walk_load import footprints_x_m
 
 TASKS: dict[str, Task] = {
     "circle+1m": Task(kind="circle", radius_m=1.0),
@@ -338,7 +338,9 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=8)
     parser.add_argument("--perturbations", type=int, default=50)
     parser.add_argument(
-        "--sets", default="0X,search-reference", help="names in sim_worker/parameter_sets.py"
+        "--sets",
+        default="0X,search-reference",
+        help="names in sim_worker/simulation/parameter_sets.py",
     )
     parser.add_argument(
         "--params",

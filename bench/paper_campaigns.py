@@ -27,10 +27,10 @@ from sqlalchemy import select
 
 from backend.db.models import Iteration, Run
 from backend.db.session import session_scope
+from backend.queue.local_run import LocalRun
 from backend.schemas.spec import CampaignSpec
-from backend.services.local_run import LocalRun
-from sim_worker.metrics import FitnessWeights
-from sim_worker.trial import run_trial
+from sim_worker.simulation.metrics import FitnessWeights
+from sim_worker.simulation.trial import run_trial
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 FIRST_SEED = 2009

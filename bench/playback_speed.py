@@ -22,12 +22,12 @@ from viser import _messages as vm
 from viser.infra import WebsockMessageHandler
 
 from sim_worker import playback
-from sim_worker.gait import DEFAULT_PARAMETERS
-from sim_worker.model import load_model
-from sim_worker.playback import CameraMode, PlaybackTrack, build_playback
-from sim_worker.playback_file import Series
-from sim_worker.tasks import Task
-from sim_worker.trial import run_trial
+from sim_worker.playback.file import Series
+from sim_worker.playback.scene import CameraMode, PlaybackTrack, build_playback
+from sim_worker.simulation.gait import DEFAULT_PARAMETERS
+from sim_worker.simulation.model import load_model
+from sim_worker.simulation.tasks import Task
+from sim_worker.simulation.trial import run_trial
 
 
 class SerializerWriter(WebsockMessageHandler):

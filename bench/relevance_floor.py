@@ -28,10 +28,10 @@ import yaml
 
 from backend.engine import Engine, EngineSpec, ParameterSpec
 from backend.schemas.spec import CampaignSpec
-from sim_worker.gait import DEFAULT_PARAMETERS
-from sim_worker.metrics import FitnessWeights
-from sim_worker.tasks import Task
-from sim_worker.trial import run_trial
+from sim_worker.simulation.gait import DEFAULT_PARAMETERS
+from sim_worker.simulation.metrics import FitnessWeights
+from sim_worker.simulation.tasks import Task
+from sim_worker.simulation.trial import run_trial
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "paper-pg.yaml"
 NULL = "null_parameter"

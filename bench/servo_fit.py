@@ -2,12 +2,13 @@
 
     python bench/servo_fit.py [--figure docs/servo_fit.png] [--json]
 
-On the rig of sim_worker/servo.py (the robot hung by its torso, the other joints holding the walk's
-pose), one joint per leg drive class (LHipRoll for ratio A, LKneePitch for ratio B) answers a
-0.2 rad step and the gait's own targets (0X, 2 s after its ramp-in); a coarse log grid then a
-shrinking pattern search minimise the pooled RMS error against B-Human's fitted response of that
-joint [BH]. Prints the fitted gains and residuals; the figure shows both responses of both joints
-and the residual. (The arms have no measured response: sim_worker/robot.py's board_servo.)
+On the rig of sim_worker/simulation/servo.py (the robot hung by its torso, the other joints holding
+the walk's pose), one joint per leg drive class (LHipRoll for ratio A, LKneePitch for ratio B)
+answers a 0.2 rad step and the gait's own targets (0X, 2 s after its ramp-in); a coarse log grid
+then a shrinking pattern search minimise the pooled RMS error against B-Human's fitted response of
+that joint [BH]. Prints the fitted gains and residuals; the figure shows both responses of both
+joints and the residual. (The arms have no measured response: sim_worker/simulation/robot.py's
+board_servo.)
 """
 
 from __future__ import annotations
@@ -17,8 +18,8 @@ import json
 import math
 from pathlib import Path
 
-from sim_worker.robot import Servo
-from sim_worker.servo import fit_error, rig_model, rig_runs
+from sim_worker.simulation.robot import Servo
+from sim_worker.simulation.servo import fit_error, rig_model, rig_runs
 
 FITS = {"leg_a": "LHipRoll", "leg_b": "LKneePitch"}
 

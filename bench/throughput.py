@@ -22,9 +22,9 @@ import yaml
 from bench_common import admin_client, tokens
 
 from backend.db.migrate import upgrade
-from sim_worker.metrics import FitnessWeights
-from sim_worker.tasks import Task
-from sim_worker.trial import run_trial
+from sim_worker.simulation.metrics import FitnessWeights
+from sim_worker.simulation.tasks import Task
+from sim_worker.simulation.trial import run_trial
 
 ROOT = Path(__file__).resolve().parents[1]
 STRIDELAB = ROOT / ".venv" / "bin" / "stridelab"

@@ -14,10 +14,10 @@ import mujoco
 from bench_common import best_wall_s, machine, report, timing_arguments
 from mujoco import rollout
 
-from sim_worker.gait import resolve_parameters
-from sim_worker.model import model_with_friction
-from sim_worker.tasks import Task
-from sim_worker.trial import STATE_SPEC, control_sequence, initial_state, run_trial
+from sim_worker.simulation.gait import resolve_parameters
+from sim_worker.simulation.model import model_with_friction
+from sim_worker.simulation.tasks import Task
+from sim_worker.simulation.trial import STATE_SPEC, control_sequence, initial_state, run_trial
 
 
 def main() -> None:

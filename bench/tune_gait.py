@@ -3,13 +3,13 @@
     python bench/tune_gait.py --iterations 16 --population 16 --budget-s 1500
 
 Not how 0X is made (0X is hand-tuned, docs/gait.md): this finds the named reference set
-(sim_worker/parameter_sets.py) that shows how far the fitness can be raised on this robot. Each
-candidate walks 20 s tasks: a line, 1 m circles both ways and turns on the spot both ways as it is
-(sole friction 0.9); a line and a circle with every parameter scaled by a random factor in
-[0.95, 1.05] at a random sole friction in [0.5, 1.2]; and a line and a circle with each --focus
-parameter alone moved by -5 % and +5 % (the same draws for every candidate of an iteration). The
-score is the sum of the fitnesses, less 3 for each fall and 20 times the share of each as-is walk
-with the legs touching each other. Prints the best parameter set so far after
+(sim_worker/simulation/parameter_sets.py) that shows how far the fitness can be raised on this
+robot. Each candidate walks 20 s tasks: a line, 1 m circles both ways and turns on the spot both
+ways as it is (sole friction 0.9); a line and a circle with every parameter scaled by a random
+factor in [0.95, 1.05] at a random sole friction in [0.5, 1.2]; and a line and a circle with each
+--focus parameter alone moved by -5 % and +5 % (the same draws for every candidate of an iteration).
+The score is the sum of the fitnesses, less 3 for each fall and 20 times the share of each as-is
+walk with the legs touching each other. Prints the best parameter set so far after
 each iteration, as JSON.
 """
 
@@ -21,12 +21,12 @@ import time
 
 import numpy as np
 
-from sim_worker.diagnostics import walk_diagnostics
-from sim_worker.gait import GAIT_PARAMETERS, resolve_parameters
-from sim_worker.metrics import TrialMetrics
-from sim_worker.parameter_sets import PARAMETER_SETS
-from sim_worker.tasks import Task
-from sim_worker.trial import run_trial, setup_trial
+from sim_worker.simulation.diagnostics import walk_diagnostics
+from sim_worker.simulation.gait import GAIT_PARAMETERS, resolve_parameters
+from sim_worker.simulation.metrics import TrialMetrics
+from sim_worker.simulation.parameter_sets import PARAMETER_SETS
+from sim_worker.simulation.tasks import Task
+from sim_worker.simulation.trial import run_trial, setup_trial
 
 TASKS = (
     Task(kind="line"),
@@ -99,7 +99,9 @@ def main() -> None:
     parser.add_argument("--elites", type=int, default=4)
     parser.add_argument("--budget-s", type=float, default=1500.0)
     parser.add_argument("--seed", type=int, default=1)
-    parser.add_argument("--start", default="0X", help="a set of sim_worker/parameter_sets.py")
+    parser.add_argument(
+        "--start", default="0X", help="a set of sim_worker/simulation/parameter_sets.py"
+    )
     parser.add_argument("--spread", type=float, default=0.04, help="initial std, fraction of box")
     parser.add_argument(
         "--focus", type=lambda text: text.split(","), default=[], help="e.g. Z_st,Y_ft"

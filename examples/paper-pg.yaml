@@ -1,7 +1,7 @@
 # The paper's section 6.1 set-up (Cherubini et al. 2009) with Policy Gradient:
 # k = 8 learned parameters (Z_st, Y_ds, Y_ss, Z_sw, X_tot, X_sw0, X_ds, K_R); ss%, K_S and Y_ft
 # fixed at hand-tuned values; Lambda = 2 so p = Lambda k = 16 policies per iteration; N_iter = 20;
-# a circular task. Bounds and initial values are sim_worker.gait.GAIT_PARAMETERS' defaults;
+# a circular task. Bounds and initial values are sim_worker.simulation.gait.GAIT_PARAMETERS' defaults;
 # eps is 5% of each parameter's box. Both examples hold the same learning settings; only the
 # algorithm differs. The relevance test and PR_start (the paper prints neither) are the lab's
 # defaults, fixed before any reproduction ran (docs/engine.md): PR_start = ceil(2 / (1 - lambda))

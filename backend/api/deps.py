@@ -15,9 +15,9 @@ from backend.core.config import Settings
 from backend.db.enums import Role
 from backend.db.models import User
 from backend.db.session import session_factory
+from backend.queue.leases import QueuePolicy
 from backend.schemas.common import MAX_ID
 from backend.services import auth
-from backend.services.queue import QueuePolicy
 
 _bearer = HTTPBearer(auto_error=False, description="a login token or an API token")
 

@@ -14,7 +14,7 @@ import re
 
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
-from sim_worker.contract import MAX_RECORDING_B64_CHARS
+from sim_worker.worker.contract import MAX_RECORDING_B64_CHARS
 
 RESULT_PATH = re.compile(r"^/api/queue/trials/[^/]+/result$")
 RESULT_BODY_BYTES = MAX_RECORDING_B64_CHARS + 256 * 1024  # the recording, metrics and claim

@@ -85,7 +85,8 @@ class TokenKind(StrEnum):
 
 
 class RecordingKind(StrEnum):
-    """``sim_worker.recording.RecordingKind``'s values (sim_worker never imports backend)."""
+    """``sim_worker.simulation.recording.RecordingKind``'s values (sim_worker never imports
+    backend)."""
 
     simulated = "simulated"  # a simulated walk
     commanded = "commanded"  # a kinematic replay of the open-loop targets (no physics)

@@ -260,7 +260,7 @@ class TrialAttempt(Base):
 
 
 class Recording(Base):
-    """A trial's compact recording (``sim_worker.recording.Recording.to_bytes``)."""
+    """A trial's compact recording (``sim_worker.simulation.recording.Recording.to_bytes``)."""
 
     __tablename__ = "recordings"
     id: Mapped[int] = mapped_column(primary_key=True)

@@ -20,8 +20,8 @@ from backend.engine import IterationReport
 from backend.schemas.common import Id, Line, OrmModel, Text
 from backend.schemas.metrics import TrialMetricsOut
 from backend.schemas.spec import CampaignSpec
-from sim_worker.metrics import FitnessName
-from sim_worker.tasks import Task
+from sim_worker.simulation.metrics import FitnessName
+from sim_worker.simulation.tasks import Task
 
 
 class CampaignOut(OrmModel):

@@ -10,8 +10,8 @@ from typing import Annotated
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from sim_worker.contract import LINE_PATTERN, MAX_ID, TEXT_PATTERN, Id, Line, Text
-from sim_worker.metrics import MAX_WEIGHT, Weight
+from sim_worker.simulation.metrics import MAX_WEIGHT, Weight
+from sim_worker.worker.contract import LINE_PATTERN, MAX_ID, TEXT_PATTERN, Id, Line, Text
 
 # Ids, lines, text and weights come from the worker contract and the simulator (one definition).
 __all__ = [

@@ -6,7 +6,7 @@ from datetime import datetime
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from sim_worker.metrics import TrialMetrics
+from sim_worker.simulation.metrics import TrialMetrics
 
 
 class SimTrialMetrics(TrialMetrics):

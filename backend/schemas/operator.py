@@ -11,7 +11,7 @@ from backend.db.enums import CampaignStatus, TrialStatus
 from backend.schemas.campaigns import RobotOut
 from backend.schemas.common import OrmModel, Text
 from backend.schemas.spec import RealScoring
-from sim_worker.tasks import Task
+from sim_worker.simulation.tasks import Task
 
 # A JSON number only: "1.5" (a string) or true are refused, NaN and infinities too.
 Number = Annotated[float, Strict(), Field(allow_inf_nan=False)]

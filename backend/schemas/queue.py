@@ -1,10 +1,10 @@
-"""What workers send and receive: the contract of sim_worker.contract, and the trial's status in
-the server's answers."""
+"""What workers send and receive: the contract of sim_worker.worker.contract, and the trial's status
+in the server's answers."""
 
 from __future__ import annotations
 
 from backend.db.enums import TrialStatus
-from sim_worker.contract import (
+from sim_worker.worker.contract import (
     ClaimedTrial,
     ClaimRequest,
     FailureRequest,

@@ -15,6 +15,7 @@ from pydantic import (
     model_validator,
 )
 
+from backend.core.errors import BodyError
 from backend.db.enums import RobotKind
 from backend.engine import EngineSpec, EngineSpecError, ParameterSpec
 from backend.engine.spec import (
@@ -29,10 +30,15 @@ from backend.engine.spec import (
     RelevanceRule,
 )
 from backend.schemas.common import LINE_PATTERN, MAX_WEIGHT, Line, Weight
-from backend.services.errors import BodyError
-from sim_worker.gait import GAIT_PARAMETERS, PARAMETERS_BY_NAME, RAMP_S, STAND_S, GaitParameter
-from sim_worker.metrics import FitnessWeights
-from sim_worker.tasks import Task
+from sim_worker.simulation.gait import (
+    GAIT_PARAMETERS,
+    PARAMETERS_BY_NAME,
+    RAMP_S,
+    STAND_S,
+    GaitParameter,
+)
+from sim_worker.simulation.metrics import FitnessWeights
+from sim_worker.simulation.tasks import Task
 
 DEFAULT_EPS_FRACTION = 0.05  # eps_j as a share of the box Delta_j when the spec gives none
 PAPER_FIXED = ("ss_ratio", "K_S", "Y_ft")  # section 6.1: fixed to hand-tuned values, k = 8
@@ -93,8 +99,9 @@ class ParameterIn(BaseModel):
     @field_validator("lower", "upper")
     @classmethod
     def _within_box(cls, bound: float | None, info: ValidationInfo) -> float | None:
-        """The gait's box (sim_worker.gait.GAIT_PARAMETERS) is the widest a search may go: the
-        simulator refuses any value outside it, so wider bounds are refused here, at creation."""
+        """The gait's box (sim_worker.simulation.gait.GAIT_PARAMETERS) is the widest a search may
+        go: the simulator refuses any value outside it, so wider bounds are refused here, at
+        creation."""
         table = gait_parameter(info.data.get("name", ""))
         if bound is None or table is None:
             return bound
@@ -178,7 +185,7 @@ class RealScoring(BaseModel):
 
 
 # The shortest walk a campaign's trial may take: the gait's still stand then its amplitude ramp
-# (sim_worker.gait), so that every trial reaches the full gait its parameters describe; a
+# (sim_worker.simulation.gait), so that every trial reaches the full gait its parameters describe; a
 # shorter walk scores a stand and a partial ramp, in which the parameters act at a fraction.
 MIN_WALK_S = STAND_S + RAMP_S
 

@@ -19,11 +19,11 @@ from sqlalchemy import delete, event, select
 from sqlalchemy.orm import Session, UOWTransaction
 
 from backend.core.config import Settings, get_settings
+from backend.core.errors import BodyError, Conflict
 from backend.db.enums import Role, TokenKind
 from backend.db.models import ApiToken, User
 from backend.db.session import session_scope
 from backend.db.types import utcnow
-from backend.services.errors import BodyError, Conflict
 
 TOKEN_PREFIX = "sl_"
 PLAYBACK_TOKEN_PREFIX = "slp_"

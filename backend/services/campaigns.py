@@ -19,6 +19,7 @@ from statistics import fmean, pstdev
 from sqlalchemy import select, update
 from sqlalchemy.orm import Session
 
+from backend.core.errors import Conflict
 from backend.db.enums import (
     OPEN_TRIAL_STATUSES,
     AttemptOutcome,
@@ -43,7 +44,6 @@ from backend.engine import (
 from backend.schemas.campaigns import CampaignPatch, LineageLink, LineageOut
 from backend.schemas.events import CampaignChange, RewalkChange
 from backend.schemas.spec import CampaignSpec, SpecError, rewalk_count
-from backend.services.errors import Conflict
 from backend.services.events import emit, emit_iteration, emit_trial
 
 PolicyKey = tuple[int, int, int]  # (run, iteration, policy index)

@@ -9,9 +9,9 @@ from typing import Any
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
+from backend.core.errors import Conflict
 from backend.db.models import Campaign, Iteration, Run, Trial
 from backend.schemas.campaigns import CampaignOut, IterationOut, TrialOut
-from backend.services.errors import Conflict
 from backend.services.outcome import outcome_of, run_best_sets, run_out
 
 TRIAL_COLUMNS = (

@@ -12,14 +12,14 @@ from pydantic import ValidationError
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
+from backend.core.errors import BodyError, Conflict
 from backend.db.enums import CampaignStatus, IterationStatus, RobotKind
 from backend.db.models import Campaign, Iteration, Robot, Run
 from backend.schemas.robots import HandoffIn
 from backend.schemas.spec import CampaignSpec, ParameterIn
 from backend.services import campaigns
-from backend.services.errors import BodyError, Conflict
 from backend.services.outcome import BestSet, campaign_best_set
-from sim_worker.gait import PARAMETERS_BY_NAME
+from sim_worker.simulation.gait import PARAMETERS_BY_NAME
 
 
 class HandoffConflict(Conflict):

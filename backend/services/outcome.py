@@ -16,11 +16,11 @@ from typing import Literal
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
+from backend.core.errors import Conflict
 from backend.db.enums import CampaignStatus, IterationStatus
 from backend.db.models import Campaign, Iteration, Robot, Run
 from backend.schemas.campaigns import BestSetOut, OutcomeOut, RunOut
-from backend.services.errors import Conflict
-from sim_worker.tasks import Task
+from sim_worker.simulation.tasks import Task
 
 Rule = Literal["best_rewalked", "final"]
 

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from backend.services.errors import BodyError
-from sim_worker.recording import Recording
+from backend.core.errors import BodyError
+from sim_worker.simulation.recording import Recording
 
 
 def recording_meta(data: bytes) -> tuple[str, float, int]:

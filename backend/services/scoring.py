@@ -16,6 +16,7 @@ from datetime import datetime, timedelta
 from sqlalchemy import func, select
 from sqlalchemy.orm import Session
 
+from backend.core.errors import BodyError, Conflict
 from backend.db.enums import CampaignStatus, RobotKind, TrialStatus
 from backend.db.models import Campaign, Iteration, Robot, Trial, TrialScore, User
 from backend.db.types import utcnow
@@ -23,9 +24,8 @@ from backend.schemas.metrics import RealTrialMetrics
 from backend.schemas.operator import Effect, InvalidIn, ScoreIn
 from backend.schemas.spec import RealScoring
 from backend.services import campaigns
-from backend.services.errors import BodyError, Conflict
 from backend.services.events import emit_trial
-from sim_worker.tasks import Task
+from sim_worker.simulation.tasks import Task
 
 QUEUE_ORDER = (
     Trial.campaign_id,

@@ -17,8 +17,8 @@ from playwright.sync_api import Page, Request, expect
 from server.support import SHORT_TASK, metrics
 
 from backend.db.session import session_scope
-from backend.services import queue
-from sim_worker.metrics import TrialMetrics
+from backend.queue import leases as queue
+from sim_worker.simulation.metrics import TrialMetrics
 
 from .lab import (
     ADMIN_PASSWORD,

@@ -12,9 +12,9 @@ import viser
 from viser import _messages as vm
 from viser.infra import WebsockMessageHandler
 
-from sim_worker.model import load_model
-from sim_worker.playback import PlaybackTrack, build_playback
-from sim_worker.playback_file import PlaybackWriter, Series
+from sim_worker.playback.file import PlaybackWriter, Series
+from sim_worker.playback.scene import PlaybackTrack, build_playback
+from sim_worker.simulation.model import load_model
 
 from .viser_file import ViserFile, decode_viser_file
 from .walks import body_path, short_commanded_walk, short_walk

@@ -6,9 +6,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from sim_worker.model import load_model
-from sim_worker.playback import GeomVisual, PlaybackTrack, build_playback, model_visuals
-from sim_worker.playback_mesh import capsule_mesh
+from sim_worker.playback.mesh import capsule_mesh
+from sim_worker.playback.scene import GeomVisual, PlaybackTrack, build_playback, model_visuals
+from sim_worker.simulation.model import load_model
 
 from .viser_file import decode_viser_file
 from .walks import body_path, short_walk, small_model, small_model_walk

@@ -9,10 +9,10 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from sim_worker.gait import DEFAULT_PARAMETERS
-from sim_worker.recording import Recording
-from sim_worker.tasks import Task
-from sim_worker.trial import commanded_recording, run_trial
+from sim_worker.simulation.gait import DEFAULT_PARAMETERS
+from sim_worker.simulation.recording import Recording
+from sim_worker.simulation.tasks import Task
+from sim_worker.simulation.trial import commanded_recording, run_trial
 
 SMALL_MODEL = Path(__file__).with_name("small_model.xml")
 WALK_S = 1.5

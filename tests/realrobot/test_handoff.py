@@ -15,11 +15,12 @@ from backend.db.enums import CampaignStatus, Role
 from backend.db.models import Campaign, Iteration
 from backend.db.session import session_scope
 from backend.engine.spec import DEFAULT_RELEVANCE, DEFAULT_T_R
+from backend.queue import leases as queue
 from backend.schemas.spec import CampaignSpec
-from backend.services import auth, campaigns, queue
+from backend.services import auth, campaigns
 from realrobot.support import Person, next_trial
-from sim_worker.contract import run_claimed
-from sim_worker.gait import resolve_parameters
+from sim_worker.simulation.gait import resolve_parameters
+from sim_worker.worker.contract import run_claimed
 
 LEARNED = ("X_tot", "Z_sw", "K_R", "Y_ss")
 SIM_SPEC = {

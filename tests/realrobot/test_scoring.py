@@ -16,9 +16,10 @@ from backend.db.enums import CampaignStatus, Role, TrialStatus
 from backend.db.models import Campaign, Iteration, Trial, TrialScore
 from backend.db.session import session_scope
 from backend.main import create_app
+from backend.queue import leases as queue
 from backend.schemas.operator import ScoreIn
 from backend.schemas.spec import RealScoring
-from backend.services import auth, queue, scoring
+from backend.services import auth, scoring
 from realrobot.support import LINE_TASK, Person, entry, next_trial, post
 
 

@@ -11,7 +11,8 @@ import pytest
 from backend.core.config import Settings
 from backend.db.enums import Role
 from backend.db.session import session_scope
-from backend.services import auth, campaigns, queue
+from backend.queue import leases as queue
+from backend.services import auth, campaigns
 from server.support import small_spec
 
 

@@ -16,7 +16,7 @@ from backend.db.enums import Role, TokenKind
 from backend.db.session import session_scope
 from backend.schemas.spec import CampaignSpec
 from backend.services import auth
-from sim_worker.metrics import TrialMetrics
+from sim_worker.simulation.metrics import TrialMetrics
 
 T = TypeVar("T")
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"

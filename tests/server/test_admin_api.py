@@ -79,9 +79,9 @@ def test_trials_come_in_pages_and_a_walk_has_a_path(
     worker_id: int,
     settings: Settings,
 ) -> None:
-    from backend.services import queue
+    from backend.queue import leases as queue
     from backend.services.recordings import recording_meta
-    from sim_worker.contract import run_claimed
+    from sim_worker.worker.contract import run_claimed
 
     campaign_id = started_campaign(task=SHORT_TASK)
     policy = queue.QueuePolicy(settings.lease_s, settings.max_attempts, settings.max_proposals)

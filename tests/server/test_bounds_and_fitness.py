@@ -7,7 +7,7 @@ import pytest
 from pydantic import ValidationError
 
 from backend.schemas.spec import CampaignSpec
-from sim_worker.gait import DEFAULT_PARAMETERS, PARAMETERS_BY_NAME
+from sim_worker.simulation.gait import DEFAULT_PARAMETERS, PARAMETERS_BY_NAME
 
 BASE = {"name": "bounds", "algorithm": "pg"}
 

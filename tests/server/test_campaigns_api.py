@@ -15,8 +15,8 @@ from backend.db.models import Campaign, Trial
 from backend.db.session import session_scope
 from backend.schemas.spec import DEFAULT_REWALKS
 from server.support import SHORT_TASK, bearer, metrics
-from sim_worker.tasks import Task
-from sim_worker.trial import run_trial
+from sim_worker.simulation.tasks import Task
+from sim_worker.simulation.trial import run_trial
 
 SPEC = {
     "name": "api",

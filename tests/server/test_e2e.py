@@ -11,10 +11,10 @@ import httpx
 
 from backend.schemas.spec import CampaignSpec
 from server.support import example_spec, wait_for
-from sim_worker.metrics import FitnessWeights
-from sim_worker.recording import Recording
-from sim_worker.tasks import Task
-from sim_worker.trial import run_trial
+from sim_worker.simulation.metrics import FitnessWeights
+from sim_worker.simulation.recording import Recording
+from sim_worker.simulation.tasks import Task
+from sim_worker.simulation.trial import run_trial
 
 N_ITER = 3
 TASK: dict[str, Any] = {"kind": "circle", "duration_s": 4.0, "radius_m": 1.0, "speed_m_per_s": 0.15}

@@ -13,7 +13,7 @@ from backend.core.config import Settings
 from backend.db.enums import AttemptOutcome, Role, TrialStatus
 from backend.db.models import Trial, TrialAttempt
 from backend.db.session import session_scope
-from backend.services import queue
+from backend.queue import leases as queue
 from server.support import SHORT_TASK, bearer, walked
 
 SPEC = {

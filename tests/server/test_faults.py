@@ -12,8 +12,8 @@ from typing import Any
 import httpx
 import pytest
 
+from backend.queue.local_run import LocalRun
 from backend.schemas.spec import CampaignSpec
-from backend.services.local_run import LocalRun
 from server.support import SHORT_TASK, wait_for
 
 SPEC: dict[str, Any] = {

@@ -25,7 +25,8 @@ from backend.db.enums import Role, TokenKind
 from backend.db.models import Robot, Trial
 from backend.db.session import session_scope
 from backend.main import create_app
-from backend.services import auth, campaigns, queue
+from backend.queue import leases as queue
+from backend.services import auth, campaigns
 from server.support import small_spec
 
 EXAMPLES = int(os.environ.get("STRIDELAB_FUZZ_EXAMPLES", "15"))

@@ -349,9 +349,9 @@ def test_a_recording_that_is_not_base64_ascii_is_a_422(
 
 
 def test_the_result_model_follows_the_simulators_metrics() -> None:
-    """Derived from sim_worker.metrics.TrialMetrics, not a copy of its fields."""
+    """Derived from sim_worker.simulation.metrics.TrialMetrics, not a copy of its fields."""
     from backend.schemas.queue import WorkerMetrics
-    from sim_worker.metrics import TrialMetrics
+    from sim_worker.simulation.metrics import TrialMetrics
 
     assert issubclass(WorkerMetrics, TrialMetrics)
     assert set(WorkerMetrics.model_fields) == set(TrialMetrics.model_fields) == set(metrics())
@@ -380,7 +380,7 @@ def test_bounds_wider_than_the_gait_box_are_refused_at_creation(
 def test_bounds_inside_the_box_are_taken(
     api: TestClient, make_token: Callable[[Role], str]
 ) -> None:
-    from sim_worker.gait import PARAMETERS_BY_NAME
+    from sim_worker.simulation.gait import PARAMETERS_BY_NAME
 
     box = PARAMETERS_BY_NAME["X_tot"]
     parameter = {"name": "X_tot", "lower": box.lower, "upper": box.upper}

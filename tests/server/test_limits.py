@@ -22,7 +22,7 @@ from browser.lab import free_port, start_process, stop_processes, wait_healthy
 
 from backend.core.config import Settings
 from server.support import SHORT_TASK, bearer, lab_tokens, metrics
-from sim_worker.recording import MAGIC
+from sim_worker.simulation.recording import MAGIC
 
 STRIDELAB = Path(__file__).resolve().parents[2] / ".venv" / "bin" / "stridelab"
 MIB = 1024 * 1024

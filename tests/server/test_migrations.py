@@ -20,7 +20,7 @@ from backend.db.session import engine_for, session_scope
 from backend.schemas.spec import CampaignSpec
 from backend.services import auth, campaigns
 from server.support import small_spec
-from sim_worker.recording import RecordingKind as SimRecordingKind
+from sim_worker.simulation.recording import RecordingKind as SimRecordingKind
 
 
 def test_migrations_match_the_models(database_url: str) -> None:

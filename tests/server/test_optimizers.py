@@ -17,7 +17,8 @@ from backend.db.enums import CampaignStatus, IterationStatus, RobotKind, Role, T
 from backend.db.models import Campaign, Event, Iteration, Run, Trial
 from backend.db.session import session_scope
 from backend.engine import DEFAULT_OPTIMIZER, OPTIMIZERS, Engine, EngineError, Optimizer, restore
-from backend.services import auth, campaigns, queue
+from backend.queue import leases as queue
+from backend.services import auth, campaigns
 from server.random_search import RandomSearch
 from server.support import small_spec, walked
 

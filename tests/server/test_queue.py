@@ -14,7 +14,8 @@ from backend.core.config import Settings
 from backend.db.enums import AttemptOutcome, CampaignStatus, Role, TrialStatus
 from backend.db.models import Campaign, Iteration, Robot, Trial, TrialAttempt
 from backend.db.session import engine_for, session_scope
-from backend.services import auth, campaigns, queue
+from backend.queue import leases as queue
+from backend.services import auth, campaigns
 from server.support import small_spec, walked
 
 Lease = tuple[int, str]

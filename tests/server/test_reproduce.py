@@ -11,10 +11,10 @@ from sqlalchemy import select
 
 from backend.db.models import Campaign, Study
 from backend.db.session import session_scope
+from backend.reproduction.report import CampaignData, RunData, bound_findings
+from backend.reproduction.run import RULES, example
+from backend.reproduction.walks import Session
 from backend.schemas.spec import CampaignSpec
-from backend.services.reproduce import RULES, example
-from backend.services.reproduction_report import CampaignData, RunData, bound_findings
-from backend.services.reproduction_walks import Session
 
 STRIDELAB = Path(__file__).resolve().parents[2] / ".venv" / "bin" / "stridelab"
 PNG = b"\x89PNG\r\n\x1a\n"

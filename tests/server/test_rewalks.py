@@ -15,7 +15,8 @@ from backend.core.config import Settings
 from backend.db.enums import CampaignStatus, TrialPurpose, TrialStatus
 from backend.db.models import Campaign, Iteration, Run, Trial
 from backend.db.session import session_scope
-from backend.services import outcome, queue
+from backend.queue import leases as queue
+from backend.services import outcome
 from server.support import small_spec, walked
 
 REWALKS = 3

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from pydantic import ValidationError
 
-from sim_worker.metrics import (
+from sim_worker.simulation.metrics import (
     CLEARANCE_FLOOR_M,
     COST_OF_NO_CLEARANCE,
     COST_PER_RMS_OVER_RATING,
@@ -18,8 +18,8 @@ from sim_worker.metrics import (
     drive_cost,
     score,
 )
-from sim_worker.tasks import MIN_RADIUS_M, Task
-from sim_worker.trial import run_trial
+from sim_worker.simulation.tasks import MIN_RADIUS_M, Task
+from sim_worker.simulation.trial import run_trial
 
 CIRCLE = Task(kind="circle", radius_m=1.0)
 LINE = Task(kind="line")

@@ -8,7 +8,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from sim_worker.gait import (
+from sim_worker.simulation.gait import (
     DEFAULT_PARAMETERS,
     GAIT_PARAMETERS,
     PARAMETER_NAMES,
@@ -19,7 +19,7 @@ from sim_worker.gait import (
     joint_targets,
     resolve_parameters,
 )
-from sim_worker.model import load_model
+from sim_worker.simulation.model import load_model
 
 COMMANDS = [(0.12, 0.0), (0.12, 0.12), (0.12, -0.12), (0.0, 0.3), (0.0, -0.3)]
 

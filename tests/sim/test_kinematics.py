@@ -6,7 +6,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from sim_worker.kinematics import (
+from sim_worker.simulation.kinematics import (
     HIP_OFFSET_Y_M,
     HIP_OFFSET_Z_M,
     MAX_REACH_M,
@@ -16,7 +16,7 @@ from sim_worker.kinematics import (
     leg_ik,
     within_reach,
 )
-from sim_worker.model import load_model
+from sim_worker.simulation.model import load_model
 
 
 def reachable_targets(n: int, seed: int) -> np.ndarray:

@@ -8,10 +8,10 @@ from pathlib import Path
 import mujoco
 import pytest
 
-from sim_worker.model import load_model, mjcf_hash, model_hash, robot_for, scene_path
-from sim_worker.recording import recording_model_name
-from sim_worker.robot import NAO, Servo
-from sim_worker.servo import (
+from sim_worker.simulation.model import load_model, mjcf_hash, model_hash, robot_for, scene_path
+from sim_worker.simulation.recording import recording_model_name
+from sim_worker.simulation.robot import NAO, Servo
+from sim_worker.simulation.servo import (
     EVIDENCE,
     TIME_CONSTANT_RANGE_S,
     JointResponse,
@@ -19,8 +19,8 @@ from sim_worker.servo import (
     rig_model,
     servo_for_response,
 )
-from sim_worker.tasks import Task
-from sim_worker.trial import run_trial
+from sim_worker.simulation.tasks import Task
+from sim_worker.simulation.trial import run_trial
 
 MODEL_DIR = scene_path().parent
 

@@ -10,11 +10,11 @@ import mujoco
 import numpy as np
 import pytest
 
-from sim_worker.diagnostics import walk_diagnostics
-from sim_worker.gait import resolve_parameters
-from sim_worker.robot import NAO
-from sim_worker.tasks import Task
-from sim_worker.trial import STATE_SPEC, setup_trial, simulate
+from sim_worker.simulation.diagnostics import walk_diagnostics
+from sim_worker.simulation.gait import resolve_parameters
+from sim_worker.simulation.robot import NAO
+from sim_worker.simulation.tasks import Task
+from sim_worker.simulation.trial import STATE_SPEC, setup_trial, simulate
 
 
 @pytest.mark.parametrize(

@@ -14,13 +14,18 @@ from mujoco import rollout
 from typer.testing import CliRunner
 
 from backend.cli import app
-from sim_worker.gait import DEFAULT_PARAMETERS, GAIT_PARAMETERS, ParameterError, resolve_parameters
-from sim_worker.metrics import FitnessWeights, TrialMetrics, score
-from sim_worker.model import load_model
-from sim_worker.recording import Recording
-from sim_worker.robot import NAO
-from sim_worker.tasks import Task
-from sim_worker.trial import (
+from sim_worker.simulation.gait import (
+    DEFAULT_PARAMETERS,
+    GAIT_PARAMETERS,
+    ParameterError,
+    resolve_parameters,
+)
+from sim_worker.simulation.metrics import FitnessWeights, TrialMetrics, score
+from sim_worker.simulation.model import load_model
+from sim_worker.simulation.recording import Recording
+from sim_worker.simulation.robot import NAO
+from sim_worker.simulation.tasks import Task
+from sim_worker.simulation.trial import (
     commanded_recording,
     control_sequence,
     fallen,

@@ -43,17 +43,17 @@ from backend.db.models import Campaign, Trial
 from backend.db.models import Recording as RecordingRow
 from backend.schemas.common import Id
 from backend.services import auth
-from sim_worker.model import load_model, model_hash
-from sim_worker.playback import (
+from sim_worker.playback.scene import (
     PLAYBACK_FORMAT_VERSION,
     VISER_VERSION,
     CameraMode,
     PlaybackTrack,
     build_playback,
 )
-from sim_worker.recording import Recording, recording_model_name
-from sim_worker.tasks import Task
-from sim_worker.trial import commanded_recording
+from sim_worker.simulation.model import load_model, model_hash
+from sim_worker.simulation.recording import Recording, recording_model_name
+from sim_worker.simulation.tasks import Task
+from sim_worker.simulation.trial import commanded_recording
 
 router = APIRouter(tags=["playback"])
 

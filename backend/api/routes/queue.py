@@ -14,9 +14,12 @@ from fastapi import APIRouter, Request
 from fastapi.concurrency import run_in_threadpool
 
 from backend.api.deps import QueuePolicyDep, SessionDep, SettingsDep, TrialId, WorkerUser
+from backend.core.errors import BodyError
 from backend.db.enums import Role
 from backend.db.models import Trial, User
 from backend.db.session import session_scope
+from backend.queue import leases as queue
+from backend.queue.wake import WAKE
 from backend.schemas.queue import (
     ClaimedTrial,
     ClaimRequest,
@@ -26,9 +29,6 @@ from backend.schemas.queue import (
     ResultOut,
     ResultRequest,
 )
-from backend.services import queue
-from backend.services.errors import BodyError
-from backend.services.queue_wake import WAKE
 
 router = APIRouter(prefix="/api/queue", tags=["queue"])
 

@@ -10,7 +10,7 @@ from backend.db.models import Recording, Trial, TrialAttempt
 from backend.schemas.campaigns import AttemptOut, TrialOut, TrialPathOut
 from backend.schemas.operator import ScoreOut
 from backend.services import scoring
-from sim_worker.recording import Recording as WalkRecording
+from sim_worker.simulation.recording import Recording as WalkRecording
 
 router = APIRouter(prefix="/api/trials", tags=["trials"])
 
@@ -74,7 +74,7 @@ def read_path(trial_id: TrialId, session: SessionDep, _: Viewer) -> TrialPathOut
     responses={200: {"content": {"application/octet-stream": {}}}},
 )
 def read_recording(trial_id: TrialId, session: SessionDep, _: Viewer) -> Response:
-    """The compact recording (``sim_worker.recording.Recording.from_bytes`` reads it)."""
+    """The compact recording (``sim_worker.simulation.recording.Recording.from_bytes`` reads it)."""
     get_trial(session, trial_id)
     recording = session.scalar(select(Recording).where(Recording.trial_id == trial_id))
     if recording is None:

@@ -7,9 +7,9 @@ from sqlalchemy import select
 
 from backend.api.deps import SessionDep, Viewer, WorkerUser
 from backend.db.models import Worker
+from backend.queue import leases as queue
 from backend.schemas.campaigns import WorkerOut
 from backend.schemas.queue import WorkerRegister
-from backend.services import queue
 
 router = APIRouter(prefix="/api/workers", tags=["workers"])
 

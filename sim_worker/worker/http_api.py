@@ -1,5 +1,5 @@
 """The HTTP base of StrideLab's Python clients: a bearer token, JSON in and out, 4xx/5xx as
-ApiError. The worker's queue client (sim_worker.queue_client) and the CLI's client
+ApiError. The worker's queue client (sim_worker.worker.queue_client) and the CLI's client
 (backend.client) build on it."""
 
 from __future__ import annotations

@@ -9,7 +9,7 @@ import numpy as np
 import numpy.typing as npt
 from pydantic import BaseModel, ConfigDict, Field
 
-from sim_worker.tasks import Task
+from sim_worker.simulation.tasks import Task
 
 FloatArray = npt.NDArray[np.float64]
 

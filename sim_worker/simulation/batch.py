@@ -8,9 +8,9 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from statistics import fmean, pstdev
 
-from sim_worker.metrics import DEFAULT_WEIGHTS, FitnessWeights, TrialMetrics
-from sim_worker.tasks import Task
-from sim_worker.trial import run_trial
+from sim_worker.simulation.metrics import DEFAULT_WEIGHTS, FitnessWeights, TrialMetrics
+from sim_worker.simulation.tasks import Task
+from sim_worker.simulation.trial import run_trial
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,7 @@ almost no lateral sway or trunk roll (F about 1.0 to 1.5, and it falls now and t
 
 from __future__ import annotations
 
-from sim_worker.gait import DEFAULT_PARAMETERS
+from sim_worker.simulation.gait import DEFAULT_PARAMETERS
 
 # Two runs of bench/tune_gait.py (seed 1, 2026-12-15, docs/gait.md): 30 iterations x 14 from 0X
 # (about 3,300 walks), then, its best touching its soles in turns, 12 x 12 from that best with the

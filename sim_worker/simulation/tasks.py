@@ -9,7 +9,7 @@ import numpy as np
 import numpy.typing as npt
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from sim_worker.gait import MAX_STEP_TURN_RAD, PARAMETERS_BY_NAME, T_TOT_S
+from sim_worker.simulation.gait import MAX_STEP_TURN_RAD, PARAMETERS_BY_NAME, T_TOT_S
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -41,7 +41,9 @@ class Task(BaseModel):
     # circle, line: the gait is commanded for this radius instead of the scored one (to study
     # mis-tracking); the metrics still score the task's own path
     command_radius_m: float | None = None
-    noise: NoiseLevel = "sim"  # trial-to-trial variation (sim_worker/noise.py, docs/fitness.md)
+    noise: NoiseLevel = (
+        "sim"  # trial-to-trial variation (sim_worker/simulation/noise.py, docs/fitness.md)
+    )
 
     @model_validator(mode="after")
     def _check_kind_fields(self) -> Self:

@@ -2,9 +2,9 @@
 
 The trial runner, the metrics, the quality benchmark and the playback read the robot from here: its
 scene file, base body, soles, the coupled HipYawPitch joints, and each joint's drive (motor and gear
-train) with its stall, continuous and speed limits. The MJCF (sim_worker/model/nao.xml) holds the
-same figures for the physics; tests/sim/test_model.py checks that the two agree. Sources:
-sim_worker/model/README.md.
+train) with its stall, continuous and speed limits. The MJCF (sim_worker/simulation/model/nao.xml)
+holds the same figures for the physics; tests/sim/test_model.py checks that the two agree. Sources:
+sim_worker/simulation/model/README.md.
 """
 
 from __future__ import annotations
@@ -67,7 +67,8 @@ class Servo:
     kv_n_m_s_per_rad: float
 
 
-# [DS] Aldebaran NAO H25 V3.3 motors page; rotor inertias [EST] (sim_worker/model/README.md)
+# [DS] Aldebaran NAO H25 V3.3 motors page; rotor inertias [EST]
+# (sim_worker/simulation/model/README.md)
 RE_MAX_24 = Motor("RE-max 24", 8000.0, 59.5e-3, 12.3e-3, 4.0e-7)
 RE_MAX_17 = Motor("RE-max 17", 11900.0, 15.1e-3, 3.4e-3, 0.86e-7)
 GEAR_EFFICIENCY = 0.9**3  # [EST] three spur stages at 0.9 each (README.md)
@@ -75,9 +76,9 @@ LEG_A = Drive(RE_MAX_24, 201.3, GEAR_EFFICIENCY)
 LEG_B = Drive(RE_MAX_24, 130.85, GEAR_EFFICIENCY)
 ARM_A = Drive(RE_MAX_17, 150.27, GEAR_EFFICIENCY)
 ARM_B = Drive(RE_MAX_17, 173.22, GEAR_EFFICIENCY)
-# The boards' position law, fitted on the rig of sim_worker/servo.py to B-Human's measured joint
-# response of the real NAO [BH] (bench/servo_fit.py; docs/nao-model.md): ratio A on LHipRoll,
-# ratio B on LKneePitch.
+# The boards' position law, fitted on the rig of sim_worker/simulation/servo.py to B-Human's
+# measured joint response of the real NAO [BH] (bench/servo_fit.py; docs/nao-model.md): ratio A
+# on LHipRoll, ratio B on LKneePitch.
 LEG_A_SERVO = Servo(74.82, 0.3646)
 LEG_B_SERVO = Servo(29.14, 0.04098)
 
@@ -103,7 +104,7 @@ class Robot:
     """A robot model as the simulator uses it."""
 
     name: str  # the MJCF model name, also written into each recording
-    scene_resource: str  # package resource of the scene MJCF (it includes the robot)
+    scene_resource: str  # the scene MJCF in sim_worker.simulation (it includes the robot)
     base_body: str
     sole_geoms: tuple[str, str]  # left, right
     floor_geom: str

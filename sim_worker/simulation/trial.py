@@ -14,15 +14,26 @@ import numpy as np
 import numpy.typing as npt
 from mujoco import rollout
 
-from sim_worker.gait import joint_targets, resolve_parameters
-from sim_worker.metrics import DEFAULT_WEIGHTS, FitnessWeights, TrialMetrics, drive_cost, score
-from sim_worker.model import actuator_names, hinge_joint_names, model_hash, model_with_friction
-from sim_worker.noise import Variation, draw_variation
-from sim_worker.recording import Recording
-from sim_worker.robot import NAO
-from sim_worker.servo import held, servo_for_response, set_servo
-from sim_worker.tasks import Task
-from sim_worker.walk_load import (
+from sim_worker.simulation.gait import joint_targets, resolve_parameters
+from sim_worker.simulation.metrics import (
+    DEFAULT_WEIGHTS,
+    FitnessWeights,
+    TrialMetrics,
+    drive_cost,
+    score,
+)
+from sim_worker.simulation.model import (
+    actuator_names,
+    hinge_joint_names,
+    model_hash,
+    model_with_friction,
+)
+from sim_worker.simulation.noise import Variation, draw_variation
+from sim_worker.simulation.recording import Recording
+from sim_worker.simulation.robot import NAO
+from sim_worker.simulation.servo import held, servo_for_response, set_servo
+from sim_worker.simulation.tasks import Task
+from sim_worker.simulation.walk_load import (
     LegLoad,
     leg_load,
     load_summary,

@@ -1,8 +1,8 @@
-"""The reproduction report's own walks, beyond the campaigns' (sim_worker/batch.py, in a process
-pool): per 6.1.1 PG session, X^0 with only its most-moved parameter at the learned value, re-walked
-on X^0's own held-out re-walk seeds; the learned set X^N and X^0 at `real` noise over REAL_SEEDS
-seeds; and X^N under the other fitness on X^N's re-walk seeds. Every seed is derived from the
-session's seed (backend/services/campaigns.trial_seed, streams of their own), so a rerun, or the
+"""The reproduction report's own walks, beyond the campaigns' (sim_worker/simulation/batch.py, in a
+process pool): per 6.1.1 PG session, X^0 with only its most-moved parameter at the learned value,
+re-walked on X^0's own held-out re-walk seeds; the learned set X^N and X^0 at `real` noise over
+REAL_SEEDS seeds; and X^N under the other fitness on X^N's re-walk seeds. Every seed is derived from
+the session's seed (backend/services/campaigns.trial_seed, streams of their own), so a rerun, or the
 report written again from the study, gives the same tables."""
 
 from __future__ import annotations
@@ -14,8 +14,8 @@ from statistics import fmean
 from backend.db.enums import TrialPurpose
 from backend.schemas.spec import CampaignSpec
 from backend.services.campaigns import trial_seed
-from sim_worker.batch import Walk, spread, walk_all
-from sim_worker.metrics import FitnessWeights, TrialMetrics
+from sim_worker.simulation.batch import Walk, spread, walk_all
+from sim_worker.simulation.metrics import FitnessWeights, TrialMetrics
 
 REAL_SEEDS = 8  # walks at `real` noise per set (docs/fitness.md's noise levels)
 REAL_STREAM = "report-real"  # trial_seed's stream of those walks

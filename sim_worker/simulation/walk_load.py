@@ -14,9 +14,9 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from sim_worker.gait import RAMP_S, STAND_S, step_phase
-from sim_worker.model import actuator_names
-from sim_worker.robot import NAO
+from sim_worker.simulation.gait import RAMP_S, STAND_S, step_phase
+from sim_worker.simulation.model import actuator_names
+from sim_worker.simulation.robot import NAO
 
 FloatArray = npt.NDArray[np.float64]
 _CORNERS = np.array([[a, b, c] for a in (-1, 1) for b in (-1, 1) for c in (-1, 1)], float)

@@ -9,8 +9,8 @@ from typing import Annotated, Literal
 import typer
 from pydantic import ValidationError
 
-from sim_worker.gait import ParameterError
-from sim_worker.tasks import (
+from sim_worker.simulation.gait import ParameterError
+from sim_worker.simulation.tasks import (
     DEFAULT_OMEGA_RAD_PER_S,
     DEFAULT_RADIUS_M,
     DEFAULT_SPEED_M_PER_S,
@@ -60,7 +60,7 @@ def trial(
     json_output: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
 ) -> None:
     """Run one simulated trial of the NAO gait and print its metrics."""
-    from sim_worker.trial import run_trial  # MuJoCo: imported by this command alone
+    from sim_worker.simulation.trial import run_trial  # MuJoCo: imported by this command alone
 
     values = read_params(params)
     try:

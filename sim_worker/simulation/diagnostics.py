@@ -2,8 +2,8 @@
 swing-foot clearance, self-contact and torso tilt (bench/gait_quality.py, tests/sim).
 
 The walk is the one ``run_trial`` scores (the same ``simulate`` of the same ``TrialSetup``); the
-drives' load is read every physics step from the torque the servo applied (sim_worker/walk_load.py),
-the geometry every recording frame (50 Hz), both up to a fall.
+drives' load is read every physics step from the torque the servo applied
+(sim_worker/simulation/walk_load.py), the geometry every recording frame (50 Hz), both up to a fall.
 """
 
 from __future__ import annotations
@@ -15,9 +15,9 @@ import mujoco
 import numpy as np
 from pydantic import BaseModel
 
-from sim_worker.robot import NAO
-from sim_worker.trial import RECORDING_RATE_HZ, TrialSetup, simulate
-from sim_worker.walk_load import load_summary, median_clearance_m, swing_clearances_m
+from sim_worker.simulation.robot import NAO
+from sim_worker.simulation.trial import RECORDING_RATE_HZ, TrialSetup, simulate
+from sim_worker.simulation.walk_load import load_summary, median_clearance_m, swing_clearances_m
 
 
 class WalkDiagnostics(BaseModel):

@@ -1,11 +1,11 @@
 """`stridelab worker`: claim trials over HTTP, run them, upload metrics and recordings.
 
 The worker needs only the server's URL and a worker token, never the database, and speaks only
-the queue's contract (sim_worker.contract). Trials run in a child process; the worker heartbeats
-the lease from a thread. When a walk ends the worker claims the next trial first and uploads the
-result from a thread while that trial runs; when the queue is empty it uploads at once and claims
-in the same request (the last result of an iteration queues the next one). A claim that finds
-nothing waits on the server (a long poll, woken when trials are queued), so no worker sleeps
+the queue's contract (sim_worker.worker.contract). Trials run in a child process; the worker
+heartbeats the lease from a thread. When a walk ends the worker claims the next trial first and
+uploads the result from a thread while that trial runs; when the queue is empty it uploads at once
+and claims in the same request (the last result of an iteration queues the next one). A claim that
+finds nothing waits on the server (a long poll, woken when trials are queued), so no worker sleeps
 while there is work. On SIGTERM or SIGINT it finishes the request in flight, hands its running or
 just claimed trial back (release), kills the child and exits. A server that is briefly
 unreachable (restarting) is retried with back-off, for up to RETRY_FOR_S, or STOP_RETRY_S once
@@ -31,7 +31,7 @@ from typing import TypeVar
 
 import httpx
 
-from sim_worker.contract import (
+from sim_worker.worker.contract import (
     ClaimedTrial,
     ClaimRequest,
     ResultAnswer,
@@ -39,8 +39,8 @@ from sim_worker.contract import (
     result_request,
     run_claimed,
 )
-from sim_worker.http_api import ApiError
-from sim_worker.queue_client import QueueClient
+from sim_worker.worker.http_api import ApiError
+from sim_worker.worker.queue_client import QueueClient
 
 log = logging.getLogger("stridelab.worker")
 T = TypeVar("T")

@@ -1,6 +1,6 @@
 """`stridelab reproduce`: the paper's section 6.1 through the lab (database, queue, local worker
 processes), as one study whose campaigns open in the dashboard; the report is
-backend/services/reproduction_report.py."""
+backend/reproduction/report.py."""
 
 from __future__ import annotations
 
@@ -19,15 +19,17 @@ from backend.db.migrate import upgrade
 from backend.db.models import Campaign, Study, Trial, User
 from backend.db.session import session_scope
 from backend.engine.spec import RELEVANCE_RULES, RelevanceRule
+from backend.queue import leases as queue
+from backend.queue.local_run import LocalWorkers
 from backend.schemas.spec import CampaignSpec
-from backend.services import auth, campaigns, queue, studies
-from backend.services.local_run import LocalWorkers
-from sim_worker.gait import DEFAULT_PARAMETERS
-from sim_worker.parameter_sets import PARAMETER_SETS
+from backend.services import auth, campaigns, studies
+from sim_worker.simulation.gait import DEFAULT_PARAMETERS
+from sim_worker.simulation.parameter_sets import PARAMETER_SETS
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 SESSION_SEEDS = (2009, 2010, 2011, 2012, 2013)  # the 5 sessions of 6.1.1, PG and PGPR alike
-# 6.1.2's four initial sets, good and bad (sim_worker/parameter_sets.py), and each tree's seed
+# 6.1.2's four initial sets, good and bad (sim_worker/simulation/parameter_sets.py), and each
+# tree's seed
 SPLIT_STARTS = ("search-reference", "0X", "bad-short-steps", "bad-no-sway")
 SPLIT_SEED = 2009
 # PG scored by docs/fitness.md's robot-safe instead of the paper's F: the same sessions' settings

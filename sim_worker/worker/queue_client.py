@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from sim_worker.contract import (
+from sim_worker.worker.contract import (
     ClaimedTrial,
     ClaimRequest,
     FailureRequest,
@@ -11,7 +11,7 @@ from sim_worker.contract import (
     ResultRequest,
     WorkerRegister,
 )
-from sim_worker.http_api import HttpApi
+from sim_worker.worker.http_api import HttpApi
 
 
 class QueueClient(HttpApi):

@@ -17,9 +17,9 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from sim_worker.gait import joint_targets, resolve_parameters
-from sim_worker.model import actuator_names, scene_path
-from sim_worker.robot import LEG_A, LEG_B, NAO, Servo
+from sim_worker.simulation.gait import joint_targets, resolve_parameters
+from sim_worker.simulation.model import actuator_names, scene_path
+from sim_worker.simulation.robot import LEG_A, LEG_B, NAO, Servo
 
 FloatArray = npt.NDArray[np.float64]
 

@@ -15,7 +15,7 @@ from typing import Literal
 import numpy as np
 import numpy.typing as npt
 
-from sim_worker.kinematics import HIP_OFFSET_Y_M, leg_ik, within_reach
+from sim_worker.simulation.kinematics import HIP_OFFSET_Y_M, leg_ik, within_reach
 
 FloatArray = npt.NDArray[np.float64]
 

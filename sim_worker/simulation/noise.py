@@ -13,9 +13,9 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from sim_worker.robot import NAO
-from sim_worker.servo import DAMPING_RATIO_RANGE, TIME_CONSTANT_RANGE_S, JointResponse
-from sim_worker.tasks import NoiseLevel
+from sim_worker.simulation.robot import NAO
+from sim_worker.simulation.servo import DAMPING_RATIO_RANGE, TIME_CONSTANT_RANGE_S, JointResponse
+from sim_worker.simulation.tasks import NoiseLevel
 
 FloatArray = npt.NDArray[np.float64]
 

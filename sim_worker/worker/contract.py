@@ -1,8 +1,8 @@
 """The messages between the server's trial queue and a worker, defined once.
 
-The server (backend.api.routes.queue, backend.services.queue), the HTTP worker
-(sim_worker.worker) and the local runner (backend.services.local_run) all speak these models, and
-``run_claimed`` is the one function that runs a claimed trial. They live here, below the server,
+The server (backend.api.routes.queue, backend.queue.leases), the HTTP worker
+(sim_worker.worker.runner) and the local runner (backend.queue.local_run) all speak these models,
+and ``run_claimed`` is the one function that runs a claimed trial. They live here, below the server,
 so that a worker needs nothing of backend; the server's OpenAPI schema publishes them.
 """
 
@@ -14,11 +14,13 @@ from typing import TYPE_CHECKING, Annotated
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from sim_worker.metrics import FitnessWeights, TrialMetrics
-from sim_worker.tasks import Task
+from sim_worker.simulation.metrics import FitnessWeights, TrialMetrics
+from sim_worker.simulation.tasks import Task
 
-if TYPE_CHECKING:  # sim_worker.trial imports MuJoCo: only the processes that walk need it
-    from sim_worker.trial import TrialOutcome
+if (
+    TYPE_CHECKING
+):  # sim_worker.simulation.trial imports MuJoCo: only the processes that walk need it
+    from sim_worker.simulation.trial import TrialOutcome
 
 MAX_ID = 2**63 - 1  # the largest value a BIGINT (and SQLite's INTEGER) holds
 # A database id: 1 .. 2^63 - 1.
@@ -121,7 +123,7 @@ class FailureRequest(BaseModel):
 
 def run_claimed(claimed: ClaimedTrial) -> TrialOutcome:
     """Run one claimed trial exactly as the server described it."""
-    from sim_worker.trial import run_trial
+    from sim_worker.simulation.trial import run_trial
 
     return run_trial(claimed.values, claimed.task, seed=claimed.seed, weights=claimed.weights)
 

@@ -35,16 +35,16 @@ from sqlalchemy import (
 )
 from sqlalchemy.orm import Session
 
+from backend.core.errors import BodyError, Conflict
 from backend.db.enums import AttemptOutcome, CampaignStatus, RobotKind, TrialStatus
 from backend.db.models import Campaign, Recording, Trial, TrialAttempt, Worker
 from backend.db.session import lease_scope
 from backend.db.types import utcnow
 from backend.services import campaigns, recordings
-from backend.services.errors import BodyError, Conflict
 from backend.services.events import emit_trial
-from sim_worker.contract import ClaimedTrial
-from sim_worker.metrics import FitnessWeights, TrialMetrics
-from sim_worker.tasks import Task
+from sim_worker.simulation.metrics import FitnessWeights, TrialMetrics
+from sim_worker.simulation.tasks import Task
+from sim_worker.worker.contract import ClaimedTrial
 
 
 class LeaseConflict(Conflict):

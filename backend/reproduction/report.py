@@ -18,10 +18,10 @@ from sqlalchemy.orm import Session
 
 from backend.db.enums import TrialPurpose
 from backend.db.models import Campaign, Iteration, Run, Trial
+from backend.reproduction.run import ROBOT_SAFE, RULES, Reproduction, group_of
+from backend.reproduction.walks import REAL_SEEDS, SessionWalks, walk_sessions
+from backend.reproduction.walks import Session as Walked
 from backend.schemas.spec import BOUND_TOLERANCE, CampaignSpec, gait_parameter
-from backend.services.reproduce import ROBOT_SAFE, RULES, Reproduction, group_of
-from backend.services.reproduction_walks import REAL_SEEDS, SessionWalks, walk_sessions
-from backend.services.reproduction_walks import Session as Walked
 
 LEARNED = ("Z_st", "Y_ds", "Y_ss", "Z_sw", "X_tot", "X_sw0", "X_ds", "K_R")  # Table 1's order
 PAPER_TABLE1_SD_PCT = (1.8, 3.6, 3.3, 55.9, 3.8, 5.3, 7.9, 18.8, 2.45)
@@ -253,7 +253,8 @@ def _sessions_of(labels: Sequence[str], total: int) -> str:
 
 def bound_findings(sessions: list[CampaignData]) -> list[str]:
     """One line per learned parameter that ended on an edge of its box in some session: in how
-    many, the edge's value and the kind of limit that sets it (sim_worker/gait.py BOUND_KINDS)."""
+    many, the edge's value and the kind of limit that sets it (sim_worker/simulation/gait.py
+    BOUND_KINDS)."""
     ended: dict[tuple[str, str], list[str]] = {}
     for c in sessions:
         for name, edge in c.on_bound().items():
@@ -281,7 +282,7 @@ def _section_learned(
     title: str, sessions: list[CampaignData], walks: list[SessionWalks]
 ) -> list[str]:
     """On-bound parameters, the single most-moved parameter's share of the rise, and the learned
-    sets at `real` noise (backend/services/reproduction_walks.py)."""
+    sets at `real` noise (backend/reproduction/walks.py)."""
     rewalks = sessions[0].spec.rewalk_count
     lines = [
         "",
@@ -634,7 +635,7 @@ def write(
         "`weights.fitness: robot-safe` on the same seeds. The report's own walks (the single "
         f"parameter, {REAL_SEEDS} walks at `real` noise, each set under the other fitness) run "
         "in-process through sim_worker's run_trial on seeds derived from each session's seed "
-        "(backend/services/reproduction_walks.py), so they repeat on a rerun.",
+        "(backend/reproduction/walks.py), so they repeat on a rerun.",
         "",
         *_section_611(pg, pg_walks, pgpr, settings, figures.name),
         *_section_robot_safe(pg, pg_walks, safe, safe_walks),

@@ -11,14 +11,14 @@ from pathlib import Path
 
 import mujoco
 
-from sim_worker.robot import NAO, ROBOTS, Robot
+from sim_worker.simulation.robot import NAO, ROBOTS, Robot
 
 _INCLUDE = re.compile(r'<include\s+file="([^"]+)"')
 
 
 def scene_path(robot: Robot = NAO) -> Path:
     """The scene MJCF file of ``robot`` (it includes the robot's own file)."""
-    return Path(str(resources.files("sim_worker").joinpath(robot.scene_resource)))
+    return Path(str(resources.files("sim_worker.simulation").joinpath(robot.scene_resource)))
 
 
 @cache

@@ -15,11 +15,12 @@ from backend.db.enums import CampaignStatus, IterationStatus, Role
 from backend.db.migrate import upgrade
 from backend.db.models import Campaign, Iteration, Run
 from backend.db.session import session_scope
+from backend.queue import leases as queue
 from backend.schemas.spec import CampaignSpec, rewalk_count
-from backend.services import auth, campaigns, queue
+from backend.services import auth, campaigns
 from backend.services.outcome import campaign_best_set
-from sim_worker.contract import ClaimedTrial, run_claimed
-from sim_worker.metrics import TrialMetrics
+from sim_worker.simulation.metrics import TrialMetrics
+from sim_worker.worker.contract import ClaimedTrial, run_claimed
 
 LOCAL_POLICY = queue.QueuePolicy(lease_s=24 * 3600.0, max_attempts=3, max_proposals=2)
 TrialResult = tuple[TrialMetrics, bytes, tuple[str, float, int]]

@@ -24,10 +24,10 @@ import numpy.typing as npt
 import viser
 from viser import _messages as vm
 
-from sim_worker.model import hinge_joint_names
-from sim_worker.playback_file import PlaybackWriter, Series
-from sim_worker.playback_mesh import capsule_mesh
-from sim_worker.recording import Recording
+from sim_worker.playback.file import PlaybackWriter, Series
+from sim_worker.playback.mesh import capsule_mesh
+from sim_worker.simulation.model import hinge_joint_names
+from sim_worker.simulation.recording import Recording
 
 PLAYBACK_FORMAT_VERSION = 1
 VISER_VERSION: str = viser.__version__
