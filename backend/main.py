@@ -12,7 +12,7 @@ from contextlib import asynccontextmanager
 from pathlib import Path
 from typing import Any
 
-from fastapi import FastAPI, Request, status
+from fastapi import Depends, FastAPI, Request, status
 from fastapi.concurrency import run_in_threadpool
 from fastapi.exception_handlers import http_exception_handler
 from fastapi.exceptions import RequestValidationError
@@ -25,6 +25,7 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.routing import compile_path
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
+from backend.api.deps import known_query_only
 from backend.api.docs import install_docs
 from backend.api.limits import BodyLimit
 from backend.api.openapi import UNAVAILABLE_DOC, document_errors
@@ -357,7 +358,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         routers.append(importlib.import_module(PLAYBACK_MODULE).router)
     for router in routers:
         document_errors(router)  # idempotent: the routers are module-level
-        app.include_router(router)
+        app.include_router(router, dependencies=[Depends(known_query_only)])
     install_docs(app)
     app.add_middleware(BodyLimit, settings.json_body_bytes, settings.body_read_s)
     app.add_middleware(SecurityHeaders)

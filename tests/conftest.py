@@ -44,7 +44,10 @@ from backend.services import auth
 ROOT = Path(__file__).resolve().parents[1]
 STRIDELAB = ROOT / ".venv" / "bin" / "stridelab"
 PG_ADMIN_URL = os.environ.get("STRIDELAB_TEST_PG_URL", "postgresql://postgres@127.0.0.1:5432/test")
-TEST_LEASE_S = 3.0
+# A lease no test outlives by accident: a test that plays the worker (claims, walks in process,
+# then reports) holds its lease without heartbeats, for as long as a loaded machine makes it take.
+# Tests of expiry set their own lease (tests/server/test_faults.py, test_queue.py, test_worker.py).
+TEST_LEASE_S = 600.0
 # Cheap password hashes for this process and every server, worker and CLI it starts (argon2id
 # with 1 pass over 8 KiB: microseconds, where the production cost takes 0.3 to 0.7 s a hash);
 # tests/server/test_password_hashing.py checks the production cost. Read at the first hash.
@@ -204,7 +207,7 @@ def _test_settings(database_url: str, folder: Path) -> Settings:
 
 @pytest.fixture
 def settings(database_url: str, tmp_path: Path) -> Settings:
-    """Settings for tests: short leases, quick sweeps, no dashboard."""
+    """Settings for tests: long leases, quick sweeps, no dashboard."""
     return _test_settings(database_url, tmp_path)
 
 
@@ -262,11 +265,11 @@ class LiveLab:
             "STRIDELAB_WORKER_TOKEN": self.worker_token,
         }
 
-    def start_server(self, timeout_s: float = 30.0) -> None:
+    def start_server(self) -> None:
         log = self.log_dir / f"server-{time.monotonic_ns()}.log"
         serve = [str(STRIDELAB), "serve", "--host", "127.0.0.1", "--port", str(self.port)]
         self.server = start_process(serve, self.env(), log)
-        wait_healthy(self.url, self.server, log, timeout_s)
+        wait_healthy(self.url, self.server, log)
 
     def kill_server(self) -> None:
         assert self.server is not None
@@ -301,8 +304,8 @@ def _running_lab(settings: Settings, folder: Path) -> Iterator[LiveLab]:
     admin_token, worker_token = lab_tokens(settings.database_url, "admin-password")
     (folder / "logs").mkdir()
     lab = LiveLab(settings, free_port(), admin_token, worker_token, folder / "logs")
-    lab.start_server()
     try:
+        lab.start_server()
         yield lab
     finally:
         lab.stop()

@@ -7,10 +7,12 @@ from typing import Annotated
 
 from fastapi import Depends, HTTPException, Path, Query, Request, status
 from fastapi.concurrency import run_in_threadpool
+from fastapi.exceptions import RequestValidationError
+from fastapi.routing import APIRoute
 from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
 from sqlalchemy.orm import Session
 
-from backend.api.openapi import answers
+from backend.api.openapi import answers, declared_query
 from backend.core.config import Settings
 from backend.db.enums import Role
 from backend.db.models import User
@@ -20,6 +22,23 @@ from backend.schemas.common import MAX_ID
 from backend.services import auth
 
 _bearer = HTTPBearer(auto_error=False, description="a login token or an API token")
+
+
+def known_query_only(request: Request) -> None:
+    """Refuse a query parameter the operation does not take (422 at ``query.<name>``): a typo
+    such as ``?archivd=true`` is an error, not a filter silently left out."""
+    route = request.scope.get("route")
+    if not isinstance(route, APIRoute):
+        return
+    takes = declared_query(route)
+    unknown = sorted(set(request.query_params) - takes)
+    if unknown:
+        rule = f"is not a query parameter of this operation (it takes: {', '.join(sorted(takes))})"
+        if not takes:
+            rule = "is not a query parameter of this operation (it takes none)"
+        raise RequestValidationError(
+            [{"type": "extra_forbidden", "loc": ("query", name), "msg": rule} for name in unknown]
+        )
 
 
 def _settings(request: Request) -> Settings:

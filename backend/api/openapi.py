@@ -78,6 +78,12 @@ def _dependencies(dependant: Dependant) -> Iterator[Dependant]:
         yield from _dependencies(sub)
 
 
+def declared_query(route: APIRoute) -> frozenset[str]:
+    """The names of the query parameters ``route`` takes, its dependencies' included."""
+    dependants = [route.dependant, *_dependencies(route.dependant)]
+    return frozenset(param.alias for d in dependants for param in d.query_params)
+
+
 def error_statuses(route: APIRoute) -> set[int]:
     """The error statuses ``route`` can answer."""
     found: set[int] = set(ROUTE_ERRORS.get(route.path, ()))
@@ -94,8 +100,7 @@ def error_statuses(route: APIRoute) -> set[int]:
         "DELETE",
     } and route.path not in NO_LOOKUP:
         found.add(409)
-    if any(d.path_params or d.query_params or d.header_params or d.body_params for d in dependants):
-        found.add(422)
+    found.add(422)  # every /api route refuses a query parameter it does not take (deps.py)
     if route.dependant.body_params:
         found.update((400, 413))
     found.add(503)  # every route of a router reads the database (its caller's token at least)

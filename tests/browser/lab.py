@@ -33,7 +33,9 @@ PAGE_DEADLINE_MS = 60_000
 STRIDELAB = str(Path(sys.executable).with_name("stridelab"))
 ADMIN_USER = "admin"
 ADMIN_PASSWORD = "browser-test-password"
-START_TIMEOUT_S = 60.0
+# How long a server may take to answer /api/health after its start: a deadline for a server that
+# never comes up (its log is shown), not a speed bound; starts took over 30 s at load 12.
+START_TIMEOUT_S = 180.0
 CHROMIUM_ARGS = [
     "--headless",
     "--no-sandbox",
@@ -98,7 +100,8 @@ def wait_healthy(
         except httpx.HTTPError:
             pass
         time.sleep(0.2)
-    raise RuntimeError(f"the server did not answer within {timeout_s} s")
+    stop_processes([server])  # else it outlives the failed test
+    raise RuntimeError(f"the server did not answer within {timeout_s} s: {log.read_text()[-2000:]}")
 
 
 def start_process(args: list[str], env: dict[str, str], log: Path) -> subprocess.Popen[bytes]:

@@ -81,7 +81,13 @@ def bearer(token: str) -> dict[str, str]:
     return {"Authorization": f"Bearer {token}"}
 
 
-def wait_for(condition: Callable[[], T | None], timeout_s: float, what: str) -> T:
+# How long a test waits for a state the server reports (a campaign finished, a trial leased): a
+# deadline for a state that never comes, not a speed bound, so it is far above what a loaded
+# machine takes (pyproject's pytest timeout is above it).
+DEADLINE_S = 300.0
+
+
+def wait_for(condition: Callable[[], T | None], what: str, timeout_s: float = DEADLINE_S) -> T:
     """Poll ``condition`` every 50 ms until it returns something truthy."""
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:

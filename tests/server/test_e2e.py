@@ -51,7 +51,7 @@ def test_a_paper_pg_campaign_finishes_through_the_server_and_two_workers(live_la
             campaign: dict[str, Any] = api.get(f"/api/campaigns/{campaign_id}").json()
             return campaign if campaign["status"] == "finished" else None
 
-        campaign = wait_for(finished, 180, f"the campaign to finish\n{live_lab.logs()}")
+        campaign = wait_for(finished, f"the campaign to finish\n{live_lab.logs()}")
         assert all(w.poll() is None for w in workers), live_lab.logs()
         iterations = api.get(f"/api/campaigns/{campaign_id}/iterations").json()
         trials = api.get(f"/api/campaigns/{campaign_id}/trials").json()

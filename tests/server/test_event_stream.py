@@ -87,13 +87,12 @@ def test_a_follower_of_all_campaigns_gets_every_event_exactly_once(
                     lambda: all(
                         api.get(f"/api/campaigns/{i}").json()["status"] == "finished" for i in ids
                     ),
-                    300,
                     "every campaign to finish",
                 )
             with session_scope(settings.database_url) as session:
                 table = list(session.scalars(select(Event.id).order_by(Event.id)))
             with contextlib.suppress(TimeoutError):  # a skipped event never comes: see below
-                wait_for(lambda: len(delivered) >= len(table), 30, "the follower to catch up")
+                wait_for(lambda: len(delivered) >= len(table), "the follower to catch up")
         finally:
             stop.set()
             for thread in [*workers, follower]:

@@ -12,9 +12,14 @@ from typing import Any
 import httpx
 import pytest
 
+from backend.core.config import Settings
 from backend.queue.local_run import LocalRun
 from backend.schemas.spec import CampaignSpec
 from server.support import SHORT_TASK, wait_for
+
+# The killed worker's lease must run out for its trial to be retried; the live workers heartbeat
+# every third of it, so only a stall of two thirds of a lease (6.7 s) would let one of theirs lapse.
+LEASE_S = 10.0
 
 SPEC: dict[str, Any] = {
     "name": "faults",
@@ -35,6 +40,12 @@ def expected(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
     assert summary["status"] == "finished"
     walked = [summary["x0_fitness"], *(line["x_fitness"] for line in summary["iterations"])]
     return {"values": summary["final_values"], "x_fitness": walked}
+
+
+@pytest.fixture(scope="module")
+def module_settings(module_settings: Settings) -> Settings:
+    """The module's lab with leases that expire within the test (``LEASE_S``)."""
+    return module_settings.model_copy(update={"lease_s": LEASE_S})
 
 
 def start(api: httpx.Client) -> int:
@@ -58,7 +69,7 @@ def check_counted_once_and_final(
     def finished() -> bool:
         return bool(api.get(f"/api/campaigns/{campaign_id}").json()["status"] == "finished")
 
-    wait_for(finished, 120, f"the campaign to finish\n{logs}")
+    wait_for(finished, f"the campaign to finish\n{logs}")
     campaign = api.get(f"/api/campaigns/{campaign_id}").json()
     trials = api.get(f"/api/campaigns/{campaign_id}/trials").json()
     iterations = api.get(f"/api/campaigns/{campaign_id}/iterations").json()
@@ -85,7 +96,7 @@ def test_a_worker_killed_mid_trial_loses_nothing(shared_lab: Any, expected: dict
     with shared_lab.client() as api:
         campaign_id = start(api)
         doomed = shared_lab.start_worker()
-        wait_for(lambda: experiments(api, campaign_id) >= 2, 60, "two results")
+        wait_for(lambda: experiments(api, campaign_id) >= 2, "two results")
         doomed.send_signal(signal.SIGKILL)  # it holds the lease of the trial it is running
         doomed.wait(timeout=10)
         shared_lab.start_worker()
@@ -105,7 +116,7 @@ def test_a_server_restarted_mid_campaign_loses_nothing(
     with shared_lab.client() as api:
         campaign_id = start(api)
         workers = [shared_lab.start_worker(), shared_lab.start_worker()]
-        wait_for(lambda: experiments(api, campaign_id) >= 3, 60, "three results")
+        wait_for(lambda: experiments(api, campaign_id) >= 3, "three results")
     shared_lab.kill_server()
     shared_lab.start_server()
     with shared_lab.client() as api:

@@ -82,7 +82,6 @@ def test_ctrl_c_stops_the_lab_and_hands_the_trials_back(
 
             walking = wait_for(
                 both_leased,
-                120,
                 f"both workers walking\n{log.read_text()}",
             )
         if whole_group:

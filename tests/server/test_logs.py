@@ -85,7 +85,6 @@ def test_stridelab_serve_logs_no_token(live_lab: Any) -> None:
     with live_lab.client() as api:
         wait_for(
             lambda: api.get(f"/api/campaigns/{campaign_id}").json()["status"] == "finished",
-            120,
             f"the campaign to finish\n{live_lab.logs()}",
         )
     from backend.db.enums import Role

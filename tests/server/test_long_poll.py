@@ -119,7 +119,7 @@ def waiting_claim(
     )
     sent_at = datetime.now(UTC)
     thread.start()
-    wait_for(lambda: seen() > before, WAIT_S, "the waiting claim's first, empty claim")
+    wait_for(lambda: seen() > before, "the waiting claim's first, empty claim", WAIT_S)
 
     def answer() -> list[dict[str, Any]]:
         thread.join(timeout=2 * WAIT_S)

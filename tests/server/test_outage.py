@@ -91,7 +91,7 @@ def test_an_outage_answers_503_with_retry_after_and_one_log_line(
                     assert int(answer.headers["Retry-After"]) >= 1
                     assert "try again" in answer.json()["detail"]
                 assert api.get("/api/health").status_code == 200  # alive all the same
-            wait_for(lambda: api.get("/api/health/ready").status_code == 200, 30, "readiness")
+            wait_for(lambda: api.get("/api/health/ready").status_code == 200, "readiness")
             made = api.post("/api/campaigns", json={**SPEC, "task": SHORT_TASK})
             assert made.status_code == 201, made.text
     finally:

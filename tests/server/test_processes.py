@@ -39,10 +39,10 @@ def test_two_server_processes_on_a_fresh_database_run_a_campaign(
     server = start_process([*serve, "--processes", "2"], env, log)
     processes = [server]
     try:
-        wait_healthy(url, server, log, 60)
+        wait_healthy(url, server, log)
         # Both processes started on the database their parent migrated (two concurrent
         # migrations of an empty database would fail in one of them).
-        wait_for(lambda: log.read_text().count("Application startup complete") == 2, 30, "2")
+        wait_for(lambda: log.read_text().count("Application startup complete") == 2, "2")
         admin_token, worker_token = lab_tokens(unmigrated_pg_url)
         api = httpx.Client(base_url=url, headers=bearer(admin_token), timeout=30)
         spec = small_spec().model_dump(mode="json")
@@ -59,7 +59,7 @@ def test_two_server_processes_on_a_fresh_database_run_a_campaign(
             found = [api.get(f"/api/campaigns/{c}").json() for c in campaign_ids]
             return found if all(c["status"] == "finished" for c in found) else None
 
-        campaigns = wait_for(finished, 180, f"the campaigns to finish\n{log.read_text()[-3000:]}")
+        campaigns = wait_for(finished, f"the campaigns to finish\n{log.read_text()[-3000:]}")
         for campaign in campaigns:
             trials = api.get(f"/api/campaigns/{campaign['id']}/trials").json()
             assert {t["status"] for t in trials} == {"succeeded"}

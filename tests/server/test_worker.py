@@ -17,7 +17,7 @@ from server.support import wait_for
 # The heartbeat test holds a walk for PAUSE_S, several leases: heartbeats (every third of a
 # lease) must keep it. Its margins are seconds, in proportion to the lease, not fractions of a
 # second of scheduling, so a loaded machine does not decide it.
-LEASE_S = 2.0
+LEASE_S = 6.0
 PAUSE_S = 4 * LEASE_S
 LONG_WALK = {"kind": "circle", "duration_s": 120.0, "radius_m": 1.0, "speed_m_per_s": 0.15}
 SPEC = {
@@ -57,7 +57,7 @@ def test_heartbeats_keep_a_trial_longer_than_its_lease(live_lab: Any) -> None:
         campaign_id = api.post("/api/campaigns", params={"start": "true"}, json=SPEC).json()["id"]
         worker = live_lab.start_worker("--exit-when-idle")
         children = wait_for(
-            lambda: simulation_children(worker.pid), 60, f"the simulation child\n{live_lab.logs()}"
+            lambda: simulation_children(worker.pid), f"the simulation child\n{live_lab.logs()}"
         )
 
         def leased() -> bool:
@@ -66,7 +66,7 @@ def test_heartbeats_keep_a_trial_longer_than_its_lease(live_lab: Any) -> None:
 
         # Stop the simulation as soon as a trial is leased: its walk lasts PAUSE_S longer,
         # while the worker's heartbeat thread goes on.
-        wait_for(leased, 60, f"a leased trial\n{live_lab.logs()}")
+        wait_for(leased, f"a leased trial\n{live_lab.logs()}")
         for child in children:
             os.kill(child, signal.SIGSTOP)
         paused_at = datetime.now(UTC)
@@ -80,7 +80,7 @@ def test_heartbeats_keep_a_trial_longer_than_its_lease(live_lab: Any) -> None:
         def finished() -> bool:
             return bool(api.get(f"/api/campaigns/{campaign_id}").json()["status"] == "finished")
 
-        wait_for(finished, 120, f"the campaign to finish\n{live_lab.logs()}")
+        wait_for(finished, f"the campaign to finish\n{live_lab.logs()}")
         attempts = attempts_of(api, campaign_id)
     # No lease expired (no attempt but the two that succeeded), and one of them was held
     # through the whole pause, several leases long.
@@ -101,7 +101,7 @@ def test_sigterm_hands_the_trial_back(live_lab: Any) -> None:
             trials = api.get(f"/api/campaigns/{campaign_id}/trials").json()
             return any(t["status"] == "leased" for t in trials)
 
-        wait_for(leased, 60, f"a leased trial\n{live_lab.logs()}")
+        wait_for(leased, f"a leased trial\n{live_lab.logs()}")
         worker.send_signal(signal.SIGTERM)
         assert worker.wait(timeout=10) == 0, live_lab.logs()
         outcomes = [a["outcome"] for a in attempts_of(api, campaign_id)]
