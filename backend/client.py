@@ -7,6 +7,17 @@ import json
 from collections.abc import Iterator
 from typing import Any, Literal
 
+from backend.schemas.campaigns import CampaignOut, IterationOut, RunOut, TrialOut
+from backend.schemas.operator import (
+    InvalidIn,
+    ParameterFile,
+    RobotQueueOut,
+    ScoreIn,
+    ScoreOut,
+    SubmissionOut,
+)
+from backend.schemas.robots import HandoffIn
+from backend.schemas.studies import StudyDetail, StudyOut
 from sim_worker.worker.http_api import ApiError, HttpApi
 
 __all__ = ["ApiError", "Client"]
@@ -106,3 +117,84 @@ class Client(HttpApi):
             for line in response.iter_lines():
                 if line.startswith("data: "):
                     yield json.loads(line[len("data: ") :])
+
+    # -- typed calls (the server's own schemas): robots, studies, the operator's routes ----------
+
+    def campaign_out(self, campaign_id: int) -> CampaignOut:
+        return CampaignOut.model_validate(self.campaign(campaign_id))
+
+    def patch_campaign(self, campaign_id: int, **fields: Any) -> CampaignOut:
+        answer = self._call("PATCH", f"/api/campaigns/{campaign_id}", json=fields)
+        return CampaignOut.model_validate(answer)
+
+    def runs_out(self, campaign_id: int) -> list[RunOut]:
+        return [RunOut.model_validate(row) for row in self.runs(campaign_id)]
+
+    def iterations_out(self, campaign_id: int) -> list[IterationOut]:
+        return [IterationOut.model_validate(row) for row in self.iterations(campaign_id)]
+
+    def trials_out(self, campaign_id: int, **filters: Any) -> list[TrialOut]:
+        return [TrialOut.model_validate(row) for row in self.trials(campaign_id, **filters)]
+
+    def studies(self) -> list[StudyOut]:
+        return [StudyOut.model_validate(row) for row in self._call("GET", "/api/studies")]
+
+    def study(self, study_id: int) -> StudyDetail:
+        return StudyDetail.model_validate(self._call("GET", f"/api/studies/{study_id}"))
+
+    def create_study(self, name: str, description: str = "") -> StudyOut:
+        answer = self._call("POST", "/api/studies", json={"name": name, "description": description})
+        return StudyOut.model_validate(answer)
+
+    def robots(self) -> list[dict[str, Any]]:
+        """Every robot as the server answers it (``twin`` where the lab knows twins)."""
+        result: list[dict[str, Any]] = self._call("GET", "/api/robots")
+        return result
+
+    def create_robot(self, body: dict[str, Any]) -> dict[str, Any]:
+        """``{"name": ..., "notes": ..., "twin": {"seed": 34, "asymmetric": true}}``."""
+        result: dict[str, Any] = self._call("POST", "/api/robots", json=body)
+        return result
+
+    def robot_twin(self, robot_id: int) -> dict[str, Any]:
+        """The twin profile of a simulated robot (operator role): TwinProfile's JSON."""
+        result: dict[str, Any] = self._call("GET", f"/api/robots/{robot_id}/twin")
+        return result
+
+    def hand_off(self, robot_id: int, body: HandoffIn) -> CampaignOut:
+        answer = self._call(
+            "POST", f"/api/robots/{robot_id}/handoff", json=body.model_dump(mode="json")
+        )
+        return CampaignOut.model_validate(answer)
+
+    def operator_robots(self) -> list[RobotQueueOut]:
+        return [RobotQueueOut.model_validate(r) for r in self._call("GET", "/api/operator/robots")]
+
+    def operator_queue(self, robot_id: int) -> RobotQueueOut:
+        answer = self._call("GET", f"/api/operator/robots/{robot_id}/next")
+        return RobotQueueOut.model_validate(answer)
+
+    def parameter_file(self, trial_id: int) -> ParameterFile:
+        answer = self._call("GET", f"/api/operator/trials/{trial_id}/parameters.json")
+        return ParameterFile.model_validate(answer)
+
+    def score(self, robot_id: int, trial_id: int, entry: ScoreIn) -> SubmissionOut:
+        return self._submit(robot_id, trial_id, "score", entry.model_dump(mode="json"))
+
+    def correct(self, robot_id: int, trial_id: int, entry: ScoreIn) -> SubmissionOut:
+        return self._submit(robot_id, trial_id, "correct", entry.model_dump(mode="json"))
+
+    def invalidate(self, robot_id: int, trial_id: int, body: InvalidIn) -> SubmissionOut:
+        return self._submit(robot_id, trial_id, "invalidate", body.model_dump(mode="json"))
+
+    def _submit(
+        self, robot_id: int, trial_id: int, action: str, body: dict[str, Any]
+    ) -> SubmissionOut:
+        path = f"/api/operator/robots/{robot_id}/trials/{trial_id}/{action}"
+        return SubmissionOut.model_validate(self._call("POST", path, json=body))
+
+    def trial_scores(self, trial_id: int) -> list[ScoreOut]:
+        """A real trial's audit trail, oldest first."""
+        return [
+            ScoreOut.model_validate(r) for r in self._call("GET", f"/api/trials/{trial_id}/scores")
+        ]
