@@ -7,6 +7,7 @@ gives the reasoning and bench/gait_quality.py the measured spread of F at each l
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -56,11 +57,39 @@ class Variation:
     friction: float | None  # None: the model's own
     gravity_m_per_s2: tuple[float, float, float] | None  # None: a level floor
     servo_responses: dict[str, JointResponse] | None = None  # by leg joint; None: the fit's
+    body_mass_scale: dict[str, float] | None = None  # by body; None: the model's masses
 
     @property
     def changes_model(self) -> bool:
         return any(
-            x is not None for x in (self.friction, self.gravity_m_per_s2, self.servo_responses)
+            x is not None
+            for x in (
+                self.friction,
+                self.gravity_m_per_s2,
+                self.servo_responses,
+                self.body_mass_scale,
+            )
+        )
+
+
+@dataclass(frozen=True)
+class Unit:
+    """One robot's own values of the unit-to-unit quantities (a twin: simulation/twin.py). They
+    replace a walk's draws of the same quantities; placement and floor slope stay the walk's."""
+
+    target_offsets_rad: FloatArray  # per actuator, in control order
+    friction: float
+    servo_responses: dict[str, JointResponse]  # by leg joint
+    body_mass_scale: dict[str, float]  # by body
+
+    def applied_to(self, variation: Variation) -> Variation:
+        """``variation`` with this unit's offsets, friction, leg servos and masses."""
+        return dataclasses.replace(
+            variation,
+            target_offsets_rad=self.target_offsets_rad,
+            friction=self.friction,
+            servo_responses=self.servo_responses,
+            body_mass_scale=self.body_mass_scale,
         )
 
 

@@ -28,7 +28,7 @@ from sim_worker.simulation.model import (
     model_hash,
     model_with_friction,
 )
-from sim_worker.simulation.noise import Variation, draw_variation
+from sim_worker.simulation.noise import Unit, Variation, draw_variation
 from sim_worker.simulation.recording import Recording
 from sim_worker.simulation.robot import NAO
 from sim_worker.simulation.servo import held, servo_for_response, set_servo
@@ -192,6 +192,10 @@ def trial_model(
         varied.opt.gravity[:] = variation.gravity_m_per_s2
     for joint, response in (variation.servo_responses or {}).items():
         set_servo(varied, [varied.actuator(joint).id], servo_for_response(joint, response))
+    for body, scale in (variation.body_mass_scale or {}).items():
+        index = varied.body(body).id  # the same shapes, denser or lighter: inertia scales too
+        varied.body_mass[index] *= scale
+        varied.body_inertia[index] *= scale
     return varied
 
 
@@ -212,9 +216,13 @@ def setup_trial(
     seed: int,
     friction: float | None = None,
     base: mujoco.MjModel | None = None,
+    unit: Unit | None = None,
 ) -> TrialSetup:
-    """The trial of ``task`` under the resolved ``params`` with ``seed``'s variation."""
+    """The trial of ``task`` under the resolved ``params`` with ``seed``'s variation (a ``unit``'s
+    own values in place of the draws of the same quantities)."""
     variation = draw_variation(task.noise, seed, NAO_ACTUATORS)
+    if unit is not None:
+        variation = unit.applied_to(variation)
     model = trial_model(friction, variation, base)
     n_steps = round(task.duration_s / model.opt.timestep)
     command = task.gait_command(resolved["X_tot"])
@@ -258,13 +266,19 @@ def run_trial(
     weights: FitnessWeights = DEFAULT_WEIGHTS,
     friction: float | None = None,
     base: mujoco.MjModel | None = None,
+    unit: Unit | None = None,
+    meta: Mapping[str, str | float | int] | None = None,
 ) -> TrialOutcome:
     """Simulate one walk of ``task`` under ``params`` (filled and box-checked) and score it.
 
-    ``base`` replaces the scene's model (a variant such as bench/gait_quality.py's stall drives).
+    ``base`` replaces the scene's model (a variant such as bench/gait_quality.py's stall drives);
+    ``unit`` is one robot's own unit-to-unit values (a twin, sim_worker/simulation/twin.py), and
+    ``meta`` adds to the recording's.
     """
     started = time.perf_counter()
-    setup = setup_trial(resolve_parameters(params), task, seed=seed, friction=friction, base=base)
+    setup = setup_trial(
+        resolve_parameters(params), task, seed=seed, friction=friction, base=base, unit=unit
+    )
     model = setup.model
     walk = simulate(model, setup.start, setup.ctrl)
     end = walk.fall_frame if walk.fall_frame is not None else len(walk.qpos) - 1
@@ -291,7 +305,7 @@ def run_trial(
         kind="simulated",
         model_name=NAO.name,
         fall_time_s=fall_time,
-        meta=trial_meta(seed, task, friction),
+        meta={**trial_meta(seed, task, friction), **(meta or {})},
     )
     return TrialOutcome(metrics=metrics, recording=recording)
 
