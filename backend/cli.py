@@ -7,7 +7,7 @@ import os
 import sys
 import tempfile
 from collections.abc import Iterator
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -33,6 +33,11 @@ app.add_typer(campaign_app, name="campaign")
 app.add_typer(user_app, name="user")
 app.add_typer(token_app, name="token")
 app.add_typer(account_app, name="account")
+operator_app = typer.Typer(
+    help="The operator's side of real-robot campaigns (twins: an emulated operator).",
+    no_args_is_help=True,
+)
+app.add_typer(operator_app, name="operator")
 
 Server = Annotated[str, typer.Option(envvar="STRIDELAB_SERVER", help="the lab's URL")]
 Token = Annotated[
@@ -440,8 +445,55 @@ def campaign_run(
         raise fail(f"campaign ended {summary['status']}: {summary['status_reason']}")
 
 
+@operator_app.command("emulate")
+def operator_emulate(
+    robot: Annotated[str, typer.Option(help="the twin's name, e.g. Nao-34")],
+    server: Server = "http://127.0.0.1:8000",
+    token: Token = "",
+    seed: Annotated[int, typer.Option(help="the emulated operator's draws")] = 1,
+) -> None:
+    """An emulated operator for a robot twin, until Ctrl-C: takes the head of the robot's queue,
+    walks it on the twin, enters the distance, stability and fall (rules: docs/real-robot.md).
+    A twin's results are simulated."""
+    import signal
+    import threading
+
+    from backend.client import Client
+    from backend.reproduction.emulated_operator import Emulator
+
+    stop = threading.Event()
+    signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    with remote(server, token), Client(server, token) as client:
+        try:
+            emulator = Emulator(client, robot, seed)
+        except LookupError as error:
+            raise fail(str(error)) from None
+        typer.echo(f"emulating the operator of {robot} (a twin: its results are simulated)")
+
+        def said() -> None:
+            last = emulator.sent[-1]
+            typer.echo(
+                f"trial {last.trial_id}: {last.action} -> {last.effect}"
+                + (f" ({last.distance_m:.2f} m, {last.stability:g})" if last.distance_m else "")
+            )
+
+        with suppress(KeyboardInterrupt):
+            emulator.run(stop, said)
+    typer.echo(f"stopped after {len(emulator.sent)} entries")
+
+
 @app.command()
 def reproduce(
+    section: Annotated[
+        Literal["6.1", "6.2"], typer.Option(help="6.1: simulation; 6.2: robot twins")
+    ] = "6.1",
+    source: Annotated[
+        int | None,
+        typer.Option(
+            help="6.2: the finished section 6.1 study to start from (default: the latest)"
+        ),
+    ] = None,
+    seed: Annotated[int, typer.Option(help="6.2: the campaigns' and the operator's seed")] = 62,
     sessions: Annotated[int, typer.Option(min=2, max=5, help="6.1.1 sessions per algorithm")] = 5,
     iterations: Annotated[int | None, typer.Option(min=1, help="override N_iter (20)")] = None,
     duration: Annotated[float | None, typer.Option(help="override the walk's 20 s")] = None,
@@ -453,7 +505,11 @@ def reproduce(
         int | None, typer.Option(help="write the report of this finished study again, run nothing")
     ] = None,
 ) -> None:
-    """Run the paper's section 6.1 (6.1.1 and 6.1.2) through the lab and write its report."""
+    """Run the paper's section 6.1 (6.1.1 and 6.1.2) or 6.2 (robot twins) through the lab and
+    write its report."""
+    if section == "6.2":
+        reproduce_62(source, seed, iterations, duration, workers, out, from_study)
+        return
     from rich.progress import Progress
 
     from backend.db.session import session_scope
@@ -499,3 +555,52 @@ def reproduce(
     with session_scope(settings.database_url) as session:
         write(session, done, facts, out, command)
     typer.echo(f"wrote {out} (study {done.study_id}, {done.wall_s / 60:.1f} min)")
+
+
+def reproduce_62(
+    source: int | None,
+    seed: int,
+    iterations: int | None,
+    duration: float | None,
+    workers: int | None,
+    out: Path,
+    from_study: int | None,
+) -> None:
+    """Section 6.2 on two twins: the report (docs/real-robot-study.md), its data beside it."""
+    from backend.reproduction import section62
+    from backend.reproduction.section62_report import render
+
+    if from_study is not None:
+        raise fail("--from-study is section 6.1's; for 6.2 name the source with --source ID")
+    if out == Path("docs/reproduction.md"):
+        out = Path("docs/real-robot-study.md")
+    chosen: dict[str, float | None] = {
+        "--source": source,
+        "--seed": seed if seed != 62 else None,
+        "--iterations": iterations,
+        "--duration": duration,
+    }
+    command = " ".join(
+        [
+            "stridelab reproduce --section 6.2",
+            *(f"{k} {v:g}" for k, v in chosen.items() if v is not None),
+        ]
+    )
+    try:
+        study = section62.run(
+            get_settings(),
+            source=source,
+            seed=seed,
+            iterations=iterations,
+            duration_s=duration,
+            workers=workers or os.cpu_count() or 1,
+            command=command,
+            progress=lambda line: typer.echo(line, err=True),
+        )
+    except section62.NoSource as error:
+        raise fail(str(error)) from None
+    data = study.to_json()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(render(data))
+    out.with_suffix(".json").write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
+    typer.echo(f"wrote {out} and {out.with_suffix('.json')} (study {study.study_id})")

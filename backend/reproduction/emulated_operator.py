@@ -147,7 +147,7 @@ def observe(recording: Recording, task: Task) -> Observation:
     qpos = recording.qpos
     end = len(qpos)
     if recording.fall_time_s is not None:
-        end = max(1, min(end, int(round(recording.fall_time_s * recording.rate_hz)) + 1))
+        end = max(1, min(end, round(recording.fall_time_s * recording.rate_hz) + 1))
     walked = qpos[:end]
     xy = walked[:, :2]
     if task.kind == "line":
