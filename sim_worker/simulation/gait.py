@@ -111,6 +111,15 @@ PARAMETER_NAMES: tuple[str, ...] = tuple(p.name for p in GAIT_PARAMETERS)
 PARAMETERS_BY_NAME: dict[str, GaitParameter] = {p.name: p for p in GAIT_PARAMETERS}
 # 0X: hand-tuned from the kinematics (docs/gait.md), the start of every example campaign
 DEFAULT_PARAMETERS: dict[str, float] = {p.name: p.default for p in GAIT_PARAMETERS}
+# The parameters that each leg (or, K_S, each arm) applies on its own when a set splits them into
+# ``<name>_left`` / ``<name>_right`` (docs/gait.md, "Per leg"): a leg's step length, swing start,
+# stance depth, lift, lateral placement, the sway towards it as the stance foot, its stance hip's
+# roll, its arm's swing. ss_ratio (one timing for both legs) and X_ds (both feet on the floor move
+# together) take the mean of a pair.
+PER_LEG_PARAMETERS: tuple[str, ...] = (
+    "X_tot", "X_sw0", "Z_st", "Z_sw", "Y_ft", "Y_ss", "Y_ds", "K_R", "K_S",
+)  # fmt: skip
+SIDES = ("left", "right")
 
 
 class ParameterError(ValueError):
@@ -122,7 +131,9 @@ class ParameterError(ValueError):
 
 
 def resolve_parameters(values: Mapping[str, float]) -> dict[str, float]:
-    """The full, checked parameter set: defaults filled in, ``<name>_left``/``_right`` averaged."""
+    """The full, checked parameter set: defaults filled in; a ``<name>_left``/``_right`` pair
+    gives ``<name>`` its mean and, for a parameter of each leg (``PER_LEG_PARAMETERS``), keeps
+    both sides, which ``joint_targets`` applies each to its own leg (docs/gait.md, "Per leg")."""
     pairs: dict[str, dict[str, float]] = {}
     resolved = dict(DEFAULT_PARAMETERS)
     given: set[str] = set()
@@ -147,6 +158,8 @@ def resolve_parameters(values: Mapping[str, float]) -> dict[str, float]:
         for side, value in sides.items():
             _check_box(f"{base}_{side}", PARAMETERS_BY_NAME[base], value)
         resolved[base] = 0.5 * (sides["left"] + sides["right"])
+        if base in PER_LEG_PARAMETERS:
+            resolved[f"{base}_left"], resolved[f"{base}_right"] = sides["left"], sides["right"]
     for parameter in GAIT_PARAMETERS:
         _check_box(parameter.name, parameter, resolved[parameter.name])
     return resolved
@@ -218,6 +231,10 @@ def joint_targets(
     p = dict(params)
     if v_m_per_s == 0.0:
         p.update(X_tot=0.0, X_ds=0.0, X_sw0=NEUTRAL_X_SW0_M)
+        for name in ("X_tot", "X_sw0"):
+            for side_name in SIDES:
+                p.pop(f"{name}_{side_name}", None)
+    legs = {side_name: leg_parameters(p, side_name) for side_name in SIDES}
     phase = step_phase(time_s, p["ss_ratio"], left_first=omega_rad_per_s >= 0.0)
     amplitude = ramp(time_s)
     sine = np.sin(math.pi * phase.progress)
@@ -225,33 +242,67 @@ def joint_targets(
     single = phase.single_support
     stance_side = np.where(phase.left_swings, -1.0, 1.0)  # +1: left foot is the stance foot
 
-    com_shift = np.where(
-        single,
-        stance_side * (p["Y_ds"] + (p["Y_ss"] - p["Y_ds"]) * sine),
-        stance_side * p["Y_ds"] * (1.0 - 2.0 * phase.progress),
-    )
+    com_shift = lateral_shift(legs["left"], legs["right"], phase, stance_side, sine)
     hyp = amplitude * hip_yaw_pitch_law(phase, rise, hip_yaw_pitch_amplitude(omega_rad_per_s))
     targets: dict[str, FloatArray] = {}
     for prefix, side in (("L", 1.0), ("R", -1.0)):
+        own = legs["left" if side > 0 else "right"]
         swings = phase.left_swings if side > 0 else ~phase.left_swings
-        x = foot_x(p, swings, single, phase.progress)
-        centre = p["X_sw0"] + 0.5 * (p["X_tot"] + p["X_ds"])
-        z = -p["Z_st"] + amplitude * p["Z_sw"] * np.where(single & swings, sine, 0.0)
-        y = side * (0.5 * p["Y_ft"] - HIP_OFFSET_Y_M) - amplitude * com_shift
+        x = foot_x(own, swings, single, phase.progress)
+        centre = own["X_sw0"] + 0.5 * (own["X_tot"] + own["X_ds"])
+        z = -own["Z_st"] + amplitude * own["Z_sw"] * np.where(single & swings, sine, 0.0)
+        y = side * (0.5 * own["Y_ft"] - HIP_OFFSET_Y_M) - amplitude * com_shift
         ankle = np.stack([centre + amplitude * (x - centre), y, z], axis=-1)
         leg = leg_ik(within_reach(ankle))  # a box corner may ask for more than a straight leg
-        trunk_roll = np.where(single & ~swings, side * p["K_R"] * sine, 0.0)
+        trunk_roll = np.where(single & ~swings, side * own["K_R"] * sine, 0.0)
         targets[f"{prefix}HipRoll"] = leg.hip_roll + amplitude * trunk_roll
         targets[f"{prefix}HipPitch"] = leg.hip_pitch - hyp / SQRT2
         targets[f"{prefix}KneePitch"] = leg.knee_pitch
         targets[f"{prefix}AnklePitch"] = leg.ankle_pitch
         targets[f"{prefix}AnkleRoll"] = leg.ankle_roll
     targets["LHipYawPitch"] = hyp
-    targets.update(arm_targets(p["K_S"], v_m_per_s, omega_rad_per_s, phase, sine, rise, amplitude))
+    k_s = (legs["left"]["K_S"], legs["right"]["K_S"])
+    targets.update(arm_targets(k_s, v_m_per_s, omega_rad_per_s, phase, sine, rise, amplitude))
     zeros = np.zeros_like(time_s)
     targets["HeadYaw"] = zeros
     targets["HeadPitch"] = zeros
     return targets
+
+
+def leg_parameters(params: Mapping[str, float], side: str) -> dict[str, float]:
+    """The set one leg walks: ``params`` with that side's value of each split per-leg parameter."""
+    own = {
+        name: params[f"{name}_{side}"] for name in PER_LEG_PARAMETERS if f"{name}_{side}" in params
+    }
+    return {**params, **own}
+
+
+def lateral_shift(
+    left: Mapping[str, float],
+    right: Mapping[str, float],
+    phase: StepPhase,
+    stance_side: FloatArray,
+    sine: FloatArray,
+) -> FloatArray:
+    """The feet's common sideways shift (``com_shift``): towards the stance foot by that foot's
+    Y_ds .. Y_ss in single support; in double support a straight line over to the next stance
+    foot's Y_ds. Both feet move by it (they are on the floor together)."""
+    if left["Y_ss"] == right["Y_ss"] and left["Y_ds"] == right["Y_ds"]:
+        y_ss, y_ds = left["Y_ss"], left["Y_ds"]
+        return np.where(
+            phase.single_support,
+            stance_side * (y_ds + (y_ss - y_ds) * sine),
+            stance_side * y_ds * (1.0 - 2.0 * phase.progress),
+        )
+    stance_left = stance_side > 0.0
+    ss = np.where(stance_left, left["Y_ss"], right["Y_ss"])
+    ds = np.where(stance_left, left["Y_ds"], right["Y_ds"])
+    ds_next = np.where(stance_left, right["Y_ds"], left["Y_ds"])
+    return np.where(
+        phase.single_support,
+        stance_side * (ds + (ss - ds) * sine),
+        stance_side * (ds * (1.0 - phase.progress) - ds_next * phase.progress),
+    )
 
 
 def foot_x(
@@ -282,7 +333,7 @@ def hip_yaw_pitch_law(phase: StepPhase, rise: FloatArray, amplitude_rad: float) 
 
 
 def arm_targets(
-    k_s: float,
+    k_s: tuple[float, float],
     v_m_per_s: float,
     omega_rad_per_s: float,
     phase: StepPhase,
@@ -290,7 +341,8 @@ def arm_targets(
     rise: FloatArray,
     amplitude: FloatArray,
 ) -> dict[str, FloatArray]:
-    """Shoulder pitch: the rectilinear and rotation laws blended by the command; elbows locked."""
+    """Shoulder pitch: the rectilinear and rotation laws blended by the command, each arm's
+    amplitude its own (``k_s``: left, right); elbows locked."""
     turn_weight = (
         abs(omega_rad_per_s)
         * ARM_BLEND_LENGTH_M
@@ -303,11 +355,12 @@ def arm_targets(
     rotation_left = math.copysign(1.0, omega_rad_per_s) * np.where(
         phase.single_support, rise, 1.0 - rise
     )
-    left = k_s * amplitude * ((1.0 - turn_weight) * rectilinear_left + turn_weight * rotation_left)
+    law = (1.0 - turn_weight) * rectilinear_left + turn_weight * rotation_left
+    left, right = (k * amplitude * law for k in k_s)
     zeros = np.zeros_like(sine)
     return {
         "LShoulderPitch": SHOULDER_PITCH_DOWN_RAD + left,
-        "RShoulderPitch": SHOULDER_PITCH_DOWN_RAD - left,
+        "RShoulderPitch": SHOULDER_PITCH_DOWN_RAD - right,
         "LShoulderRoll": zeros + 0.1,
         "RShoulderRoll": zeros - 0.1,
         "LElbowYaw": zeros - math.pi / 2,

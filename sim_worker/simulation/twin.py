@@ -119,10 +119,8 @@ class TwinProfile(BaseModel):
         for body, scale in self.link_mass_scale.items():
             _check_within(f"link_mass_scale.{body}", scale, mass_scale_range(body))
         if not self.asymmetric:
-            for joint in NAO.leg_joints:
-                mirror = _mirror(joint)
-                if mirror not in self.servo_time_constant_s:
-                    continue  # LHipYawPitch: one motor for both hips
+            for joint in (j for j in NAO.leg_joints if j.startswith("R")):
+                mirror = _mirror(joint)  # (LHipYawPitch: one motor for both hips)
                 for field in ("servo_time_constant_s", "servo_damping_ratio"):
                     values = getattr(self, field)
                     if values[joint] != values[mirror]:

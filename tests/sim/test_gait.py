@@ -33,12 +33,14 @@ def test_parameters_are_the_eleven_of_eq5_in_order() -> None:
         assert parameter.box_size > 0
 
 
-def test_resolve_fills_defaults_and_averages_left_right_pairs() -> None:
+def test_resolve_fills_defaults_and_keeps_both_sides_of_a_per_leg_pair() -> None:
     resolved = resolve_parameters({"Z_sw": 0.03, "Y_ss_left": 0.02, "Y_ss_right": 0.04})
     assert resolved["Z_sw"] == 0.03
-    assert resolved["Y_ss"] == pytest.approx(0.03)
+    assert resolved["Y_ss"] == pytest.approx(0.03)  # the mean (the command's step, a summary)
+    assert (resolved["Y_ss_left"], resolved["Y_ss_right"]) == (0.02, 0.04)  # each leg's own
     assert resolved["K_S"] == DEFAULT_PARAMETERS["K_S"]
-    assert set(resolved) == set(PARAMETER_NAMES)
+    assert set(resolved) == set(PARAMETER_NAMES) | {"Y_ss_left", "Y_ss_right"}
+    assert set(resolve_parameters({"Z_sw": 0.03})) == set(PARAMETER_NAMES)
 
 
 @pytest.mark.parametrize(
