@@ -22,7 +22,7 @@ import uuid
 import zlib
 from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass, field
-from typing import Any, Literal
+from typing import Any, Literal, Protocol
 
 import numpy as np
 import numpy.typing as npt
@@ -241,7 +241,20 @@ def mistype(entry: Entry, scale: RealScoring, rng: np.random.Generator) -> Entry
     return Entry(entry.distance_m, on_scale(entry.stability + sign * point, scale), entry.fell)
 
 
-def trial_stream(seed: int, robot: str, trial: OperatorTrialOut) -> np.random.Generator:
+class Place(Protocol):
+    """Where a trial sits in its campaign (OperatorTrialOut has these)."""
+
+    @property
+    def run_key(self) -> int: ...
+    @property
+    def iteration(self) -> int: ...
+    @property
+    def policy_index(self) -> int: ...
+    @property
+    def proposal(self) -> int: ...
+
+
+def trial_stream(seed: int, robot: str, trial: Place) -> np.random.Generator:
     """The draws of one trial: from (seed, robot, run, iteration, policy, proposal). Two
     campaigns on one robot draw the same at the same place (paired comparisons)."""
     key = [seed, zlib.crc32(robot.encode()), trial.run_key, trial.iteration]
@@ -258,12 +271,21 @@ class Plan:
     rng: np.random.Generator = field(compare=False, repr=False)
 
 
-def plan(seed: int, robot: str, trial: OperatorTrialOut) -> Plan:
+@dataclass(frozen=True)
+class Rates:
+    """The mistake rates (docs/real-robot.md); a test may raise them to see every path."""
+
+    mistype: float = MISTYPE_RATE
+    invalid: float = INVALID_RATE
+
+
+def plan(seed: int, robot: str, trial: Place, rates: Rates = Rates()) -> Plan:
+    """The trial's draws, in a fixed order: the walk's seed, invalid, its reason, mistyped."""
     rng = trial_stream(seed, robot, trial)
     walk_seed = int(rng.integers(0, 2**31 - 1))
-    invalid = rng.random() < INVALID_RATE
+    invalid = rng.random() < rates.invalid
     reason = INVALID_REASONS[int(rng.integers(len(INVALID_REASONS)))]
-    mistyped = rng.random() < MISTYPE_RATE
+    mistyped = rng.random() < rates.mistype
     return Plan(walk_seed, reason if invalid else None, mistyped, rng)
 
 
@@ -297,14 +319,29 @@ def walk(
     return observe(outcome.recording, task)
 
 
+ENTRY_NOTE = "emulated operator (twin: simulated walk)"
+
+
+@dataclass(frozen=True)
+class Decision:
+    """What the operator saw and will enter: invalid (with its reason), or an entry as typed
+    and as it should be (they differ when it is mistyped)."""
+
+    seen: Observation
+    invalid_reason: str | None
+    typed: Entry | None
+    right: Entry | None
+
+
 class Emulator:
     """The emulated operator of one robot: ``step()`` takes the head of its queue (False when
     nothing waits), ``run(stop)`` until ``stop`` is set."""
 
-    def __init__(self, client: Client, robot: str, seed: int) -> None:
+    def __init__(self, client: Client, robot: str, seed: int, rates: Rates = Rates()) -> None:
         self.client = client
         self.robot = robot
         self.seed = seed
+        self.rates = rates
         found = [q for q in client.operator_robots() if q.robot.name == robot]
         if not found:
             raise LookupError(f"no robot {robot!r} in the operator's list (retired, or unknown)")
@@ -336,26 +373,36 @@ class Emulator:
     def queue(self) -> RobotQueueOut:
         return self.client.operator_queue(self.robot_id)
 
-    def step(self) -> bool:
-        trial = self.queue().next_trial
-        if trial is None:
-            return False
-        chosen = plan(self.seed, self.robot, trial)
+    def decide(self, trial: OperatorTrialOut) -> Decision:
+        """Walk ``trial`` on the twin and decide what to enter, sending nothing."""
+        chosen = plan(self.seed, self.robot, trial, self.rates)
         loaded = self.client.parameter_file(trial.id)
         seen = walk(loaded.parameters, loaded.task, self.profile, chosen.walk_seed)
         if chosen.invalid_reason is not None:
-            body = InvalidIn(idempotency_key=uuid.uuid4().hex, reason=chosen.invalid_reason)
+            return Decision(seen, chosen.invalid_reason, None, None)
+        right = judge(seen, trial.scoring, chosen.rng)
+        typed = mistype(right, trial.scoring, chosen.rng) if chosen.mistyped else right
+        return Decision(seen, None, typed, right)
+
+    def step(self) -> bool:
+        """Take the queue's head: walk, enter (and correct a mistyped entry); False if none."""
+        trial = self.queue().next_trial
+        if trial is None:
+            return False
+        decision = self.decide(trial)
+        if decision.invalid_reason is not None:
+            body = InvalidIn(idempotency_key=uuid.uuid4().hex, reason=decision.invalid_reason)
             answer: SubmissionOut = self.client.invalidate(self.robot_id, trial.id, body)
             self._record("invalidate", trial, body, answer)
             return True
-        right = judge(seen, trial.scoring, chosen.rng)
-        typed = mistype(right, trial.scoring, chosen.rng) if chosen.mistyped else right
+        typed, right = decision.typed, decision.right
+        assert typed is not None and right is not None
         entry = ScoreIn(
             idempotency_key=uuid.uuid4().hex,
             distance_m=typed.distance_m,
             stability=typed.stability,
             fell=typed.fell,
-            note="emulated operator (twin: simulated walk)",
+            note=ENTRY_NOTE,
         )
         answer = self.client.score(self.robot_id, trial.id, entry)
         self._record("score", trial, entry, answer)

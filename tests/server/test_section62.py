@@ -1,0 +1,99 @@
+"""`stridelab reproduce --section 6.2` on a tiny section 6.1 source: the whole study through the
+lab (its server, the hand-off, the emulated operator on two twins), twice with the same seeds:
+the same tables; every entry in the audit trail; and a clear failure without a source."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from backend.core.config import Settings
+from backend.reproduction import run as reproduction
+from backend.reproduction import section62
+from backend.reproduction.section62_report import render, tables
+from backend.schemas.spec import CampaignSpec
+
+TINY_TASK = {"kind": "circle", "duration_s": 2.0, "radius_m": 1.0, "speed_m_per_s": 0.15}
+LEARNED = ("X_tot", "Z_sw", "K_R")
+
+
+def tiny_source(url: str) -> int:
+    """A section 6.1-like study: PG and PGPR, 3 parameters learned, 2 iterations of 2 s walks."""
+    planned = []
+    for group, example in (("6.1.1 PG", "paper-pg.yaml"), ("6.1.1 PGPR", "paper-pgpr.yaml")):
+        base = reproduction.example(example)
+        parameters = [
+            {**p, "learned": p["name"] in LEARNED} for p in base["parameters"] if "name" in p
+        ]
+        fields = {
+            **base,
+            "name": f"{group} session 2009",
+            "parameters": parameters,
+            "n_iter": 2,
+            "Lambda": 1,
+            "task": TINY_TASK,
+            "rewalks": 2,
+        }
+        fields.pop("N_iter", None)
+        planned.append(reproduction.Planned(group, "2009", CampaignSpec.model_validate(fields)))
+    return reproduction.run(url, planned, 1, lambda done, total: None).study_id
+
+
+def study(settings: Settings, source: int | None, out: Path) -> tuple[str, dict[str, object]]:
+    done = section62.run(
+        settings,
+        source=source,
+        seed=7,
+        iterations=2,
+        duration_s=2.0,
+        workers=1,
+        command="stridelab reproduce --section 6.2 --iterations 2 --duration 2",
+    )
+    data = done.to_json()
+    text = render(data)
+    out.write_text(text)
+    return text, data
+
+
+def test_a_tiny_study_twice_gives_the_same_tables(settings: Settings, tmp_path: Path) -> None:
+    source = tiny_source(settings.database_url)
+    first, data = study(settings, None, tmp_path / "first.md")  # the latest 6.1 study: ours
+    second, again = study(settings, source, tmp_path / "second.md")
+    assert data["source_study_id"] == again["source_study_id"] == source
+    assert data["study_id"] != again["study_id"]
+    assert tables(first) == tables(second)
+    assert json.dumps(data["arms"], sort_keys=True) != ""  # the data is JSON
+
+    twins = data["twins"]
+    assert isinstance(twins, dict) and set(twins) == {"Nao-34", "Nao-40"}
+    for twin in twins.values():
+        assert len(twin["gap"]) == 2  # the PG and the PGPR group's best set
+    arms = data["arms"]
+    assert isinstance(arms, list) and len(arms) == 4  # per twin: the rule's choice and the other
+    assert {bool(a["split"]) for a in arms if a["robot"] == "Nao-34"} == {True, False}
+    for arm in arms:
+        assert [p["iteration"] for p in arm["curve"]] == [0, 1, 2]
+        assert all(p["rewalked_f"] is not None for p in arm["curve"])
+    audits = data["audits"]
+    assert isinstance(audits, list) and len(audits) == 2
+    for found in audits:
+        assert found["lost"] == 0 and found["extra"] == 0 and found["matched"] == found["sent"]
+        assert found["applied_per_trial_ok"] and found["engine_mean_ok"]
+    assert "A twin's results are simulated" in first
+    for heading in ("transfer gap", "initial set", "per leg", "audit trail", "Operator time"):
+        assert heading in first
+
+
+def test_without_a_finished_61_study_it_says_what_to_do(settings: Settings) -> None:
+    with pytest.raises(section62.NoSource, match="run `stridelab reproduce` first"):
+        section62.run(
+            settings,
+            source=None,
+            seed=7,
+            iterations=1,
+            duration_s=2.0,
+            workers=1,
+            command="test",
+        )
