@@ -87,6 +87,9 @@ class Robot(Base):
     notes: Mapped[str] = mapped_column(Text, default="")
     created_at: Mapped[datetime] = mapped_column(default=utcnow)
     retired_at: Mapped[datetime | None]  # a retired robot takes no new campaign
+    # a twin's profile (sim_worker.simulation.twin.TwinProfile as JSON), or None: a real robot;
+    # only GET /api/robots/{id}/twin shows it (docs/real-robot.md, "Twins")
+    twin: Mapped[JsonDict | None] = mapped_column(JSON, default=None)
 
 
 class Study(Base):

@@ -5,7 +5,7 @@ from __future__ import annotations
 from datetime import datetime
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, computed_field
+from pydantic import BaseModel, ConfigDict, Field, computed_field, field_validator
 
 from backend.db.enums import (
     AttemptOutcome,
@@ -19,6 +19,7 @@ from backend.db.enums import (
 from backend.engine import IterationReport
 from backend.schemas.common import Id, Line, OrmModel, Text
 from backend.schemas.metrics import TrialMetricsOut
+from backend.schemas.robots import TwinIn
 from backend.schemas.spec import CampaignSpec
 from sim_worker.simulation.metrics import FitnessName
 from sim_worker.simulation.tasks import Task
@@ -240,6 +241,11 @@ class RobotIn(BaseModel):
     model_config = ConfigDict(extra="forbid")
     name: Line = Field(min_length=1, max_length=64)
     notes: Text = Field(default="", max_length=4000)
+    twin: TwinIn | None = Field(
+        default=None,
+        description="register a simulated twin (its campaigns stay real-robot campaigns, "
+        "scored by an operator); null: a real robot",
+    )
 
 
 class RobotOut(OrmModel):
@@ -248,6 +254,15 @@ class RobotOut(OrmModel):
     notes: str
     created_at: datetime
     retired_at: datetime | None = Field(description="a retired robot takes no new campaign")
+    twin: bool = Field(
+        description="a simulated twin: its trials' results are simulated "
+        "(the profile: GET /api/robots/{id}/twin, operators only)"
+    )
+
+    @field_validator("twin", mode="before")
+    @classmethod
+    def _is_twin(cls, value: object) -> bool:
+        return value is not None and value is not False  # the row holds the profile or None
 
 
 class AttemptOut(OrmModel):

@@ -17,6 +17,19 @@ from backend.schemas.spec import (
 )
 
 
+class TwinIn(BaseModel):
+    """A twin to register the robot as: the server draws its profile from ``seed``
+    (sim_worker.simulation.twin.draw_twin; docs/real-robot.md, "Twins")."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    seed: int = Field(ge=0, lt=2**62, description="the twin's unit: the same seed, the same twin")
+    asymmetric: bool = Field(
+        description="draw the two legs' servo responses apart (the paper's section 6.2); "
+        "false: both legs share one response per joint"
+    )
+
+
 def _straight_walk() -> TaskIn:
     return TaskIn(kind="line", duration_s=20.0)
 

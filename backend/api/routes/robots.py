@@ -7,13 +7,14 @@ from typing import Annotated
 from fastapi import APIRouter, HTTPException, Path, status
 from sqlalchemy import select
 
-from backend.api.deps import MAX_ID, Scientist, SessionDep, Viewer
+from backend.api.deps import MAX_ID, Operator, Scientist, SessionDep, Viewer
 from backend.db.models import Robot
 from backend.db.types import utcnow
 from backend.schemas.campaigns import CampaignOut, RobotIn, RobotOut
 from backend.schemas.robots import HandoffIn, RobotPatch
 from backend.schemas.spec import CampaignSpec
-from backend.services import handoff
+from backend.services import handoff, robots
+from sim_worker.simulation.twin import TwinProfile
 
 router = APIRouter(prefix="/api/robots", tags=["robots"])
 
@@ -34,17 +35,19 @@ def list_robots(session: SessionDep, _: Viewer) -> list[RobotOut]:
 
 @router.post("", status_code=status.HTTP_201_CREATED)
 def create_robot(body: RobotIn, session: SessionDep, _: Scientist) -> RobotOut:
-    if session.scalar(select(Robot.id).where(Robot.name == body.name)) is not None:
-        raise HTTPException(status.HTTP_409_CONFLICT, f"a robot named {body.name!r} exists")
-    robot = Robot(name=body.name, notes=body.notes)
-    session.add(robot)
-    session.flush()
-    return RobotOut.model_validate(robot)
+    """Register a robot; with ``twin`` a simulated twin, whose profile the server draws."""
+    return RobotOut.model_validate(robots.register(session, body))
 
 
 @router.get("/{robot_id}")
 def read_robot(robot_id: RobotId, session: SessionDep, _: Viewer) -> RobotOut:
     return RobotOut.model_validate(get_robot(session, robot_id))
+
+
+@router.get("/{robot_id}/twin")
+def read_twin(robot_id: RobotId, session: SessionDep, _: Operator) -> TwinProfile:
+    """A twin's drawn profile, for the operator who walks it (404 for a real robot)."""
+    return robots.twin_profile(get_robot(session, robot_id))
 
 
 @router.patch("/{robot_id}")
