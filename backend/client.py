@@ -5,7 +5,9 @@ from __future__ import annotations
 
 import json
 from collections.abc import Iterator
-from typing import Any, Literal
+from typing import Any, Literal, TypeVar
+
+from pydantic import BaseModel
 
 from backend.schemas.campaigns import CampaignOut, IterationOut, RunOut, TrialOut
 from backend.schemas.operator import (
@@ -21,6 +23,14 @@ from backend.schemas.studies import StudyDetail, StudyOut
 from sim_worker.worker.http_api import ApiError, HttpApi
 
 __all__ = ["ApiError", "Client"]
+
+M = TypeVar("M", bound=BaseModel)
+
+
+def _parse(model: type[M], data: Any) -> M:
+    """An answer as the server's schema; fields with a validation alias (an ORM column's name,
+    such as CampaignOut.best_fitness) are read by their name, as the server wrote them."""
+    return model.model_validate(data, by_name=True)
 
 
 class Client(HttpApi):
@@ -121,30 +131,30 @@ class Client(HttpApi):
     # -- typed calls (the server's own schemas): robots, studies, the operator's routes ----------
 
     def campaign_out(self, campaign_id: int) -> CampaignOut:
-        return CampaignOut.model_validate(self.campaign(campaign_id))
+        return _parse(CampaignOut, self.campaign(campaign_id))
 
     def patch_campaign(self, campaign_id: int, **fields: Any) -> CampaignOut:
         answer = self._call("PATCH", f"/api/campaigns/{campaign_id}", json=fields)
-        return CampaignOut.model_validate(answer)
+        return _parse(CampaignOut, answer)
 
     def runs_out(self, campaign_id: int) -> list[RunOut]:
-        return [RunOut.model_validate(row) for row in self.runs(campaign_id)]
+        return [_parse(RunOut, row) for row in self.runs(campaign_id)]
 
     def iterations_out(self, campaign_id: int) -> list[IterationOut]:
-        return [IterationOut.model_validate(row) for row in self.iterations(campaign_id)]
+        return [_parse(IterationOut, row) for row in self.iterations(campaign_id)]
 
     def trials_out(self, campaign_id: int, **filters: Any) -> list[TrialOut]:
-        return [TrialOut.model_validate(row) for row in self.trials(campaign_id, **filters)]
+        return [_parse(TrialOut, row) for row in self.trials(campaign_id, **filters)]
 
     def studies(self) -> list[StudyOut]:
-        return [StudyOut.model_validate(row) for row in self._call("GET", "/api/studies")]
+        return [_parse(StudyOut, row) for row in self._call("GET", "/api/studies")]
 
     def study(self, study_id: int) -> StudyDetail:
-        return StudyDetail.model_validate(self._call("GET", f"/api/studies/{study_id}"))
+        return _parse(StudyDetail, self._call("GET", f"/api/studies/{study_id}"))
 
     def create_study(self, name: str, description: str = "") -> StudyOut:
         answer = self._call("POST", "/api/studies", json={"name": name, "description": description})
-        return StudyOut.model_validate(answer)
+        return _parse(StudyOut, answer)
 
     def robots(self) -> list[dict[str, Any]]:
         """Every robot as the server answers it (``twin`` where the lab knows twins)."""
@@ -165,18 +175,18 @@ class Client(HttpApi):
         answer = self._call(
             "POST", f"/api/robots/{robot_id}/handoff", json=body.model_dump(mode="json")
         )
-        return CampaignOut.model_validate(answer)
+        return _parse(CampaignOut, answer)
 
     def operator_robots(self) -> list[RobotQueueOut]:
-        return [RobotQueueOut.model_validate(r) for r in self._call("GET", "/api/operator/robots")]
+        return [_parse(RobotQueueOut, r) for r in self._call("GET", "/api/operator/robots")]
 
     def operator_queue(self, robot_id: int) -> RobotQueueOut:
         answer = self._call("GET", f"/api/operator/robots/{robot_id}/next")
-        return RobotQueueOut.model_validate(answer)
+        return _parse(RobotQueueOut, answer)
 
     def parameter_file(self, trial_id: int) -> ParameterFile:
         answer = self._call("GET", f"/api/operator/trials/{trial_id}/parameters.json")
-        return ParameterFile.model_validate(answer)
+        return _parse(ParameterFile, answer)
 
     def score(self, robot_id: int, trial_id: int, entry: ScoreIn) -> SubmissionOut:
         return self._submit(robot_id, trial_id, "score", entry.model_dump(mode="json"))
@@ -191,10 +201,8 @@ class Client(HttpApi):
         self, robot_id: int, trial_id: int, action: str, body: dict[str, Any]
     ) -> SubmissionOut:
         path = f"/api/operator/robots/{robot_id}/trials/{trial_id}/{action}"
-        return SubmissionOut.model_validate(self._call("POST", path, json=body))
+        return _parse(SubmissionOut, self._call("POST", path, json=body))
 
     def trial_scores(self, trial_id: int) -> list[ScoreOut]:
         """A real trial's audit trail, oldest first."""
-        return [
-            ScoreOut.model_validate(r) for r in self._call("GET", f"/api/trials/{trial_id}/scores")
-        ]
+        return [_parse(ScoreOut, r) for r in self._call("GET", f"/api/trials/{trial_id}/scores")]

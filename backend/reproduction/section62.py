@@ -544,13 +544,14 @@ class Audit:
     corrections_recorded_only: int
     invalid: int
     correction_rows: list[dict[str, Any]] = field(default_factory=list)
+    problems: list[str] = field(default_factory=list)
 
 
 def audit(client: Client, robot: str, sent: Sequence[operator.Sent], arms: Sequence[Arm]) -> Audit:
     """The audit trail and the engine's history against what the operator sent."""
     mine = [a for a in arms if a.robot == robot]
     trail: dict[int, list[Any]] = {}
-    told_ok = mean_ok = True
+    problems: list[str] = []
     for arm in mine:
         trials = client.trials_out(arm.campaign_id, purpose="policy")
         applied_by_iteration: dict[int, list[float]] = {}
@@ -558,12 +559,12 @@ def audit(client: Client, robot: str, sent: Sequence[operator.Sent], arms: Seque
             rows = client.trial_scores(t.id)
             if rows:
                 trail[t.id] = rows
-            applied = [
-                r for r in rows if r.applied and not r.invalid and r.superseded_by_id is None
-            ]
+            applied = [r for r in rows if r.applied]
             if t.counted:
                 if len(applied) != 1 or applied[0].fitness != t.fitness:
-                    told_ok = False
+                    problems.append(
+                        f"trial {t.id}: {len(applied)} applied entries, fitness {t.fitness}"
+                    )
                 else:
                     applied_by_iteration.setdefault(t.iteration, []).append(
                         applied[0].fitness or 0.0
@@ -575,7 +576,10 @@ def audit(client: Client, robot: str, sent: Sequence[operator.Sent], arms: Seque
             if not values or abs(fmean(values) - it.mean_fitness) > 1e-9 * max(
                 1.0, abs(it.mean_fitness)
             ):
-                mean_ok = False
+                problems.append(
+                    f"campaign {arm.campaign_id} iteration {it.iteration}: mean F "
+                    f"{it.mean_fitness} against the entries' {values}"
+                )
     unmatched = {tid: list(rows) for tid, rows in trail.items()}
     matched = lost = 0
     for s in sent:
@@ -624,8 +628,9 @@ def audit(client: Client, robot: str, sent: Sequence[operator.Sent], arms: Seque
         matched=matched,
         lost=lost,
         extra=extra,
-        applied_per_trial_ok=told_ok,
-        engine_mean_ok=mean_ok,
+        applied_per_trial_ok=not any(p.startswith("trial") for p in problems),
+        engine_mean_ok=not any(p.startswith("campaign") for p in problems),
+        problems=problems,
         scores=sum(s.action == "score" for s in sent),
         corrections=len(corrections),
         corrections_applied=sum(s.effect == "corrected" for s in corrections),

@@ -80,6 +80,7 @@ def test_a_tiny_study_twice_gives_the_same_tables(settings: Settings, tmp_path: 
     assert isinstance(audits, list) and len(audits) == 2
     for found in audits:
         assert found["lost"] == 0 and found["extra"] == 0 and found["matched"] == found["sent"]
+        assert found["problems"] == []
         assert found["applied_per_trial_ok"] and found["engine_mean_ok"]
     assert "A twin's results are simulated" in first
     for heading in ("transfer gap", "initial set", "per leg", "audit trail", "Operator time"):
