@@ -46,6 +46,7 @@ function RobotList() {
                 <li key={row.robot.id}>
                   <Link className="op-robot card" to={`robots/${row.robot.id}`}>
                     <strong>{row.robot.name}</strong>
+                    {row.robot.twin && <span className="badge" data-testid="twin-mark">twin: results are simulated</span>}
                     <span>{row.waiting === 0 ? "nothing to run" : `${row.waiting} trial(s) waiting`}</span>
                     {row.next_trial?.stale && <span className="badge status-failed">waiting too long</span>}
                   </Link>
@@ -94,6 +95,7 @@ function RobotQueuePage() {
           return (
             <>
               <h1>{robot.name}</h1>
+              {robot.twin && <TwinBanner />}
               <CampaignNotices campaigns={campaigns} robotName={robot.name} waiting={trial !== null} />
               {shown && showLast && (
                 <LastEntry
@@ -118,6 +120,16 @@ function RobotQueuePage() {
         }}
       </QueryView>
     </section>
+  );
+}
+
+/** A twin's trials are walked in simulation (docs/real-robot.md, "Twins"): say so above them. */
+function TwinBanner() {
+  return (
+    <div className="notice" role="note" data-testid="twin-banner">
+      <strong>twin: results are simulated.</strong> This robot is a simulated twin of the NAO: each of its trials is walked in
+      the simulator by the emulated operator, and the distance and stability entered are measured there, not on a robot.
+    </div>
   );
 }
 

@@ -175,7 +175,9 @@ function HandoffForm({ source }: { source: Campaign }) {
             <legend>Parameters</legend>
             <p className="muted">
               Learned: {learn === null ? "those the run kept relevant at its end (J at its last iteration)" : "as ticked"}. Split:
-              learned on each side, <code>_left</code> and <code>_right</code>.
+              learned on each side, <code>_left</code> and <code>_right</code>, each side driving its own leg (the simulated gait
+              walks the mean of a pair for <code>ss_ratio</code> and <code>X_ds</code>, which both legs share: docs/gait.md, “Per
+              leg”).
             </p>
             <div className="table-wrap">
               <table>

@@ -7,6 +7,7 @@ import { can, useSession } from "../auth";
 import { ActionForm, problem } from "../components/forms";
 import { fmtDate } from "../components/format";
 import { Empty, QueryView } from "../components/States";
+import { twinSeed } from "../transforms/twin";
 
 type Robot = components["schemas"]["RobotOut"];
 
@@ -19,7 +20,9 @@ export function RobotsPage() {
       <div className="page-head">
         <div>
           <h1>Robots</h1>
-          <div className="sub">The real robots of the lab. A real-robot campaign names one; its operator scores its trials.</div>
+          <div className="sub">
+            The real robots of the lab, and simulated twins of the NAO. A real-robot campaign names one; its operator scores its trials.
+          </div>
         </div>
       </div>
       {steer && <RegisterRobot />}
@@ -60,13 +63,25 @@ function RegisterRobot() {
   const register = useRegisterRobot();
   const [name, setName] = useState("");
   const [notes, setNotes] = useState("");
+  const [twin, setTwin] = useState(false);
+  const [seed, setSeed] = useState("");
+  const [asymmetric, setAsymmetric] = useState(true);
+  const twinBody = twin ? { seed: twinSeed(seed) ?? -1, asymmetric } : null;
   return (
-    <ActionForm label="Register a robot" heading submit="Register robot" mutation={register} variables={{ name: name.trim(), notes }}
-      check={() => (name.trim() === "" ? "Enter the robot's name (as written on it, e.g. Nao-34)." : null)}
+    <ActionForm label="Register a robot" heading submit="Register robot" mutation={register} variables={{ name: name.trim(), notes, twin: twinBody }}
+      check={() =>
+        name.trim() === ""
+          ? "Enter the robot's name (as written on it, e.g. Nao-34)."
+          : twin && twinSeed(seed) === null
+            ? "Enter the twin's seed: a whole number from 0 (the same seed, the same twin)."
+            : null
+      }
       done={(robot) => {
         setName("");
         setNotes("");
-        return `Registered ${robot.name} (robot ${robot.id}).`;
+        setTwin(false);
+        setSeed("");
+        return `Registered ${robot.name} (robot ${robot.id}${robot.twin ? ", a simulated twin" : ""}).`;
       }}>
       <label>
         Name
@@ -76,6 +91,21 @@ function RegisterRobot() {
         Notes
         <input name="robot-notes" value={notes} onChange={(e) => setNotes(e.target.value)} placeholder="left knee replaced in May" />
       </label>
+      <label>
+        <input type="checkbox" name="robot-twin" checked={twin} onChange={(e) => setTwin(e.target.checked)} /> Simulated twin
+      </label>
+      {twin && (
+        <>
+          <label>
+            Twin seed
+            <input name="twin-seed" inputMode="numeric" value={seed} onChange={(e) => setSeed(e.target.value)} placeholder="34" />
+          </label>
+          <label>
+            <input type="checkbox" name="twin-asymmetric" checked={asymmetric} onChange={(e) => setAsymmetric(e.target.checked)} /> Left and
+            right legs drawn apart (asymmetric)
+          </label>
+        </>
+      )}
     </ActionForm>
   );
 }
@@ -91,6 +121,14 @@ function RobotRow({ robot, steer }: { robot: Robot; steer: boolean }) {
       <td className="num">{robot.id}</td>
       <td>
         <strong>{robot.name}</strong>
+        {robot.twin && (
+          <>
+            {" "}
+            <span className="badge" data-testid="twin-mark" title="a simulated twin of the NAO (docs/real-robot.md, Twins)">
+              twin: results are simulated
+            </span>
+          </>
+        )}
       </td>
       <td className="wrap">
         {editing ? (
