@@ -21,6 +21,7 @@ seed, the robot and its place, so the same study rerun with the same seeds gives
 
 from __future__ import annotations
 
+import itertools
 import math
 import re
 import socket
@@ -77,9 +78,12 @@ LINE_WALKS = 3  # step 1's straight walks per set and twin (and the plain simula
 REWALKS = 3  # each X^i walked again on the twin after the campaign, judged by the operator's rule
 # Split per leg where the twin's asymmetry shows: the straight walks' heading at the end differs
 # from the plain simulator's (same sets, same seeds) by more than ASYMMETRY_SE standard errors of
-# the mean difference. The parameters split are the learned ones that set one leg's stride
-# (SPLIT_CANDIDATES); where none of them is learned, X_tot is split and learned on both sides.
+# the mean difference and by at least ASYMMETRY_MIN_DEG: a person sees that against a taped line
+# (a steady turn of 5 deg over a 2 m walk ends about 9 cm off it, 2 m x sin(5 deg) / 2).
+# The parameters split are the learned ones that set one leg's stride (SPLIT_CANDIDATES); where
+# none of them is learned, X_tot is split and learned on both sides.
 ASYMMETRY_SE = 2.0
+ASYMMETRY_MIN_DEG = 5.0
 SPLIT_CANDIDATES = ("X_tot", "Z_sw")
 # The parameters learned: those 6.1's PGPR sessions (not split mode) kept relevant at their last
 # iteration, in at least half of the sessions; the union where no parameter reaches half.
@@ -373,7 +377,8 @@ def gap_walks(
             )
         mean = fmean(diffs)
         se = pstdev(diffs) / math.sqrt(len(diffs)) if len(diffs) > 1 else math.inf
-        out[t.name] = (rows, Asymmetry(mean, se, len(diffs), abs(mean) > ASYMMETRY_SE * se))
+        shows = abs(mean) > ASYMMETRY_SE * se and abs(mean) >= math.radians(ASYMMETRY_MIN_DEG)
+        out[t.name] = (rows, Asymmetry(mean, se, len(diffs), shows))
     return out
 
 
@@ -552,6 +557,7 @@ def audit(client: Client, robot: str, sent: Sequence[operator.Sent], arms: Seque
     mine = [a for a in arms if a.robot == robot]
     trail: dict[int, list[Any]] = {}
     problems: list[str] = []
+    place: dict[int, tuple[str, int, int]] = {}
     for arm in mine:
         trials = client.trials_out(arm.campaign_id, purpose="policy")
         applied_by_iteration: dict[int, list[float]] = {}
@@ -559,6 +565,7 @@ def audit(client: Client, robot: str, sent: Sequence[operator.Sent], arms: Seque
             rows = client.trial_scores(t.id)
             if rows:
                 trail[t.id] = rows
+                place[t.id] = (arm.name, t.iteration, t.policy_index)
             applied = [r for r in rows if r.applied]
             if t.counted:
                 if len(applied) != 1 or applied[0].fitness != t.fitness:
@@ -607,20 +614,26 @@ def audit(client: Client, robot: str, sent: Sequence[operator.Sent], arms: Seque
             rows.remove(hit)
             matched += 1
     extra = sum(len(rows) for rows in unmatched.values())
-    corrections = [s for s in sent if s.action == "correct"]
+    # what the trail itself says: per trial, its first entry, then its corrections
     correction_rows: list[dict[str, Any]] = []
-    for s in corrections:
-        typed = next((p for p in sent if p.trial_id == s.trial_id and p.action == "score"), None)
-        correction_rows.append(
-            {
-                "campaign_id": s.campaign_id,
-                "iteration": s.iteration,
-                "policy": s.policy_index,
-                "typed": None if typed is None else [typed.distance_m, typed.stability],
-                "corrected": [s.distance_m, s.stability],
-                "effect": s.effect,
-            }
-        )
+    first_entries = invalid = 0
+    for tid, rows in sorted(trail.items()):
+        entries = [r for r in sorted(rows, key=lambda r: r.id) if not r.invalid]
+        invalid += len(rows) - len(entries)
+        first_entries += bool(entries)
+        for before, after in itertools.pairwise(entries):
+            name, iteration, policy = place[tid]
+            correction_rows.append(
+                {
+                    "campaign": name,
+                    "iteration": iteration,
+                    "policy": policy,
+                    "operator": after.operator,
+                    "typed": [before.distance_m, before.stability, before.fell],
+                    "corrected": [after.distance_m, after.stability, after.fell],
+                    "effect": "corrected" if after.applied else "recorded_only",
+                }
+            )
     return Audit(
         robot=robot,
         sent=len(sent),
@@ -631,11 +644,11 @@ def audit(client: Client, robot: str, sent: Sequence[operator.Sent], arms: Seque
         applied_per_trial_ok=not any(p.startswith("trial") for p in problems),
         engine_mean_ok=not any(p.startswith("campaign") for p in problems),
         problems=problems,
-        scores=sum(s.action == "score" for s in sent),
-        corrections=len(corrections),
-        corrections_applied=sum(s.effect == "corrected" for s in corrections),
-        corrections_recorded_only=sum(s.effect == "recorded_only" for s in corrections),
-        invalid=sum(s.action == "invalidate" for s in sent),
+        scores=first_entries,
+        corrections=len(correction_rows),
+        corrections_applied=sum(c["effect"] == "corrected" for c in correction_rows),
+        corrections_recorded_only=sum(c["effect"] == "recorded_only" for c in correction_rows),
+        invalid=invalid,
         correction_rows=correction_rows,
     )
 
@@ -689,6 +702,7 @@ def rules() -> dict[str, Any]:
         LINE_WALKS=LINE_WALKS,
         REWALKS=REWALKS,
         ASYMMETRY_SE=ASYMMETRY_SE,
+        ASYMMETRY_MIN_DEG=ASYMMETRY_MIN_DEG,
         SPLIT_CANDIDATES=list(SPLIT_CANDIDATES),
         RELEVANT_SHARE=RELEVANT_SHARE,
     )

@@ -26,13 +26,18 @@ def _table(head: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]:
 
 
 def _rise(arm: dict[str, Any]) -> tuple[float | None, float | None, int | None]:
-    """(first iteration's best policy F, the best of the later ones, the iteration of it)."""
+    """(iteration 1's best policy F, the best of all iterations, the first iteration with it)."""
     points = [p for p in arm["curve"] if p["best_policy_f"] is not None]
     if not points:
         return None, None, None
     first = points[0]["best_policy_f"]
-    best = max(points, key=lambda p: p["best_policy_f"])
+    best = max(points, key=lambda p: p["best_policy_f"])  # the first of equals
     return first, best["best_policy_f"], best["iteration"]
+
+
+def _entry(values: Sequence[Any]) -> str:
+    distance, stability, fell = values
+    return f"{distance:.2f} m, {stability:g}" + (", fell" if fell else "")
 
 
 def _hours(seconds: float) -> str:
@@ -123,11 +128,12 @@ def render(data: dict[str, Any]) -> str:
             f"error {math.degrees(asym['se_rad']):.1f} deg over {asym['walks']} walks): the "
             "asymmetry "
             + (
-                f"shows (beyond {rules['ASYMMETRY_SE']:g} standard errors), so the rule splits "
+                f"shows (beyond {rules['ASYMMETRY_SE']:g} standard errors and "
+                f"{rules['ASYMMETRY_MIN_DEG']:g} deg), so the rule splits "
                 f"{', '.join(twin['split_rule'])} per leg."
                 if asym["shows"]
-                else f"does not show (within {rules['ASYMMETRY_SE']:g} standard errors), so the "
-                "rule splits nothing."
+                else f"does not show (it needs {rules['ASYMMETRY_SE']:g} standard errors and "
+                f"{rules['ASYMMETRY_MIN_DEG']:g} deg), so the rule splits nothing."
             ),
             "",
         ]
@@ -178,12 +184,21 @@ def render(data: dict[str, Any]) -> str:
         )
         first, best, at = _rise(arm)
         if first is not None and best is not None:
-            verdict = "raised" if best > first else "did not raise"
-            out += [
-                f"PG {verdict} the best policy's F from {first:.2f} (iteration 1) to "
-                f"{best:.2f} (iteration {at}).",
-                "",
-            ]
+            last = arm["curve"][-1]["iteration"]
+            if best > first:
+                line = (
+                    f"PG raised the best policy's F from {first:.2f} (iteration 1) to "
+                    f"{best:.2f} (iteration {at} of {last})."
+                )
+            else:
+                line = (
+                    f"PG did not raise the best policy's F above iteration 1's {first:.2f} "
+                    f"in {last} iterations."
+                )
+            x0, xn = arm["curve"][0].get("rewalked_f"), arm["curve"][-1].get("rewalked_f")
+            if x0 is not None and xn is not None:
+                line += f" X^i re-walked: {x0:.2f} at the start, {xn:.2f} at the end."
+            out += [line, ""]
     out += ["## Parameters learned, per leg", ""]
     for arm in data["arms"]:
         names = sorted(set(arm["start"]) | set(arm["final"]))
@@ -215,7 +230,15 @@ def render(data: dict[str, Any]) -> str:
         f_whole = whole["curve"][-1].get("rewalked_f")
         _, b_split, _ = _rise(split)
         _, b_whole, _ = _rise(whole)
-        helped = None if f_split is None or f_whole is None else f_split > f_whole
+        helped = (
+            "–"
+            if f_split is None or f_whole is None
+            else "yes"
+            if f_split > f_whole
+            else "no"
+            if f_split < f_whole
+            else "no difference"
+        )
         rows.append(
             [
                 robot,
@@ -225,7 +248,7 @@ def render(data: dict[str, Any]) -> str:
                 _f(b_whole),
                 _f(f_split),
                 _f(f_whole),
-                "–" if helped is None else ("yes" if helped else "no"),
+                helped,
             ]
         )
     out += _table(
@@ -281,19 +304,21 @@ def render(data: dict[str, Any]) -> str:
     correction_rows = [
         [
             a["robot"],
+            c["campaign"].split(": ", 1)[-1],
             str(c["iteration"]),
             str(c["policy"] + 1),
-            "–" if c["typed"] is None else f"{c['typed'][0]:.2f} m, {c['typed'][1]:g}",
-            f"{c['corrected'][0]:.2f} m, {c['corrected'][1]:g}",
+            _entry(c["typed"]),
+            _entry(c["corrected"]),
             "learned from" if c["effect"] == "corrected" else c["effect"].replace("_", " "),
         ]
         for a in data["audits"]
         for c in a["correction_rows"]
     ]
     if correction_rows:
-        out += ["Corrections:", ""]
+        out += ["Corrections, as the audit trail holds them (the entry, then its correction):", ""]
         out += _table(
-            ["twin", "iteration", "policy", "typed", "corrected to", "effect"], correction_rows
+            ["twin", "campaign", "iteration", "policy", "typed", "corrected to", "effect"],
+            correction_rows,
         )
     invalid = [
         [robot, str(s["iteration"]), str(s["policy_index"] + 1), s["note"]]
