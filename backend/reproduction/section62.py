@@ -437,6 +437,7 @@ def _run_arms(
         scientist.control(arm.campaign_id, "start")
     for thread in threads:
         thread.start()
+    said = ""
     try:
         while not stop.is_set():
             states = {a.campaign_id: scientist.campaign_out(a.campaign_id) for a in arms}
@@ -446,7 +447,10 @@ def _run_arms(
                 raise RuntimeError(f"a 6.2 campaign stopped: {why}")
             if all(c.status == "finished" for c in states.values()):
                 break
-            progress(", ".join(f"#{c.id} {c.iteration}/{c.n_iter}" for c in states.values()))
+            line = ", ".join(f"#{c.id} {c.iteration}/{c.n_iter}" for c in states.values())
+            if line != said:
+                progress(f"iterations closed: {line}")
+                said = line
             stop.wait(1.0)
     finally:
         stop.set()

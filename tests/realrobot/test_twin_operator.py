@@ -5,8 +5,15 @@ API of a live lab, found unchanged in the audit trail and the engine's history."
 from __future__ import annotations
 
 import math
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
+from pathlib import Path
 from statistics import fmean
 
 import numpy as np
@@ -24,6 +31,7 @@ from sim_worker.simulation.tasks import Task
 
 LINE = Task(kind="line", duration_s=4.0)
 RATE_HZ = 50.0
+STRIDELAB = str(Path(sys.executable).with_name("stridelab"))
 
 
 @dataclass(frozen=True)
@@ -194,3 +202,41 @@ def test_emulated_entries_appear_unchanged_in_the_audit_trail_and_the_engine(
         found = audit(scientist, "Nao-34", sent, [arm])
         assert (found.lost, found.extra, found.matched) == (0, 0, len(sent))
         assert found.applied_per_trial_ok and found.engine_mean_ok
+
+
+def test_the_command_emulates_the_operator_until_stopped(
+    lab_url: str, make_token: Callable[[Role], str]
+) -> None:
+    """`stridelab operator emulate --robot NAME` scores the robot's queue until SIGTERM; an
+    unknown robot is refused in words."""
+    with Client(lab_url, make_token(Role.scientist)) as scientist:
+        scientist.create_robot({"name": "Nao-40", "twin": {"seed": 40, "asymmetric": False}})
+        spec = real_spec("Nao-40", n_iter=1, task={"kind": "line", "duration_s": 2.0})
+        campaign = scientist.create_campaign(spec.model_dump(mode="json"), start=True)
+        env = {**os.environ, "STRIDELAB_TOKEN": make_token(Role.operator)}
+        command = [STRIDELAB, "operator", "emulate", "--server", lab_url, "--seed", "5"]
+        unknown = subprocess.run(
+            [*command, "--robot", "Nobody"], env=env, capture_output=True, text=True, timeout=120
+        )
+        assert unknown.returncode == 2 and "no robot 'Nobody'" in unknown.stderr
+        process = subprocess.Popen(
+            [*command, "--robot", "Nao-40"],
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+        )
+        try:
+            while scientist.campaign_out(campaign["id"]).status != "finished":
+                assert process.poll() is None, process.communicate()[0]
+                time.sleep(0.2)
+        finally:
+            process.send_signal(signal.SIGTERM)
+            output, _ = process.communicate(timeout=60)
+        assert process.returncode == 0, output
+        assert "emulating the operator of Nao-40 (a twin: its results are simulated)" in output
+        said = re.search(r"stopped after (\d+) entries", output)
+        assert said is not None, output
+        trails = [scientist.trial_scores(t.id) for t in scientist.trials_out(campaign["id"])]
+        assert sum(len(trail) for trail in trails) == int(said.group(1))
+        assert all(trail[0].note == op.ENTRY_NOTE for trail in trails if not trail[0].invalid)

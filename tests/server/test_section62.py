@@ -5,6 +5,9 @@ the same tables; every entry in the audit trail; and a clear failure without a s
 from __future__ import annotations
 
 import json
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -17,6 +20,7 @@ from backend.schemas.spec import CampaignSpec
 
 TINY_TASK = {"kind": "circle", "duration_s": 2.0, "radius_m": 1.0, "speed_m_per_s": 0.15}
 LEARNED = ("X_tot", "Z_sw", "K_R")
+STRIDELAB = str(Path(sys.executable).with_name("stridelab"))
 
 
 def tiny_source(url: str) -> int:
@@ -98,3 +102,21 @@ def test_without_a_finished_61_study_it_says_what_to_do(settings: Settings) -> N
             workers=1,
             command="test",
         )
+
+
+def test_the_command_without_a_source_fails_with_the_message(tmp_path: Path) -> None:
+    env = {
+        **os.environ,
+        "STRIDELAB_DATABASE_URL": f"sqlite:///{tmp_path / 'empty.db'}",
+        "STRIDELAB_VAR_DIR": str(tmp_path / "var"),
+    }
+    done = subprocess.run(
+        [STRIDELAB, "reproduce", "--section", "6.2", "--out", str(tmp_path / "study.md")],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 2, done.stderr
+    assert "no finished section 6.1 study" in done.stderr
+    assert not (tmp_path / "study.md").exists()
