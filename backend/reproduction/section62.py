@@ -74,10 +74,11 @@ class TwinPlan:
 # like with like. Nao-34 is drawn asymmetric (each leg apart), Nao-40 symmetric.
 TWINS = (TwinPlan("Nao-34", 34, True, 6), TwinPlan("Nao-40", 40, False, 6))
 DURATION_S = 20.0  # the hand-off's straight walk (section 6.2, docs/real-robot.md)
-LINE_WALKS = 3  # step 1's straight walks per set and twin (and the plain simulator's beside them)
+LINE_WALKS = 3  # step 1's straight walks per set and twin (and the nominal model's beside them)
 REWALKS = 3  # each X^i walked again on the twin after the campaign, judged by the operator's rule
 # Split per leg where the twin's asymmetry shows: the straight walks' heading at the end differs
-# from the plain simulator's (same sets, same seeds) by more than ASYMMETRY_SE standard errors of
+# from the simulator's nominal model's (noise none: the symmetric NAO with no unit drawn; same
+# sets) by more than ASYMMETRY_SE standard errors of
 # the mean difference and by at least ASYMMETRY_MIN_DEG: a person sees that against a taped line
 # (a steady turn of 5 deg over a 2 m walk ends about 9 cm off it, 2 m x sin(5 deg) / 2).
 # The parameters split are the learned ones that set one leg's stride (SPLIT_CANDIDATES); where
@@ -303,7 +304,9 @@ class SetOnTwin:
 
 @dataclass
 class Asymmetry:
-    mean_rad: float  # twin's end heading less the plain simulator's, mean over step 1's walks
+    mean_rad: (
+        float  # twin's end heading less the nominal model's (noise none), mean over step 1's walks
+    )
     se_rad: float
     walks: int
     shows: bool
@@ -334,10 +337,12 @@ def gap_walks(
                 walk_seed = _seed(seed, s.group, "line", k)
                 judge = _seed(seed, t.name, s.group, "judge", k)
                 for where, kind in ((twin, "line"), (None, "line-sim")):
+                    # the reference: the simulator's nominal model (no unit drawn: noise none)
+                    task = line if where is not None else line.model_copy(update={"noise": "none"})
                     walks.append(
                         _Walk(
                             s.values,
-                            line.model_dump(),
+                            task.model_dump(),
                             where,
                             walk_seed,
                             plain,
@@ -358,7 +363,7 @@ def gap_walks(
             line_entries = [w for w in got["line"] if w.entry is not None]
             diffs += [
                 a.turned_rad - b.turned_rad
-                for a, b in zip(got["line"], got["line-sim"], strict=False)
+                for a, b in zip(got["line"], got["line-sim"], strict=True)
             ]
             rows.append(
                 SetOnTwin(

@@ -114,7 +114,7 @@ def render(data: dict[str, Any]) -> str:
                 "straight: distance (m)",
                 "stability",
                 "operator F",
-                "heading at the end, twin / simulator (deg)",
+                "heading at the end, twin / nominal model (deg)",
             ],
             rows,
         )
@@ -124,7 +124,7 @@ def render(data: dict[str, Any]) -> str:
         out += [
             f"On {robot} {worse} of {len(gaps)} sets score below their simulated F (mean gap "
             f"{sum(gaps) / len(gaps):+.3f}). Its straight walks end "
-            f"{math.degrees(asym['mean_rad']):+.1f} deg off the simulator's heading (standard "
+            f"{math.degrees(asym['mean_rad']):+.1f} deg off the nominal model's heading (standard "
             f"error {math.degrees(asym['se_rad']):.1f} deg over {asym['walks']} walks): the "
             "asymmetry "
             + (
