@@ -320,15 +320,22 @@ def render(data: dict[str, Any]) -> str:
             ["twin", "campaign", "iteration", "policy", "typed", "corrected to", "effect"],
             correction_rows,
         )
+    labels = {a["campaign_id"]: a["name"].split(": ", 1)[-1] for a in data["arms"]}
     invalid = [
-        [robot, str(s["iteration"]), str(s["policy_index"] + 1), s["note"]]
+        [
+            robot,
+            labels.get(s["campaign_id"], ""),
+            str(s["iteration"]),
+            str(s["policy_index"] + 1),
+            s["note"],
+        ]
         for robot, rows_ in data["entries"].items()
         for s in rows_
         if s["action"] == "invalidate"
     ]
     if invalid:
         out += ["Invalid runs (each walked again):", ""]
-        out += _table(["twin", "iteration", "policy", "reason"], invalid)
+        out += _table(["twin", "campaign", "iteration", "policy", "reason"], invalid)
     out += ["## Operator time", ""]
     rows = []
     total = 0.0
