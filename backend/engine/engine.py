@@ -34,8 +34,9 @@ class _Run:
     # changed in place (state() and a split's child share them)
     null_sum: dict[str, list[float]] = field(default_factory=dict)
     may_split: bool = False
-    told: dict[int, float] = field(default_factory=dict)  # current iteration's fitnesses
-    closed: dict[int, list[float]] = field(default_factory=dict)  # past iterations' fitnesses
+    # the current iteration's fitnesses; a closed iteration's are its trials' (the server's
+    # trials table), not the engine's, so the state does not grow with the iterations
+    told: dict[int, float] = field(default_factory=dict)
     experiments: int = 0
     best_fitness: float | None = None
     best_values: dict[str, float] | None = None
@@ -46,14 +47,12 @@ class _Run:
         step)."""
         data = {f.name: copy(getattr(self, f.name)) for f in fields(self)}
         data["told"] = [[m, f] for m, f in sorted(self.told.items())]
-        data["closed"] = [[i, f] for i, f in sorted(self.closed.items())]
         return data
 
     @classmethod
     def from_json(cls, data: dict[str, Any]) -> _Run:
-        fields = dict(data)
+        fields = {k: v for k, v in data.items() if k != "closed"}  # stored before 0013
         fields["told"] = {int(m): float(f) for m, f in data["told"]}
-        fields["closed"] = {int(i): [float(v) for v in f] for i, f in data["closed"]}
         return cls(**fields)
 
 
@@ -169,7 +168,9 @@ class Engine:
     # -- line 5: evaluate F at every policy ----------------------------------------------------
 
     def tell(self, run_id: int, iteration: int, index: int, fitness: float) -> None:
-        """Record F(_m X^(i-1)); a repeated tell of the same value is a no-op."""
+        """Record F(_m X^(i-1)); a repeated tell of the same value is a no-op while the
+        iteration is open; a tell of a closed iteration raises (its fitnesses are no longer
+        kept: the trials that gave them are their record)."""
         run = next((r for r in self._runs if r.run_id == run_id), None)
         if run is None:
             raise EngineError(f"unknown run {run_id}")
@@ -180,9 +181,12 @@ class Engine:
         ):
             raise EngineError(f"fitness must be a finite number, got {fitness!r}")
         value, p = float(fitness), self._p(run)
-        if iteration in run.closed and 0 <= index < len(run.closed[iteration]):
-            previous = run.closed[iteration][index]  # a late duplicate of a closed iteration
-        elif iteration == run.iteration + 1 and not run.finished and 0 <= index < p:
+        if 1 <= iteration <= run.iteration and index >= 0:
+            raise EngineError(
+                f"policy ({run_id}, {iteration}, {index}): iteration {iteration} of run "
+                f"{run_id} is closed"
+            )
+        if iteration == run.iteration + 1 and not run.finished and 0 <= index < p:
             previous = run.told.setdefault(index, value)
         else:
             raise EngineError(f"unknown policy: run {run_id}, iteration {iteration}, index {index}")
@@ -221,7 +225,7 @@ class Engine:
         if run.best_fitness is None or fitness[best] > run.best_fitness:
             run.best_fitness, run.best_values = fitness[best], dict(policies[best].values)
         run.experiments += len(fitness)
-        run.closed[i], run.told, run.iteration = fitness, {}, i
+        run.told, run.iteration = {}, i
         known = {j: r for j, r in relevance.items() if r is not None}  # every failing j is here
         failing = sorted((j for j in run.active if j not in relevant), key=known.__getitem__)
         one = spec.split or spec.one_freeze_per_iteration  # 6.1.2 fixes one; the guard too
@@ -313,7 +317,6 @@ class Engine:
             null_sum=dict(run.null_sum),
             may_split=True,
             told={},
-            closed={},
             best_values=dict(run.best_values or {}),
         )
         self._runs.append(child)

@@ -170,7 +170,7 @@ class LocalRun:
     def summary(self) -> dict[str, Any]:
         with session_scope(self.url) as session:
             campaign = session.get_one(Campaign, self.campaign_id)
-            engine = campaigns.load_engine(campaign)
+            engine = campaigns.load_engine(session, campaign)
             best_walk_run = session.scalars(
                 select(Run)
                 .where(Run.campaign_id == self.campaign_id, Run.best_walk_fitness.is_not(None))

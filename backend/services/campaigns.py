@@ -16,7 +16,7 @@ from collections import defaultdict
 from dataclasses import dataclass
 from statistics import fmean, pstdev
 
-from sqlalchemy import select, update
+from sqlalchemy import and_, or_, select, update
 from sqlalchemy.orm import Session
 
 from backend.core.errors import Conflict
@@ -75,10 +75,37 @@ def lock_campaign(session: Session, campaign_id: int) -> Campaign:
     return campaign
 
 
-def load_engine(campaign: Campaign) -> Optimizer:
-    """The campaign's optimiser, resumed from its stored state."""
+def load_engine(session: Session, campaign: Campaign) -> Optimizer:
+    """The campaign's optimiser as an uninterrupted run has it now: its snapshot (the state
+    saved when its last iteration closed, or at creation), then the fitnesses of each open
+    iteration's counted trials told again, from the trials table, in policy order. The trials
+    are the one record of every fitness; the snapshot holds only what they do not give (the
+    runs' X, J, relevance sums, best policy...)."""
     assert campaign.engine_state is not None
-    return restore(campaign.engine_state)
+    engine = restore(campaign.engine_state)
+    current = {run.run_id: run.iteration + 1 for run in engine.runs if not run.finished}
+    if not current:
+        return engine
+    rows = session.execute(
+        select(Trial.run_key, Trial.iteration, Trial.policy_index, Trial.fitness)
+        .where(
+            Trial.campaign_id == campaign.id,
+            Trial.purpose == TrialPurpose.policy,
+            Trial.counted.is_(True),
+            or_(*(and_(Trial.run_key == r, Trial.iteration == i) for r, i in current.items())),
+        )
+        .order_by(Trial.run_key, Trial.iteration, Trial.policy_index, Trial.id)
+    )
+    for run_key, iteration, index, fitness in rows:
+        assert fitness is not None
+        engine.tell(run_key, iteration, index, fitness)
+    return engine
+
+
+def save_snapshot(campaign: Campaign, engine: Optimizer) -> None:
+    """Store what the trials cannot give back: the optimiser's state, when an iteration closes
+    (and at creation); a result that closes nothing writes no state."""
+    campaign.engine_state = engine.state()
 
 
 def create_campaign(
@@ -104,11 +131,11 @@ def create_campaign(
         robot_id=robot_id,
         seed=seed,
         spec=spec_json,
-        engine_state=engine.state(),
         owner_id=owner_id,
         experiments=0,
         iteration=0,
     )
+    save_snapshot(campaign, engine)
     session.add(campaign)
     session.flush()
     _sync_runs(session, campaign, engine)
@@ -207,7 +234,7 @@ def start(session: Session, campaign: Campaign) -> None:
         raise CampaignConflict(f"only a draft campaign can be started; it is {campaign.status}")
     campaign.started_at = utcnow()
     _set_status(session, campaign, CampaignStatus.running)
-    engine = load_engine(campaign)
+    engine = load_engine(session, campaign)
     initial = {p.name: p.initial for p in engine.spec.parameters}
     for run in engine.runs:
         _queue_rewalks(session, campaign, run.run_id, 0, initial)
@@ -225,7 +252,7 @@ def resume(session: Session, campaign: Campaign) -> None:
     if campaign.status != CampaignStatus.paused:
         raise CampaignConflict(f"only a paused campaign can be resumed; it is {campaign.status}")
     _set_status(session, campaign, CampaignStatus.running)
-    engine = load_engine(campaign)
+    engine = load_engine(session, campaign)
     live = _live_policy_keys(session, campaign.id)
     for policy in engine.ask():
         if _key(policy) not in live:
@@ -263,7 +290,7 @@ def record_fitness(session: Session, campaign: Campaign, trial: Trial) -> None:
     emit the trial's event, advance."""
     assert trial.fitness is not None and not trial.counted
     assert trial.status == TrialStatus.succeeded
-    engine = load_engine(campaign)
+    engine = load_engine(session, campaign)
     before = _Asked.of(engine)
     trial.counted = True
     if trial.purpose == TrialPurpose.rewalk:
@@ -297,11 +324,12 @@ class _Asked:
 def advance(
     session: Session, campaign: Campaign, engine: Optimizer, before: _Asked | None = None
 ) -> list[IterationReport]:
-    """Close complete iterations, store their reports, queue what the engine asks; save state.
+    """Close complete iterations, store their reports, queue what the engine asks; save the
+    optimiser's snapshot when an iteration closed.
 
     With ``before`` (the runs and asked policies already in the database), a step that closes
     nothing, changes no run and asks for no new policy skips the runs' sync and the queueing
-    (most results)."""
+    (most results): such a result writes its trial row and the campaign's counters only."""
     reports = engine.step()
     changed = before is None or bool(reports) or not before.covers(_Asked.of(engine))
     if changed:
@@ -315,7 +343,8 @@ def advance(
         and campaign.status in (CampaignStatus.running, CampaignStatus.paused)
     ):
         _queue_new_policies(session, campaign, engine.ask())
-    campaign.engine_state = engine.state()
+    if reports:
+        save_snapshot(campaign, engine)
     return reports
 
 
@@ -355,13 +384,13 @@ def on_trial_failed(session: Session, campaign: Campaign, trial: Trial, max_prop
         _propose_rewalk(session, trial)
         return
     key = (trial.run_key, trial.iteration, trial.policy_index)
-    _propose(session, campaign, load_engine(campaign), key)
+    _propose(session, campaign, load_engine(session, campaign), key)
 
 
 def propose_again(session: Session, campaign: Campaign, trial: Trial) -> None:
     """A fresh trial of ``trial``'s policy (an invalidated real-robot run: not a failure)."""
     key = (trial.run_key, trial.iteration, trial.policy_index)
-    _propose(session, campaign, load_engine(campaign), key)
+    _propose(session, campaign, load_engine(session, campaign), key)
 
 
 def recover(session: Session) -> int:
@@ -385,7 +414,7 @@ def recover(session: Session) -> int:
         for trial in pending:
             record_fitness(session, campaign, trial)
         if not pending:
-            advance(session, campaign, load_engine(campaign))
+            advance(session, campaign, load_engine(session, campaign))
     return len(ids)
 
 

@@ -442,7 +442,7 @@ def _tell_if_complete(session: Session, campaign: Campaign, trial: Trial) -> boo
     """Once every policy of the trial's iteration is scored, tell them all (closing it)."""
     asked = {
         p.index
-        for p in campaigns.load_engine(campaign).ask()
+        for p in campaigns.load_engine(session, campaign).ask()
         if (p.run_id, p.iteration) == (trial.run_key, trial.iteration)
     }
     scored = list(

@@ -143,11 +143,18 @@ def test_tell_errors() -> None:
     for q in engine.ask():
         engine.tell(q.run_id, q.iteration, q.index, 0.5)
     engine.step()
-    engine.tell(p.run_id, p.iteration, p.index, 1.0)  # a late duplicate of a closed iteration
-    with pytest.raises(EngineError, match=r"^unknown policy: run 0, iteration 1, index 8$"):
-        engine.tell(0, 1, 8, 1.0)  # past the closed iteration's p = 8
-    with pytest.raises(EngineError, match="already told"):
-        engine.tell(p.run_id, p.iteration, p.index, 3.0)
+    # a closed iteration takes no tell, not even its own value again: its fitnesses are the
+    # trials', which the server counts once (docs/engine.md, State)
+    for value in (1.0, 3.0):
+        with pytest.raises(
+            EngineError, match=r"^policy \(0, 1, 0\): iteration 1 of run 0 is closed$"
+        ):
+            engine.tell(p.run_id, p.iteration, p.index, value)
+    with pytest.raises(EngineError, match=r"^policy \(0, 1, 8\): iteration 1 of run 0 is closed$"):
+        engine.tell(0, 1, 8, 1.0)
+    with pytest.raises(EngineError, match=r"^unknown policy: run 0, iteration 1, index -1$"):
+        engine.tell(0, 1, -1, 1.0)
+    assert "closed" not in engine.state()["runs"][0], "the state does not grow per iteration"
 
 
 def test_policies_and_steps_stay_inside_the_box() -> None:

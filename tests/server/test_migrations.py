@@ -18,8 +18,9 @@ from backend.db.migrate import alembic_config
 from backend.db.models import Base, Campaign
 from backend.db.session import engine_for, session_scope
 from backend.schemas.spec import CampaignSpec
+from backend.queue import leases as queue
 from backend.services import auth, campaigns
-from server.support import small_spec
+from server.support import small_spec, walked
 from sim_worker.simulation.recording import RecordingKind as SimRecordingKind
 
 
@@ -116,5 +117,50 @@ def test_the_relevance_migration_marks_older_specs_fixed(blank_database_url: str
     with session_scope(blank_database_url) as session:
         now = session.get_one(Campaign, campaign_id)
         assert CampaignSpec.model_validate(now.spec).relevance == "fixed"
-        assert campaigns.load_engine(now).spec.relevance == "fixed"
+        assert campaigns.load_engine(session, now).spec.relevance == "fixed"
     engine_for(blank_database_url).dispose()
+
+
+def test_the_snapshot_migration_keeps_a_campaign_resumable_both_ways(
+    blank_database_url: str,
+) -> None:
+    """0013 on a campaign stopped mid-iteration: going back rebuilds the older lab's whole state
+    (every closed iteration's fitnesses and the open one's) from the trials; coming forward
+    drops the closed ones again, and the engine resumes exactly where it stood."""
+    url = blank_database_url
+    config = alembic_config(url)
+    command.upgrade(config, "head")
+    policy = queue.QueuePolicy(60.0, 3, 3)
+    with session_scope(url) as session:
+        user = auth.create_user(session, "owner", Role.scientist, None)
+        worker = auth.create_user(session, "worker", Role.worker, None)
+        worker_id = queue.register_worker(session, worker.id, "w", "host").id
+        campaign = campaigns.create_from_spec(session, small_spec(n_iter=3), user.id)
+        campaigns.start(session, campaign)
+        campaign_id = campaign.id
+    for n in range(6):  # iteration 1 (p = 4) closed, two results of iteration 2 in
+        with session_scope(url) as session:
+            (lease,) = queue.claim(session, policy, worker_id, 1, campaign_ids=[campaign_id])
+            metrics = walked(1.0 + 0.25 * n)
+            queue.submit_result(session, lease.trial_id, lease.lease_id, metrics, None, None)
+    with session_scope(url) as session:
+        now = campaigns.load_engine(session, session.get_one(Campaign, campaign_id))
+        state, asked = now.state(), now.ask()
+        stored = session.get_one(Campaign, campaign_id).engine_state
+        assert stored is not None and stored["runs"][0]["told"] == []  # the snapshot of close 1
+        assert [m for m, _ in state["runs"][0]["told"]] == [0, 1]
+    below = ScriptDirectory.from_config(config).get_revision("0013").down_revision
+    assert isinstance(below, str)
+    command.downgrade(config, below)
+    with session_scope(url) as session:
+        old = session.get_one(Campaign, campaign_id).engine_state
+        assert old is not None
+        closed = [[1, [1.0, 1.25, 1.5, 1.75]]]
+        assert old == {**state, "runs": [{**state["runs"][0], "closed": closed}]}
+    command.upgrade(config, "head")
+    with session_scope(url) as session:
+        again = session.get_one(Campaign, campaign_id)
+        assert again.engine_state is not None and "closed" not in again.engine_state["runs"][0]
+        resumed = campaigns.load_engine(session, again)
+        assert resumed.state() == state and resumed.ask() == asked
+    engine_for(url).dispose()
