@@ -142,7 +142,8 @@ def run(url: str, n_iter: int) -> dict[str, Any]:
         figures[f"{name}_per_result_last_{WINDOW}"] = round(b, 2)
         figures[f"{name}_ratio_last_to_first"] = round(b / a, 3)
     closing = [per_iteration[i][-1][0] for i in iterations]  # the result that closes each
-    figures["campaign_row_bytes_closing_result_first_last"] = [closing[0], closing[-1]]
+    marks = sorted({1, min(10, n_iter), (n_iter + 1) // 2, n_iter})
+    figures["campaign_row_bytes_closing_result_at_iteration"] = {i: closing[i - 1] for i in marks}
     return figures
 
 

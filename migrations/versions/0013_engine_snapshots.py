@@ -28,7 +28,9 @@ down_revision: str | None = "0011"
 branch_labels: str | Sequence[str] | None = None
 depends_on: str | Sequence[str] | None = None
 
-CAMPAIGNS = sa.table("campaigns", sa.column("id", sa.Integer()), sa.column("engine_state", sa.JSON()))
+CAMPAIGNS = sa.table(
+    "campaigns", sa.column("id", sa.Integer()), sa.column("engine_state", sa.JSON())
+)
 TRIALS = sa.table(
     "trials",
     sa.column("campaign_id", sa.Integer()),

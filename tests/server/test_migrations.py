@@ -17,8 +17,8 @@ from backend.db.enums import Role, TrialStatus
 from backend.db.migrate import alembic_config
 from backend.db.models import Base, Campaign
 from backend.db.session import engine_for, session_scope
-from backend.schemas.spec import CampaignSpec
 from backend.queue import leases as queue
+from backend.schemas.spec import CampaignSpec
 from backend.services import auth, campaigns
 from server.support import small_spec, walked
 from sim_worker.simulation.recording import RecordingKind as SimRecordingKind
