@@ -10,11 +10,11 @@ from typing import Any
 
 import httpx
 
-from backend.api.routes.playback import trial_scope
 from backend.db.enums import Role, TokenKind
 from backend.db.models import Robot, Trial, User
 from backend.db.session import session_scope
 from backend.services import auth, campaigns, studies
+from backend.services.playback import trial_scope
 from server.support import small_spec
 
 # A playback link's token (for one trial) opens that trial's file and nothing else.

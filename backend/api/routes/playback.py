@@ -1,119 +1,62 @@
-"""3D playback: a trial's walk (or several, on one timeline) as a ``.viser`` file.
+"""3D playback routes: a trial's walk (or several, on one timeline) as a ``.viser`` file, and
+links for viser's client. Thin: the work (tokens, the bounded cache, building the file, the
+viewer's URL) is backend.services.playback's `Playbacks`; these parse the request and answer.
 
-viser's shipped client, mounted at ``/viser/``, plays the file at
-``/viser/?playbackPath=<url-encoded file URL>``. Files are made lazily from the stored compact
-recordings (a real-robot trial's is its commanded gait, replayed kinematically) and kept under
-``<var_dir>/playback``, keyed by the recordings' hashes, the options and the playback format
-and viser versions: after the first request a file is served from disk, with an ETag. The
-cache holds at most ``playback_cache_bytes``: a file built deletes the least recently used ones
-past that; ``offset_m`` is rounded to 5 cm steps, so that nearby offsets share one file.
-
-The client fetches the file without an Authorization header, so besides the usual bearer token
-these routes accept a ``token`` query parameter: never a session or API token, only the
-short-lived token of a link made by ``POST /api/playback/links``, which opens that one file
-(``scope``: one trial, or one set of compared trials, with its camera and offset) for
-``playback_link_s`` seconds.
+The file routes take the usual bearer token or a ``token`` query parameter, a playback link's
+one-file token (viser's client cannot send headers).
 """
 
 from __future__ import annotations
 
-import contextlib
-import hashlib
-import os
-import tempfile
-import threading
-from collections.abc import Callable
-from dataclasses import dataclass
-from datetime import timedelta
-from pathlib import Path
-from typing import Annotated, Literal
-from urllib.parse import quote, urlencode
+from collections.abc import Iterator
+from contextlib import contextmanager
+from typing import Annotated, Any, Literal
 
 from fastapi import APIRouter, Depends, HTTPException, Query, Request, Response, status
 from fastapi.responses import FileResponse
 from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
 from pydantic import BaseModel, ConfigDict, Field
-from sqlalchemy import select
-from sqlalchemy.orm import Session
 
 from backend.api.deps import MAX_ID, SessionDep, SettingsDep, TrialId, Viewer
 from backend.api.openapi import answers
-from backend.db.enums import RobotKind, Role, TokenKind
-from backend.db.models import Campaign, Trial
-from backend.db.models import Recording as RecordingRow
 from backend.schemas.common import Id
-from backend.services import auth
-from sim_worker.playback.scene import (
-    PLAYBACK_FORMAT_VERSION,
-    VISER_VERSION,
-    CameraMode,
-    PlaybackTrack,
-    build_playback,
+from backend.services.playback import (
+    MAX_COMPARED_TRIALS,
+    MAX_OFFSET_M,
+    Forbidden,
+    MissingToken,
+    NotFound,
+    PlaybackError,
+    PlaybackFile,
+    Playbacks,
+    Shown,
+    Unauthenticated,
+    Unplayable,
 )
-from sim_worker.simulation.model import load_model, model_hash
-from sim_worker.simulation.recording import Recording, recording_model_name
-from sim_worker.simulation.tasks import Task
-from sim_worker.simulation.trial import commanded_recording
+from sim_worker.playback.scene import CameraMode
 
 router = APIRouter(tags=["playback"])
 
-MAX_COMPARED_TRIALS = 4
-MAX_OFFSET_M = 50.0
 MEDIA_TYPE = "application/octet-stream"
+STATUS: dict[type[PlaybackError], int] = {
+    Unauthenticated: status.HTTP_401_UNAUTHORIZED,
+    Forbidden: status.HTTP_403_FORBIDDEN,
+    NotFound: status.HTTP_404_NOT_FOUND,
+    Unplayable: status.HTTP_422_UNPROCESSABLE_CONTENT,
+}
 
 _bearer = HTTPBearer(auto_error=False, description="a login token or an API token")
-_key_locks: dict[str, threading.Lock] = {}
-_key_locks_guard = threading.Lock()
-_evict_lock = threading.Lock()
 
 
-OFFSET_STEP_M = 0.05  # side-by-side spacing is kept to 5 cm steps: one cache file per step
-
-
-def offset_key(offset_m: float) -> str:
-    """``offset_m`` on the 5 cm grid, as the cache key and the link's scope write it."""
-    return f"{round(offset_m / OFFSET_STEP_M) * OFFSET_STEP_M:.2f}"
-
-
-def trial_scope(trial_id: int, camera: CameraMode) -> str:
-    """What a link's token opens: one trial's file, with that camera only."""
-    return f"trial:{trial_id}|camera={camera}"
-
-
-def compare_scope(trial_ids: list[int], camera: CameraMode, offset_m: str) -> str:
-    """One set of compared trials, with that camera and (normalised) offset only."""
-    return "compare:" + ",".join(map(str, trial_ids)) + f"|camera={camera}|offset_m={offset_m}"
-
-
-def check_viewer(
-    session: Session,
-    credentials: HTTPAuthorizationCredentials | None,
-    token: str | None,
-    scope: str,
-) -> None:
-    """Let through a viewer (or higher) named by the Authorization header or by ``token``, a
-    playback link's token for ``scope``."""
-    secret = credentials.credentials if credentials is not None else token
-    if not secret:
-        raise HTTPException(
-            status.HTTP_401_UNAUTHORIZED,
-            "missing token (Authorization: Bearer <token>, or a link from /api/playback/links)",
-            headers={"WWW-Authenticate": "Bearer"},
-        )
+@contextmanager
+def answered() -> Iterator[None]:
+    """The service's errors as HTTP (a missing token also names the scheme to use)."""
     try:
-        user, row = auth.authenticate(session, secret, scope)
-    except auth.AuthError as error:
-        raise HTTPException(status.HTTP_401_UNAUTHORIZED, str(error)) from error
-    if credentials is None and row.kind != TokenKind.playback:
-        raise HTTPException(
-            status.HTTP_401_UNAUTHORIZED,
-            "the token query parameter takes a playback link's token only "
-            "(POST /api/playback/links); send other tokens in the Authorization header",
-        )
-    if not auth.has_role(user, Role.viewer):
-        raise HTTPException(
-            status.HTTP_403_FORBIDDEN, f"this needs the viewer role; you are {user.role}"
-        )
+        yield
+    except PlaybackError as error:
+        code = next(c for kind, c in STATUS.items() if isinstance(error, kind))
+        headers = {"WWW-Authenticate": "Bearer"} if isinstance(error, MissingToken) else None
+        raise HTTPException(code, str(error), headers=headers) from error
 
 
 Credentials = Annotated[HTTPAuthorizationCredentials | None, Depends(_bearer)]
@@ -125,25 +68,37 @@ LinkToken = Annotated[
         "which cannot send headers",
     ),
 ]
-
-
 CameraQuery = Annotated[
     CameraMode,
     Query(description="follow: a chase camera on the robot; free: an overview you steer"),
 ]
 
 
+def authorised(
+    session: SessionDep,
+    settings: SettingsDep,
+    shown: Shown,
+    credentials: HTTPAuthorizationCredentials | None,
+    token: str | None,
+) -> Shown:
+    bearer = credentials.credentials if credentials is not None else None
+    with answered():
+        Playbacks.of(settings).authorise(session, shown, bearer, token)
+    return shown
+
+
 @answers(401, 403)
 def trial_viewer(
     trial_id: TrialId,
     session: SessionDep,
+    settings: SettingsDep,
     credentials: Credentials,
     camera: CameraQuery = "follow",
     token: LinkToken = None,
-) -> CameraMode:
-    """The camera asked for, once the caller may see it (a link: only its own camera)."""
-    check_viewer(session, credentials, token, trial_scope(trial_id, camera))
-    return camera
+) -> Shown:
+    """The trial and camera asked for, once the caller may see them (a link: only its own
+    camera)."""
+    return authorised(session, settings, Shown.trial(trial_id, camera), credentials, token)
 
 
 def parse_trial_ids(raw: str) -> list[int]:
@@ -179,19 +134,11 @@ TrialIds = Annotated[
 ]
 
 
-@dataclass(frozen=True)
-class Compared:
-    """The trials, camera and normalised offset of a comparison the caller may see."""
-
-    ids: list[int]
-    camera: CameraMode
-    offset_m: str
-
-
 @answers(401, 403)
 def compare_viewer(
     trial_ids: TrialIds,
     session: SessionDep,
+    settings: SettingsDep,
     credentials: Credentials,
     offset_m: Annotated[
         float,
@@ -203,183 +150,56 @@ def compare_viewer(
     ] = 0.0,
     camera: CameraQuery = "free",
     token: LinkToken = None,
-) -> Compared:
+) -> Shown:
     """A link opens only the trials, camera and offset it was made for."""
-    ids = parse_trial_ids(trial_ids)
-    compared = Compared(ids, camera, offset_key(offset_m))
-    check_viewer(session, credentials, token, compare_scope(ids, camera, compared.offset_m))
-    return compared
+    shown = Shown.compare(parse_trial_ids(trial_ids), camera, offset_m)
+    return authorised(session, settings, shown, credentials, token)
 
 
-TrialViewer = Annotated[CameraMode, Depends(trial_viewer, scope="function")]
-CompareViewer = Annotated[Compared, Depends(compare_viewer, scope="function")]
+TrialViewer = Annotated[Shown, Depends(trial_viewer, scope="function")]
+CompareViewer = Annotated[Shown, Depends(compare_viewer, scope="function")]
 
 
-def trial_recording(session: Session, trial_id: int) -> bytes:
-    """The stored recording of a trial; for a real-robot trial without one, its commanded gait."""
-    trial = session.get(Trial, trial_id)
-    if trial is None:
-        raise HTTPException(status.HTTP_404_NOT_FOUND, f"trial {trial_id} not found")
-    stored = session.scalar(select(RecordingRow.data).where(RecordingRow.trial_id == trial_id))
-    if stored is not None:
-        return bytes(stored)
-    campaign = session.get(Campaign, trial.campaign_id)
-    if campaign is None or campaign.robot_kind != RobotKind.real:
-        raise HTTPException(status.HTTP_404_NOT_FOUND, f"trial {trial_id} has no recording yet")
-    task = Task.model_validate(campaign.spec["task"])
-    return commanded_recording(trial.values, task).to_bytes()
-
-
-def playback_key(parts: list[tuple[str, bytes]], options: str) -> str:
-    """The cache key of a playback of ``(label, recording bytes)`` parts with ``options``."""
-    digest = hashlib.sha256(f"{PLAYBACK_FORMAT_VERSION}|{VISER_VERSION}|{options}".encode())
-    for label, data in parts:
-        digest.update(f"|{label}|{hashlib.sha256(data).hexdigest()}".encode())
-    return digest.hexdigest()
-
-
-def cached_playback(
-    cache_dir: Path, key: str, build: Callable[[], bytes], budget_bytes: int
-) -> Path:
-    """The file for ``key``, built (once, even under concurrent requests) if not cached; a
-    file built makes room for itself (``evict``)."""
-    path = cache_dir / f"{key}.viser"
-    with _key_locks_guard:
-        lock = _key_locks.setdefault(key, threading.Lock())
-    try:
-        with lock:
-            if path.exists():
-                os.utime(path)  # recently used: evicted last
-                return path
-            cache_dir.mkdir(parents=True, exist_ok=True)
-            data = build()
-            with tempfile.NamedTemporaryFile(dir=cache_dir, suffix=".part", delete=False) as part:
-                part.write(data)
-            os.replace(part.name, path)
-    finally:
-        with _key_locks_guard:
-            _key_locks.pop(key, None)
-    evict(cache_dir, budget_bytes, keep=path)
-    return path
-
-
-def evict(cache_dir: Path, budget_bytes: int, keep: Path) -> None:
-    """Delete the least recently used files until the cache holds at most ``budget_bytes``
-    (never ``keep``, the file just built)."""
-    with _evict_lock:
-        files = []
-        for path in cache_dir.glob("*.viser"):
-            with contextlib.suppress(FileNotFoundError):  # another process evicted it
-                stat = path.stat()
-                files.append((stat.st_mtime, stat.st_size, path))
-        total = sum(size for _, size, _ in files)
-        for _, size, path in sorted(files):
-            if total <= budget_bytes:
-                break
-            if path != keep:
-                path.unlink(missing_ok=True)
-                total -= size
-
-
-def serve_playback(
-    request: Request,
-    cache_dir: Path,
-    parts: list[tuple[str, bytes]],
-    camera: CameraMode,
-    offset_m: str,
-    filename: str,
-    budget_bytes: int,
-) -> Response:
-    models = {recording_model_name(data) for _, data in parts}
-    if len(models) != 1:
-        raise HTTPException(
-            status.HTTP_422_UNPROCESSABLE_CONTENT,
-            f"one playback shows recordings of one robot model, got {sorted(models)}",
-        )
-    model_name = models.pop()
-    try:
-        model_key = model_hash(model_name)
-    except ValueError as error:  # a recording of a robot this server does not have
-        raise HTTPException(status.HTTP_422_UNPROCESSABLE_CONTENT, str(error)) from error
-    options = f"camera={camera}|offset_m={offset_m}|model={model_name}:{model_key}"
-    key = playback_key(parts, options)
-    etag = f'"{key}"'
+def file_response(played: PlaybackFile) -> Response:
     # The dashboard frames viser's client sandboxed (an opaque origin), so the client's fetch
     # of this file is cross-origin; the link's token is what opens the file, not the origin.
     headers = {
-        "ETag": etag,
+        "ETag": played.etag,
         "Cache-Control": "private, max-age=86400",
         "Access-Control-Allow-Origin": "*",
     }
-    if request.headers.get("if-none-match") == etag:
+    if played.path is None:
         return Response(status_code=status.HTTP_304_NOT_MODIFIED, headers=headers)
+    headers["Content-Disposition"] = f'inline; filename="{played.filename}"'
+    return FileResponse(played.path, media_type=MEDIA_TYPE, headers=headers)
 
-    def build() -> bytes:
-        tracks = [
-            PlaybackTrack(
-                Recording.from_bytes(data), label, offset_xy_m=(0.0, index * float(offset_m))
-            )
-            for index, (label, data) in enumerate(parts)
-        ]
-        return build_playback(tracks, load_model(model_name), camera=camera)
 
-    try:
-        path = cached_playback(cache_dir, key, build, budget_bytes)
-    except ValueError as error:  # a recording that does not fit the model
-        raise HTTPException(status.HTTP_422_UNPROCESSABLE_CONTENT, str(error)) from error
-    headers["Content-Disposition"] = f'inline; filename="{filename}"'
-    return FileResponse(path, media_type=MEDIA_TYPE, headers=headers)
+FILE_RESPONSES: dict[int | str, dict[str, Any]] = {
+    200: {"content": {MEDIA_TYPE: {}}},
+    304: {"description": "not modified"},
+}
 
 
 @router.get(
-    "/api/trials/{trial_id}/playback.viser",
-    response_class=Response,
-    responses={200: {"content": {MEDIA_TYPE: {}}}, 304: {"description": "not modified"}},
+    "/api/trials/{trial_id}/playback.viser", response_class=Response, responses=FILE_RESPONSES
 )
 def trial_playback(
-    trial_id: TrialId,
-    request: Request,
-    session: SessionDep,
-    settings: SettingsDep,
-    camera: TrialViewer,
+    request: Request, session: SessionDep, settings: SettingsDep, shown: TrialViewer
 ) -> Response:
     """The 3D playback of one trial, for ``/viser/?playbackPath=...``."""
-    parts = [(f"trial {trial_id}", trial_recording(session, trial_id))]
-    return serve_playback(
-        request,
-        settings.var_dir / "playback",
-        parts,
-        camera,
-        offset_key(0.0),
-        f"trial-{trial_id}.viser",
-        settings.playback_cache_bytes,
-    )
+    with answered():
+        played = Playbacks.of(settings).file(session, shown, request.headers.get("if-none-match"))
+    return file_response(played)
 
 
-@router.get(
-    "/api/playback/compare.viser",
-    response_class=Response,
-    responses={200: {"content": {MEDIA_TYPE: {}}}, 304: {"description": "not modified"}},
-)
+@router.get("/api/playback/compare.viser", response_class=Response, responses=FILE_RESPONSES)
 def compare_playback(
-    request: Request,
-    session: SessionDep,
-    settings: SettingsDep,
-    compared: CompareViewer,
+    request: Request, session: SessionDep, settings: SettingsDep, shown: CompareViewer
 ) -> Response:
     """Several trials on one timeline: overlaid, or side by side ``offset_m`` apart."""
-    ids = compared.ids
-    parts = [(f"trial {i}", trial_recording(session, i)) for i in ids]
-    name = "compare-" + "-".join(map(str, ids)) + ".viser"
-    return serve_playback(
-        request,
-        settings.var_dir / "playback",
-        parts,
-        compared.camera,
-        compared.offset_m,
-        name,
-        settings.playback_cache_bytes,
-    )
+    with answered():
+        played = Playbacks.of(settings).file(session, shown, request.headers.get("if-none-match"))
+    return file_response(played)
 
 
 class PlaybackLinkIn(BaseModel):
@@ -425,23 +245,15 @@ def create_playback_link(
                 }
             ],
         )
-    for trial_id in ids:
-        if session.get(Trial, trial_id) is None:
-            raise HTTPException(status.HTTP_404_NOT_FOUND, f"trial {trial_id} not found")
-    lifetime = timedelta(seconds=settings.playback_link_s)
     if len(ids) == 1:
-        camera: CameraMode = body.camera or "follow"
-        scope, path = trial_scope(ids[0], camera), f"/api/trials/{ids[0]}/playback.viser"
-        query: dict[str, str] = {"camera": camera}
+        shown = Shown.trial(ids[0], body.camera or "follow")
     else:
-        camera, offset_m = body.camera or "free", offset_key(body.offset_m)
-        scope, path = compare_scope(ids, camera, offset_m), "/api/playback/compare.viser"
-        query = {"trial_ids": ",".join(map(str, ids)), "offset_m": offset_m, "camera": camera}
-    link = auth.issue_playback_token(session, user, scope, lifetime)
-    file_url = f"{path}?{urlencode({**query, 'token': link.token})}"
+        shown = Shown.compare(ids, body.camera or "free", body.offset_m)
+    with answered():
+        link = Playbacks.of(settings).link(session, user, shown)
     return PlaybackLinkOut(
-        file_url=file_url,
-        viewer_url=f"/viser/?playbackPath={quote(file_url, safe='')}",
+        file_url=link.file_url,
+        viewer_url=link.viewer_url,
         expires_at=link.expires_at.isoformat(),
-        kind="trial" if len(ids) == 1 else "compare",
+        kind=link.kind,
     )
