@@ -109,3 +109,38 @@ def test_a_result_writes_no_state_and_the_snapshot_does_not_grow(
     # it beat it) and the row's id
     assert len(open_writes) == n_iter * 3 and max(open_writes) <= 3 * 8
     assert {leaves(s) for s in snapshots} == {leaves(snapshots[0])}
+
+
+def test_the_loaded_engine_of_a_split_tree_is_the_uninterrupted_one(
+    settings: Any, started_campaign: Any, policy: queue.QueuePolicy, worker_id: int
+) -> None:
+    """With several runs, one closes while another is mid-iteration: the snapshot then holds a
+    part of the other's fitnesses, and telling them again from the trials is a no-op."""
+    url = settings.database_url
+    split = {"algorithm": "pgpr", "split": True, "relevance": "fixed", "T_r": 10.0}
+    campaign_id = started_campaign(n_iter=5, PR_start=2, **split)  # every R fails at i = 2
+    with session_scope(url) as session:
+        stored = session.get_one(Campaign, campaign_id).engine_state
+        assert stored is not None
+        twin = Engine.restore(stored)
+    partial_snapshots = 0
+    while True:
+        with session_scope(url) as session:
+            leases = queue.claim(session, policy, worker_id, 50, campaign_ids=[campaign_id])
+        if not leases:
+            break
+        # the runs' results interleaved: run 1 (p = 2) closes while run 0 (p = 4) is half told
+        for lease in sorted(leases, key=lambda held: (held.policy_index, held.run_key)):
+            with session_scope(url) as session:
+                metrics = walked(fitness(lease.values))
+                trial = queue.submit_result(
+                    session, lease.trial_id, lease.lease_id, metrics, None, None
+                )
+                twin.tell(trial.run_key, trial.iteration, trial.policy_index, metrics.fitness)
+                if twin.step():
+                    snapshot = twin.state()
+                    partial_snapshots += any(run["told"] for run in snapshot["runs"])
+                campaign = session.get_one(Campaign, campaign_id)
+                assert campaign.engine_state is not None
+                assert campaigns.load_engine(session, campaign).state() == twin.state()
+    assert twin.finished and len(twin.runs) == 2 and partial_snapshots > 0
