@@ -79,8 +79,10 @@ class IterationReport:
 
 class Optimizer(Protocol):
     """An ask-and-tell optimiser over an `EngineSpec`: pure (no I/O, no clock, no global random
-    state) and seeded. `ask` lists the open policies not yet told; `tell` takes one fitness (the
-    same value again is a no-op, another value or an unknown policy raises `EngineError`); `step`
+    state) and seeded. `ask` lists the open policies not yet told; `tell` takes one fitness of an
+    open iteration (the same value again is a no-op; another value, an unknown policy or a
+    closed iteration raises `EngineError`: the server's trials are the record of closed
+    iterations' fitnesses, and it tells each once); `step`
     closes every iteration whose fitnesses are all told and reports it. `state()` is plain JSON
     whose "optimizer" key is `name`, and `restore(state())` resumes identically."""
 
