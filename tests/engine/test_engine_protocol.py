@@ -130,7 +130,7 @@ def test_tell_errors() -> None:
     for odd in (True, "1.0"):
         with pytest.raises(EngineError, match=rf"^fitness must be a finite number, got {odd!r}$"):
             engine.tell(p.run_id, p.iteration, p.index, odd)  # type: ignore[arg-type]
-    for bad in [(9, 1, 0, 1.0), (0, 2, 0, 1.0), (0, 1, 8, 1.0), (0, 1, -1, 1.0)]:
+    for bad in [(9, 1, 0, 1.0), (0, 0, 0, 1.0), (0, 2, 0, 1.0), (0, 1, 8, 1.0), (0, 1, -1, 1.0)]:
         with pytest.raises(EngineError, match="unknown"):
             engine.tell(*bad)
     for value in (math.nan, math.inf, -math.inf):
