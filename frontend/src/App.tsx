@@ -3,6 +3,7 @@ import { Navigate, Route, Routes, useLocation } from "react-router-dom";
 import { can, homeOf, useSession } from "./auth";
 import { Layout } from "./components/Layout";
 import { Empty, Loading } from "./components/States";
+import { AnalysisPage } from "./pages/AnalysisPage";
 import { CampaignPage } from "./pages/CampaignPage";
 import { CampaignsPage } from "./pages/CampaignsPage";
 import { IterationPage } from "./pages/IterationPage";
@@ -40,6 +41,7 @@ export function App() {
         <Route path="/campaigns/:campaignId/handoff" element={<HandoffPage />} />
         <Route path="/campaigns/new" element={<NewCampaignPage />} />
         <Route path="/campaigns/:campaignId" element={<CampaignPage />} />
+        <Route path="/campaigns/:campaignId/analysis" element={<AnalysisPage />} />
         <Route path="/campaigns/:campaignId/runs/:runKey/iterations/:iteration" element={<IterationPage />} />
         <Route path="/trials/:trialId" element={<TrialPage />} />
         <Route path="/compare" element={<ComparePage />} />

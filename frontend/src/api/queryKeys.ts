@@ -18,6 +18,8 @@ export const queryKeys = {
   me: (token: string | null) => ["me", token] as const,
   /** The campaign list; a prefix of the studies, so that the list's live refetch refreshes them too. */
   campaigns: ["campaigns"] as const,
+  /** The list with the archived campaigns too (under the list's key: refreshed with it). */
+  campaignsWithArchived: ["campaigns", "with-archived"] as const,
   studies: ["campaigns", "studies"] as const,
   study: (id: number) => ["campaigns", "studies", id] as const,
   /** Everything of one campaign (its summary and lists): a campaign event invalidates it whole. */

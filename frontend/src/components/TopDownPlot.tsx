@@ -18,16 +18,16 @@ export function TopDownPlot({ trialId }: { trialId: number }) {
           return (
             <>
               <svg viewBox={g.viewBox} className="topdown-svg" role="img" aria-label={`Intended path and centre-of-mass track of trial ${trialId}`} data-testid="topdown">
-                <polyline points={g.path} fill="none" stroke="#64748b" strokeWidth={w * 1.5} strokeDasharray={`${w * 6} ${w * 4}`} data-testid="topdown-path" />
-                <polyline points={g.com} fill="none" stroke="#0072B2" strokeWidth={w * 2} data-testid="topdown-com" />
-                {g.start && <circle cx={g.start[0]} cy={-g.start[1]} r={w * 4} fill="#009E73" />}
-                {g.end && <circle cx={g.end[0]} cy={-g.end[1]} r={w * 4} fill="#D55E00" />}
+                <polyline points={g.path} fill="none" style={{ stroke: "var(--chart-rule)" }} strokeWidth={w * 1.5} strokeDasharray={`${w * 6} ${w * 4}`} data-testid="topdown-path" />
+                <polyline points={g.com} fill="none" style={{ stroke: "var(--chart-x)" }} strokeWidth={w * 2} data-testid="topdown-com" />
+                {g.start && <circle cx={g.start[0]} cy={-g.start[1]} r={w * 4} style={{ fill: "var(--chart-start)" }} />}
+                {g.end && <circle cx={g.end[0]} cy={-g.end[1]} r={w * 4} style={{ fill: "var(--chart-end)" }} />}
                 {g.error && (
-                  <line x1={g.error.from[0]} y1={-g.error.from[1]} x2={g.error.to[0]} y2={-g.error.to[1]} stroke="#D55E00" strokeWidth={w * 1.5} data-testid="topdown-error" />
+                  <line x1={g.error.from[0]} y1={-g.error.from[1]} x2={g.error.to[0]} y2={-g.error.to[1]} style={{ stroke: "var(--chart-end)" }} strokeWidth={w * 1.5} data-testid="topdown-error" />
                 )}
                 <g>
-                  <line x1={vx + vs * 0.05} y1={vy + vs * 0.95} x2={vx + vs * 0.05 + g.scaleM} y2={vy + vs * 0.95} stroke="#111827" strokeWidth={w * 1.5} />
-                  <text x={vx + vs * 0.05} y={vy + vs * 0.93} fontSize={vs * 0.035} fill="#111827">
+                  <line x1={vx + vs * 0.05} y1={vy + vs * 0.95} x2={vx + vs * 0.05 + g.scaleM} y2={vy + vs * 0.95} style={{ stroke: "var(--ink)" }} strokeWidth={w * 1.5} />
+                  <text x={vx + vs * 0.05} y={vy + vs * 0.93} fontSize={vs * 0.035} style={{ fill: "var(--ink)" }}>
                     {g.scaleM} m
                   </text>
                 </g>

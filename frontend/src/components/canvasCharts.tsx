@@ -6,6 +6,7 @@
  * what its last draw drew (`data-points`, `data-falls`, `data-x`, `data-band`).
  */
 import { memo, useMemo, useRef, useState } from "react";
+import { useNavigate } from "react-router-dom";
 import type uPlot from "uplot";
 import type { ExperimentsRow } from "../transforms/experiments";
 import type { PathRow } from "../transforms/parameterPaths";
@@ -16,12 +17,9 @@ import { Figure, HEIGHT } from "./figure";
 import { colour, fmt } from "./format";
 import { IterationChart, type LineSpec } from "./iterationChart";
 import { parameterColour } from "./palette";
+import { chartTheme, onBackground, useColourScheme, type ChartTheme } from "./theme";
 import { CURSOR, drawRule, iterationAxis, UPlot, valueAxis, type ChartOptions } from "./uplot";
 
-const X_COLOUR = "#0072B2";
-const MEAN_COLOUR = "#E69F00";
-const WALK_COLOUR = "rgba(156, 163, 175, 0.75)";
-const FALL_COLOUR = "#dc2626";
 const SMALL_HEIGHT = 130;
 const DOT_R = 2.6;
 const CROSS_R = 3.5;
@@ -45,7 +43,7 @@ const inside = (box: uPlot.BBox, x: number, y: number) =>
   x >= box.left && x <= box.left + box.width && y >= box.top && y <= box.top + box.height;
 
 /** Every policy trial as a dot (a fall as a cross), behind the curve; how many of each it drew. */
-function drawScatter(u: uPlot, walked: readonly ScatterPoint[], fell: readonly ScatterPoint[]): [number, number] {
+function drawScatter(u: uPlot, walked: readonly ScatterPoint[], fell: readonly ScatterPoint[], theme: ChartTheme): [number, number] {
   const { ctx, bbox } = u;
   const px = devicePixelRatio;
   const r = DOT_R * px;
@@ -68,7 +66,7 @@ function drawScatter(u: uPlot, walked: readonly ScatterPoint[], fell: readonly S
     ctx.moveTo(x + r, y);
     ctx.arc(x, y, r, 0, 2 * Math.PI);
   });
-  ctx.fillStyle = WALK_COLOUR;
+  ctx.fillStyle = theme.walk;
   ctx.fill();
   ctx.beginPath();
   const crosses = trace(fell, (x, y) => {
@@ -77,11 +75,75 @@ function drawScatter(u: uPlot, walked: readonly ScatterPoint[], fell: readonly S
     ctx.moveTo(x - c, y + c);
     ctx.lineTo(x + c, y - c);
   });
-  ctx.strokeStyle = FALL_COLOUR;
+  ctx.strokeStyle = theme.fall;
   ctx.lineWidth = 1.6 * px;
   ctx.stroke();
   ctx.restore();
   return [dots, crosses];
+}
+
+/** How far from a point (css px) a click still opens its trial. */
+const REACH_PX = 8;
+
+/** The scatter point nearest to a mouse event over the plot, within REACH_PX; null if none. */
+function pointAt(u: uPlot, points: readonly ScatterPoint[], event: MouseEvent): ScatterPoint | null {
+  const rect = u.over.getBoundingClientRect();
+  const [x, y] = [event.clientX - rect.left, event.clientY - rect.top];
+  let nearest: ScatterPoint | null = null;
+  let reach = REACH_PX * REACH_PX;
+  for (const p of points) {
+    const d = (u.valToPos(p.at, "x") - x) ** 2 + (u.valToPos(p.fitness, "y") - y) ** 2;
+    if (d <= reach) [nearest, reach] = [p, d];
+  }
+  return nearest;
+}
+
+interface ScatterView {
+  walked: readonly ScatterPoint[];
+  fell: readonly ScatterPoint[];
+  theme: ChartTheme;
+  open: (trialId: number) => void;
+}
+
+/**
+ * The scatter's hooks: the trials drawn behind the lines (how many on the chart's box:
+ * `data-points`, `data-falls`), the scales on the box after each draw (`data-scales`: x and y
+ * min and max, so a test finds a point's pixel; `data-x-label`: what x is), and a click on a
+ * point opens its trial.
+ */
+function scatterHooks(view: { current: ScatterView }): uPlot.Hooks.Arrays {
+  const all = () => [...view.current.walked, ...view.current.fell];
+  return {
+    drawAxes: [
+      (u) => {
+        const [dots, crosses] = drawScatter(u, view.current.walked, view.current.fell, view.current.theme);
+        const box = u.root.parentElement!;
+        box.dataset.points = String(dots + crosses);
+        box.dataset.falls = String(crosses);
+        box.dataset.scales = JSON.stringify({ x: [u.scales.x!.min, u.scales.x!.max], y: [u.scales.y!.min, u.scales.y!.max] });
+        box.dataset.xLabel = String(u.series[0]!.label); // which x these scales are of
+      },
+    ],
+    ready: [
+      (u) => {
+        u.over.addEventListener("click", (event) => {
+          const point = pointAt(u, all(), event);
+          if (point) view.current.open(point.id);
+        });
+        u.over.addEventListener("mousemove", (event) => {
+          const point = pointAt(u, all(), event);
+          u.over.style.cursor = point ? "pointer" : "";
+          u.over.title = point ? `trial #${point.id}: F = ${fmt(point.fitness)}${point.fell ? ", fell" : ""} (click to open)` : "";
+        });
+      },
+    ],
+  };
+}
+
+/** Opens a trial's page (its detail and playback). */
+function useOpenTrial() {
+  const navigate = useNavigate();
+  return (trialId: number) => navigate(`/trials/${trialId}`);
 }
 
 /** The x range of the learning curve: its iterations with room for the scatter's spread. */
@@ -109,43 +171,42 @@ export const RewalkCurveChart = memo(function RewalkCurveChart({
   rewalks: number;
 }) {
   const [zoom, setZoom] = useState(false);
+  const scheme = useColourScheme();
+  const theme = useMemo(chartTheme, [scheme]);
+  const open = useOpenTrial();
   const domain = useMemo(() => curveDomain(points, walked.concat(fell), { zoom }), [points, walked, fell, zoom]);
-  const view = useLatest({ walked, fell, domain, xRange: spreadRange(points) });
-  const options = useMemo<ChartOptions>(() => ({
-    cursor: CURSOR,
-    scales: {
-      x: { time: false, range: () => view.current.xRange },
-      y: { range: (_u, lo, hi) => view.current.domain ?? [lo, hi] },
-    },
-    axes: [iterationAxis(), valueAxis()],
-    series: [
-      { label: "iteration", value: iterationValue },
-      line("F of X^i (re-walked)", X_COLOUR, { width: 2.5, points: { show: true, size: 6.4, fill: X_COLOUR, stroke: "#fff", width: 1 } }),
-      line("− sd", "transparent", { width: 0 }),
-      line("+ sd", "transparent", { width: 0 }),
-      line("policies' mean", MEAN_COLOUR, { width: 1, spanGaps: true }),
-    ],
-    bands: [{ series: [3, 2], fill: "rgba(0, 114, 178, 0.18)" }],
-    hooks: {
-      drawAxes: [
-        (u) => {
-          const [dots, crosses] = drawScatter(u, view.current.walked, view.current.fell);
-          const box = u.root.parentElement!;
-          box.dataset.points = String(dots + crosses);
-          box.dataset.falls = String(crosses);
-        },
+  const view = useLatest({ walked, fell, domain, xRange: spreadRange(points), theme, open });
+  const options = useMemo<ChartOptions>(() => {
+    const scatter = scatterHooks(view);
+    return {
+      cursor: CURSOR,
+      scales: {
+        x: { time: false, range: () => view.current.xRange },
+        y: { range: (_u, lo, hi) => view.current.domain ?? [lo, hi] },
+      },
+      axes: [iterationAxis(), valueAxis()],
+      series: [
+        { label: "iteration", value: iterationValue },
+        line("F of X^i (re-walked)", theme.x, { width: 2.5, points: { show: true, size: 6.4, fill: theme.x, stroke: theme.card, width: 1 } }),
+        line("− sd", "transparent", { width: 0 }),
+        line("+ sd", "transparent", { width: 0 }),
+        line("policies' mean", theme.mean, { width: 1, spanGaps: true }),
       ],
-      draw: [
-        (u) => {
-          const [its, x, lower, upper] = u.data as (number | null)[][];
-          const drawn = its!.flatMap((it, k) => (x![k] != null && inside(u.bbox, u.valToPos(it!, "x", true), u.valToPos(x![k]!, "y", true)) ? [x![k]] : []));
-          const box = u.root.parentElement!;
-          box.dataset.x = JSON.stringify(drawn);
-          box.dataset.band = String(its!.filter((_, k) => lower![k] != null && upper![k] != null).length);
-        },
-      ],
-    },
-  }), [view]);
+      bands: [{ series: [3, 2], fill: theme.xBand }],
+      hooks: {
+        ...scatter,
+        draw: [
+          (u) => {
+            const [its, x, lower, upper] = u.data as (number | null)[][];
+            const drawn = its!.flatMap((it, k) => (x![k] != null && inside(u.bbox, u.valToPos(it!, "x", true), u.valToPos(x![k]!, "y", true)) ? [x![k]] : []));
+            const box = u.root.parentElement!;
+            box.dataset.x = JSON.stringify(drawn);
+            box.dataset.band = String(its!.filter((_, k) => lower![k] != null && upper![k] != null).length);
+          },
+        ],
+      },
+    };
+  }, [view, theme]);
   // New columns whenever the trials or the domain change too: setData rescales and redraws them.
   const data = useMemo(() => curveColumns(points) as uPlot.AlignedData, [points, walked, fell, domain]);
   return (
@@ -155,7 +216,7 @@ export const RewalkCurveChart = memo(function RewalkCurveChart({
           {rewalks > 0
             ? `thick: F of X^i re-walked ${rewalks}× on held-out seeds, band ± sd of those walks; `
             : "no re-walks (a real robot): "}
-          thin: mean of iteration i's policies; dots: each of the {walked.length + fell.length} policy trials (× fell).{" "}
+          thin: mean of iteration i's policies; dots: each of the {walked.length + fell.length} policy trials (× fell; click one to open it).{" "}
           <label className="inline-check">
             <input type="checkbox" checked={zoom} onChange={(e) => setZoom(e.target.checked)} /> zoom to the curve
           </label>
@@ -166,12 +227,56 @@ export const RewalkCurveChart = memo(function RewalkCurveChart({
   );
 });
 
+/**
+ * The policy trials of a campaign as F against one parameter's value (a fall as a cross), over
+ * that parameter's box; a click on a point opens its trial.
+ */
+export const ParameterScatterChart = memo(function ParameterScatterChart({
+  name,
+  walked,
+  fell,
+  range,
+}: {
+  name: string;
+  /** Each trial at its value of `name` (`at`) and its F. */
+  walked: ScatterPoint[];
+  fell: ScatterPoint[];
+  /** The parameter's box [lower, upper]. */
+  range: [number, number];
+}) {
+  const scheme = useColourScheme();
+  const theme = useMemo(chartTheme, [scheme]);
+  const open = useOpenTrial();
+  const domain = useMemo(() => curveDomain([], walked.concat(fell)), [walked, fell]);
+  const view = useLatest({ walked, fell, domain, range, theme, open });
+  const options = useMemo<ChartOptions>(() => ({
+    cursor: { ...CURSOR, points: { show: false } },
+    legend: { show: false },
+    scales: {
+      x: { time: false, range: () => view.current.range },
+      y: { range: (_u, lo, hi) => view.current.domain ?? [lo ?? 0, hi ?? 1] },
+    },
+    axes: [{ ...valueAxis(), label: name, labelSize: 18, size: 40 }, valueAxis()],
+    series: [{ label: name }, { label: "F", stroke: "transparent", points: { show: false } }],
+    hooks: scatterHooks(view),
+  }), [view, name, theme]);
+  // Two x values (the box's ends) and no line: the trials are drawn by the scatter's hook.
+  const data = useMemo(() => [[...range], [null, null]] as unknown as uPlot.AlignedData, [range, walked, fell, domain]);
+  return (
+    <Figure title={`F against ${name}`} testId="parameter-scatter" swatch={onBackground(parameterColour(name), theme)}
+      note={`each of the ${walked.length + fell.length} policy trials shown (× fell) at its value of ${name}, over its box; click a point to open its trial`}>
+      <UPlot options={options} data={data} height={HEIGHT} testId="scatter-plot" />
+    </Figure>
+  );
+});
+
 /** Cumulative experiments used against PG's Lambda k per iteration (eqs. 3 and 4). */
 export const ExperimentsChart = memo(function ExperimentsChart({ rows, usedName }: { rows: ExperimentsRow[]; usedName: string }) {
+  const scheme = useColourScheme();
   const lines = useMemo<LineSpec[]>(() => [
     { key: "used", label: usedName, stroke: colour(2), dots: 4 },
-    { key: "pg", label: "PG (eq. 3)", stroke: "#6b7280", width: 1, dash: [5, 4] },
-  ], [usedName]);
+    { key: "pg", label: "PG (eq. 3)", stroke: chartTheme().rule, width: 1, dash: [5, 4] },
+  ], [usedName, scheme]);
   return (
     <IterationChart title="Experiments used" note="cumulative; PG needs Λ·k per iteration (eq. 3), PGPR Λ·|J^i| (eq. 4)"
       rows={rows} lines={lines} format={whole} />
@@ -196,30 +301,35 @@ const SmallChart = memo(function SmallChart({
   /** Iterations marked by a vertical (where the parameter froze). */
   marks: number[];
 }) {
+  const scheme = useColourScheme();
   const view = useLatest({ log, marks });
-  const options = useMemo<ChartOptions>(() => ({
-    cursor: CURSOR,
-    legend: { show: false },
-    scales: {
-      x: { time: false },
-      y: log ? { distr: 3, log: 10, range: () => view.current.log!.range } : { range: [0, 1] },
-    },
-    axes: [iterationAxis(true), valueAxis(true, log ? undefined : (v) => fmt(v, 1))],
-    series: [
-      {},
-      line(name, parameterColour(name), log ? { width: 1, points: { show: true, size: 3, fill: parameterColour(name) } } : { spanGaps: true }),
-      ...(data.length > 2 ? [line("threshold", "#dc2626", { width: 1, dash: [6, 3], spanGaps: true })] : []),
-    ],
-    hooks: {
-      draw: [
-        (u) => {
-          const { log: scale, marks: at } = view.current;
-          if (scale && scale.threshold > 0) drawRule(u, scale.threshold, "y", "#dc2626", [6, 3]);
-          for (const iteration of at) drawRule(u, iteration, "x", "#374151", [2, 3]);
-        },
+  const options = useMemo<ChartOptions>(() => {
+    const theme = chartTheme();
+    const stroke = onBackground(parameterColour(name), theme);
+    return {
+      cursor: CURSOR,
+      legend: { show: false },
+      scales: {
+        x: { time: false },
+        y: log ? { distr: 3, log: 10, range: () => view.current.log!.range } : { range: [0, 1] },
+      },
+      axes: [iterationAxis(true), valueAxis(true, log ? undefined : (v) => fmt(v, 1))],
+      series: [
+        {},
+        line(name, stroke, log ? { width: 1, points: { show: true, size: 3, fill: stroke } } : { spanGaps: true }),
+        ...(data.length > 2 ? [line("threshold", theme.fall, { width: 1, dash: [6, 3], spanGaps: true })] : []),
       ],
-    },
-  }), [name, log === undefined, data.length, view]);
+      hooks: {
+        draw: [
+          (u) => {
+            const { log: scale, marks: at } = view.current;
+            if (scale && scale.threshold > 0) drawRule(u, scale.threshold, "y", theme.fall, [6, 3]);
+            for (const iteration of at) drawRule(u, iteration, "x", theme.muted, [2, 3]);
+          },
+        ],
+      },
+    };
+  }, [name, log === undefined, data.length, view, scheme]);
   return <UPlot options={options} data={data} height={SMALL_HEIGHT} />;
 });
 

@@ -10,6 +10,7 @@ import type uPlot from "uplot";
 import { chartColumns, type ChartRow } from "../transforms/columns";
 import { Figure, HEIGHT, tick } from "./figure";
 import { fmt } from "./format";
+import { useColourScheme } from "./theme";
 import { CURSOR, iterationAxis, UPlot, valueAxis, type ChartOptions } from "./uplot";
 
 export interface LineSpec {
@@ -142,6 +143,7 @@ export const IterationChart = memo(function IterationChart({
   latest.current = { bands, lines, marks };
   // Made again only when the series change (names, colours), not with their values.
   const shape = JSON.stringify([lines, bands, marks.map((m) => [m.key, m.fill, m.testId])]);
+  const scheme = useColourScheme(); // the axes' colours
   const options = useMemo<ChartOptions>(() => {
     const shown = (v: number | null | undefined) => (v == null ? "–" : format(v));
     const hidden = { stroke: "transparent", width: 0, points: { show: false } };
@@ -173,7 +175,7 @@ export const IterationChart = memo(function IterationChart({
       ],
       hooks: { draw: [(u) => drawLayers(u, latest.current)] },
     };
-  }, [shape, format]);
+  }, [shape, format, scheme]);
   const data = useMemo(() => {
     const columns = chartColumns(rows, bands.map((b) => b.key), lines.map((l) => l.key)) as uPlot.AlignedData;
     rowsOf.set(columns, rows);

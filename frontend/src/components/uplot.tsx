@@ -7,6 +7,7 @@ import { useEffect, useRef } from "react";
 import uPlot from "uplot";
 import "uplot/dist/uPlot.min.css";
 import { tick } from "./figure";
+import { chartTheme } from "./theme";
 
 export type ChartOptions = Omit<uPlot.Options, "width" | "height">;
 
@@ -72,16 +73,25 @@ export function valueAxis(small = false, format: (v: number) => string = tick): 
   return { values: (_u, values) => values.map((v) => (v == null ? "" : format(v))), size: small ? 46 : 54, ...axisLook(small) };
 }
 
-const axisLook = (small: boolean): uPlot.Axis => ({
-  font: `${small ? 10 : 12}px system-ui, sans-serif`,
-  labelFont: "12px system-ui, sans-serif",
-  grid: { stroke: "#e5e7eb", dash: [3, 3], width: 1 },
-  ticks: { size: 4, stroke: "#9ca3af", width: 1 },
-  space: small ? 24 : 40,
-});
+/** The axes' look in the colour scheme in force (a chart is made again when it changes). */
+function axisLook(small: boolean): uPlot.Axis {
+  const theme = chartTheme();
+  return {
+    font: `${small ? 10 : 12}px system-ui, sans-serif`,
+    labelFont: "12px system-ui, sans-serif",
+    stroke: theme.muted,
+    grid: { stroke: theme.grid, dash: [3, 3], width: 1 },
+    ticks: { size: 4, stroke: theme.tick, width: 1 },
+    space: small ? 24 : 40,
+  };
+}
 
-/** Hover values without drag-to-zoom (the page has its own zoom). */
-export const CURSOR: uPlot.Cursor = { drag: { x: false, y: false, setScale: false } };
+/**
+ * Hover values without drag-to-zoom (the page has its own zoom). uPlot swallows a click whose
+ * cursor moved between press and release (a "drag"; the cursor snaps to the data): its `click`
+ * here lets every click through, so that a click on a point opens its trial.
+ */
+export const CURSOR: uPlot.Cursor = { drag: { x: false, y: false, setScale: false, click: () => {} } };
 
 /** A straight line across the plot at a value of `scale` (y) or of x, in canvas pixels. */
 export function drawRule(u: uPlot, value: number, scale: "x" | "y", stroke: string, dash: number[]) {

@@ -316,7 +316,7 @@ function TrialsSection({ campaign }: { campaign: Campaign }) {
   const page = usePagedTrials(campaign.id, limit);
   return (
     <section>
-      <h2>Trials</h2>
+      <h2>Trials <Link className="h2-link" to={`/campaigns/${campaign.id}/analysis`} data-testid="analysis-link">sort, filter and chart every trial →</Link></h2>
       <QueryView query={page} what="trials">
         {({ trials, total }) =>
           trials.length === 0 ? (

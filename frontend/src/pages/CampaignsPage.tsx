@@ -11,7 +11,9 @@ import { Empty, QueryView } from "../components/States";
 import { filterCampaigns, filterFromParams, paramsFromFilter, type ListFilter, type Sort } from "../transforms/campaignList";
 
 export function CampaignsPage() {
-  const campaigns = useCampaigns();
+  const [params, setParams] = useSearchParams();
+  const filter = filterFromParams(params);
+  const campaigns = useCampaigns(filter.archived);
   const live = useLive(null);
   const stale = useStaleFlags();
   const etas = useEtas();
@@ -19,8 +21,6 @@ export function CampaignsPage() {
   const { me } = useSession();
   const navigate = useNavigate();
   const [selected, setSelected] = useState<number[]>([]);
-  const [params, setParams] = useSearchParams();
-  const filter = filterFromParams(params);
   const setFilter = (change: Partial<ListFilter>) => setParams(paramsFromFilter({ ...filter, ...change }), { replace: true });
   const toggle = (id: number) =>
     setSelected((ids) => (ids.includes(id) ? ids.filter((x) => x !== id) : [...ids, id]));
@@ -59,6 +59,9 @@ export function CampaignsPage() {
           <option value="best">best set first</option>
           <option value="name">by name</option>
         </select>
+        <label className="inline">
+          <input type="checkbox" checked={filter.archived} onChange={(e) => setFilter({ archived: e.target.checked })} /> show archived
+        </label>
       </div>
       <QueryView query={campaigns} what="campaigns">
         {(all) => {
@@ -94,12 +97,12 @@ export function CampaignsPage() {
                 </thead>
                 <tbody>
                   {list.map((c) => (
-                    <tr key={c.id} data-campaign-id={c.id}>
+                    <tr key={c.id} data-campaign-id={c.id} data-archived={c.archived_at ? "yes" : undefined}>
                       <td>
                         <input type="checkbox" aria-label={`select ${c.name}`} checked={selected.includes(c.id)} onChange={() => toggle(c.id)} />
                       </td>
                       <td className="num mono">#{c.id}</td>
-                      <td className="wrap campaign-name"><Link to={`/campaigns/${c.id}`}>{c.name}</Link></td>
+                      <td className="wrap campaign-name"><Link to={`/campaigns/${c.id}`}>{c.name}</Link>{c.archived_at && <> <span className="badge" title={`archived ${fmtDate(c.archived_at)}`}>archived</span></>}</td>
                       <td>{c.algorithm.toUpperCase()}{c.spec.split ? " + split" : ""}</td>
                       <td className="col-wide">{c.robot_kind}</td>
                       <td className="wrap"><StatusBadge status={c.status} />{c.status_reason && <div className="muted">{c.status_reason}</div>}<StaleBadge flag={stale.get(c.id)} /></td>

@@ -38,14 +38,14 @@ export function IterationPage() {
       <section>
         <h2>Trials of this iteration</h2>
         <QueryView query={trials} what="trials">
-          {(list) => (list.length === 0 ? <Empty title="No trials in this iteration." /> : <TrialTable trials={list} kind={campaign.data?.robot_kind} />)}
+          {(list) => (list.length === 0 ? <Empty title="No trials in this iteration." /> : <TrialTable trials={list} kind={campaign.data?.robot_kind} initialSort={OLDEST_FIRST} />)}
         </QueryView>
       </section>
       {(rewalks.data ?? []).length > 0 && (
         <section data-testid="iteration-rewalks">
           <h2>Re-walks of X<sup>{index}</sup></h2>
           <p className="muted">The set after this iteration's step, walked without perturbation on held-out seeds; counted apart from the experiments, never told to the learner.</p>
-          <TrialTable trials={rewalks.data ?? []} kind={campaign.data?.robot_kind} testId="rewalk-table" />
+          <TrialTable trials={rewalks.data ?? []} kind={campaign.data?.robot_kind} testId="rewalk-table" initialSort={OLDEST_FIRST} />
         </section>
       )}
     </section>
@@ -107,3 +107,6 @@ function GradientSection({ iteration, runName }: { iteration: Iteration; runName
     </section>
   );
 }
+
+/** An iteration's trials in the order they were proposed. */
+const OLDEST_FIRST = { key: "id", descending: false } as const;

@@ -33,7 +33,8 @@ describe("filterCampaigns", () => {
     expect(filterCampaigns(list, { ...NO_FILTER, sort: "name" }).map((x) => x.id)).toEqual([1, 3, 2]);
   });
   it("round-trips through the URL", () => {
-    const f = { q: "pg", status: "paused", algorithm: "pg", sort: "best" as const };
+    const f = { q: "pg", status: "paused", algorithm: "pg", sort: "best" as const, archived: true };
+    expect(paramsFromFilter(f)).toMatchObject({ archived: "1" });
     expect(filterFromParams(new URLSearchParams(paramsFromFilter(f)))).toEqual(f);
     expect(paramsFromFilter(NO_FILTER)).toEqual({});
   });

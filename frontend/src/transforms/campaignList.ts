@@ -16,9 +16,11 @@ export interface ListFilter {
   status: string; // "" for any
   algorithm: string; // "" for any
   sort: Sort;
+  /** also the archived campaigns (the server leaves them out otherwise) */
+  archived: boolean;
 }
 
-export const NO_FILTER: ListFilter = { q: "", status: "", algorithm: "", sort: "newest" };
+export const NO_FILTER: ListFilter = { q: "", status: "", algorithm: "", sort: "newest", archived: false };
 
 /** A search matches the name (case-insensitive, every word) or the id ("12" or "#12"). */
 function matches(campaign: ListedCampaign, q: string): boolean {
@@ -50,6 +52,7 @@ export function filterFromParams(params: URLSearchParams): ListFilter {
     status: params.get("status") ?? "",
     algorithm: params.get("algorithm") ?? "",
     sort: sort === "oldest" || sort === "best" || sort === "name" ? sort : "newest",
+    archived: params.get("archived") === "1",
   };
 }
 
@@ -59,5 +62,6 @@ export function paramsFromFilter(filter: ListFilter): Record<string, string> {
   if (filter.status) out.status = filter.status;
   if (filter.algorithm) out.algorithm = filter.algorithm;
   if (filter.sort !== "newest") out.sort = filter.sort;
+  if (filter.archived) out.archived = "1";
   return out;
 }

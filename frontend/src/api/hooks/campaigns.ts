@@ -11,8 +11,12 @@ export type CampaignAction = "start" | "pause" | "resume" | "cancel";
 
 const path = (id: number) => ({ params: { path: { campaign_id: id } } });
 
-export function useCampaigns() {
-  return useQuery({ queryKey: queryKeys.campaigns, queryFn: async () => unwrap(await api.GET("/api/campaigns")) });
+/** The campaign list; with `archived`, the archived campaigns too (`?archived=true`). */
+export function useCampaigns(archived = false) {
+  return useQuery({
+    queryKey: archived ? queryKeys.campaignsWithArchived : queryKeys.campaigns,
+    queryFn: async () => unwrap(await api.GET("/api/campaigns", { params: { query: { archived } } })),
+  });
 }
 
 export function useCampaign(id: number) {
