@@ -120,6 +120,16 @@ def photograph_pages(camera: Camera, lab: Lab, client: httpx.Client, ids: list[i
     camera.visit(f"{lab.url}/campaigns/{pgpr}")
     camera.shoot("campaign", 1650)
 
+    # The analysis page: every trial, best first, F against X_tot and parallel coordinates;
+    # once more in the dark scheme (the system's setting).
+    camera.visit(f"{lab.url}/campaigns/{pgpr}/analysis?sort=-fitness&x=X_tot")
+    page.get_by_test_id("analysis-table").wait_for()
+    camera.shoot("analysis", 1150)
+    page.emulate_media(color_scheme="dark")
+    camera.visit(f"{lab.url}/campaigns/{pgpr}/analysis?sort=-fitness&x=X_tot")
+    camera.shoot("analysis-dark", 1150)
+    page.emulate_media(color_scheme="light")
+
     camera.visit(f"{lab.url}/campaigns/{split}")
     section = page.get_by_role("heading", name="Run tree (Table 3)").locator("xpath=../..")
     section.screenshot(path=str(camera.out / "run-tree.png"))

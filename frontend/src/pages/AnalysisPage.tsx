@@ -4,7 +4,7 @@
  * parameter (a scatter) and parallel coordinates of the learned parameters and F. A click on a
  * point or a line opens that trial.
  */
-import { useMemo } from "react";
+import { useMemo, useState } from "react";
 import { Link, useParams, useSearchParams } from "react-router-dom";
 import { parameterBoxes } from "../api/adapters";
 import { useCampaign, useLive, usePagedTrials } from "../api/queries";
@@ -21,6 +21,9 @@ import { filterTrials, paramsFromTrialFilter, trialFilterFromParams, type TrialF
 
 /** The most trials one read brings (the server's largest page). */
 const ALL = 10_000;
+/** Rows of the table drawn at once ("Show more" adds as many): a long campaign's thousands never
+ * go into the page's DOM in one render; the charts draw them all. */
+const ROWS = 200;
 const STATUSES = ["queued", "leased", "awaiting_operator", "succeeded", "failed", "invalidated"];
 
 export function AnalysisPage() {
@@ -73,6 +76,7 @@ function Analysis({ trials, total, filter, setView, axis, boxes, kind }: {
   kind: Campaign["robot_kind"];
 }) {
   const shown = useMemo(() => filterTrials(trials, filter), [trials, filter]);
+  const [rows, setRows] = useState(ROWS);
   const policies = useMemo(() => shown.filter((t) => t.purpose === "policy"), [shown]);
   const scatter = useMemo(() => (axis ? parameterScatter(policies, axis.name) : null), [policies, axis]);
   const range = useMemo<[number, number] | null>(() => (axis ? [axis.lower, axis.upper] : null), [axis]);
@@ -133,7 +137,15 @@ function Analysis({ trials, total, filter, setView, axis, boxes, kind }: {
             <button type="button" onClick={() => setView({ iteration: "", status: "", fell: "", fMin: "", fMax: "" })}>Clear the filters</button>
           </Empty>
         ) : (
-          <TrialTable trials={shown} kind={kind} testId="analysis-table" parameters={names} sort={filter.sort} onSort={(sort) => setView({ sort })} />
+          <>
+            <TrialTable trials={shown.slice(0, rows)} kind={kind} testId="analysis-table" parameters={names} sort={filter.sort} onSort={(sort) => setView({ sort })} />
+            {shown.length > rows && (
+              <p className="muted">
+                The first {rows} of the {shown.length} trials in this order.{" "}
+                <button type="button" onClick={() => setRows(rows + ROWS)}>Show {Math.min(ROWS, shown.length - rows)} more</button>
+              </p>
+            )}
+          </>
         )}
       </section>
     </>
