@@ -5,7 +5,7 @@
  * point or a line opens that trial.
  */
 import { useMemo, useState } from "react";
-import { Link, useParams, useSearchParams } from "react-router-dom";
+import { Link, useParams } from "react-router-dom";
 import { parameterBoxes } from "../api/adapters";
 import { useCampaign, useLive, usePagedTrials } from "../api/queries";
 import type { Campaign, Trial } from "../api/types";
@@ -17,6 +17,7 @@ import { TrialTable } from "../components/TrialTable";
 import { LiveDot } from "../components/bits";
 import { parameterScatter } from "../transforms/analysis";
 import type { ParameterBox } from "../transforms/types";
+import { useUrlView } from "../components/urlView";
 import { filterTrials, paramsFromTrialFilter, trialFilterFromParams, type TrialFilter } from "../transforms/trialTable";
 
 /** The most trials one read brings (the server's largest page). */
@@ -26,18 +27,20 @@ const ALL = 10_000;
 const ROWS = 200;
 const STATUSES = ["queued", "leased", "awaiting_operator", "succeeded", "failed", "invalidated"];
 
+/** The page's view: the table's filters and sort, and the scatter's parameter (`x`). */
+const readView = (params: URLSearchParams) => ({ filter: trialFilterFromParams(params), axis: params.get("x") });
+const writeView = ({ filter, axis }: { filter: TrialFilter; axis: string | null }) => ({
+  ...paramsFromTrialFilter(filter),
+  ...(axis ? { x: axis } : {}),
+});
+
 export function AnalysisPage() {
   const id = Number(useParams().campaignId);
   const campaign = useCampaign(id);
   const page = usePagedTrials(id, ALL);
   const live = useLive(id);
-  const [params, setParams] = useSearchParams();
-  const filter = trialFilterFromParams(params);
-  const axis = params.get("x");
-  const setView = (change: Partial<TrialFilter>, x: string | null = axis) => {
-    const next = paramsFromTrialFilter({ ...filter, ...change });
-    setParams(x ? { ...next, x } : next, { replace: true });
-  };
+  const [{ filter, axis }, setUrlView] = useUrlView(readView, writeView);
+  const setView = (change: Partial<TrialFilter>, x: string | null = axis) => setUrlView({ filter: { ...filter, ...change }, axis: x });
   return (
     <section className="page">
       <div className="page-head">

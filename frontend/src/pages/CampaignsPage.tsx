@@ -1,6 +1,6 @@
 /** The campaign list: status, progress, experiments, best fitness; live over SSE. */
 import { useState } from "react";
-import { Link, useNavigate, useSearchParams } from "react-router-dom";
+import { Link, useNavigate } from "react-router-dom";
 import { useCampaigns, useLive } from "../api/queries";
 import { can, useSession } from "../auth";
 import { LiveDot, Progress, StatusBadge } from "../components/bits";
@@ -8,11 +8,11 @@ import { etaText, useEtas } from "../components/Eta";
 import { fmt, fmtDate } from "../components/format";
 import { StaleBadge, useStaleFlags } from "../components/Stale";
 import { Empty, QueryView } from "../components/States";
-import { filterCampaigns, filterFromParams, paramsFromFilter, type ListFilter, type Sort } from "../transforms/campaignList";
+import { useUrlView } from "../components/urlView";
+import { filterCampaigns, filterFromParams, NO_FILTER, paramsFromFilter, type ListFilter, type Sort } from "../transforms/campaignList";
 
 export function CampaignsPage() {
-  const [params, setParams] = useSearchParams();
-  const filter = filterFromParams(params);
+  const [filter, setView] = useUrlView(filterFromParams, paramsFromFilter);
   const campaigns = useCampaigns(filter.archived);
   const live = useLive(null);
   const stale = useStaleFlags();
@@ -21,7 +21,7 @@ export function CampaignsPage() {
   const { me } = useSession();
   const navigate = useNavigate();
   const [selected, setSelected] = useState<number[]>([]);
-  const setFilter = (change: Partial<ListFilter>) => setParams(paramsFromFilter({ ...filter, ...change }), { replace: true });
+  const setFilter = (change: Partial<ListFilter>) => setView({ ...filter, ...change });
   const toggle = (id: number) =>
     setSelected((ids) => (ids.includes(id) ? ids.filter((x) => x !== id) : [...ids, id]));
 
@@ -76,7 +76,7 @@ export function CampaignsPage() {
             </Empty>
           ) : list.length === 0 ? (
             <Empty title={`None of the ${all.length} campaigns matches.`}>
-              <button type="button" onClick={() => setParams({}, { replace: true })}>Clear the filters</button>
+              <button type="button" onClick={() => setView(NO_FILTER)}>Clear the filters</button>
             </Empty>
           ) : (
             <div className="table-wrap">
