@@ -5,8 +5,9 @@ A twin is what a `real` walk draws afresh each time, drawn once and kept: each l
 response inside the range of B-Human's fits of a real NAO's joints [BH], each actuator's calibration
 offset at the `real` level's spread, one sole friction inside the `real` level's range; and what no
 walk draws: each link's mass inside the model's own rounding of the datasheet's masses [DS]. A
-symmetric twin's two legs share one draw per leg joint; an asymmetric twin draws each side apart
-(B-Human's one robot shows its left and right fits of the same joint anywhere in the range).
+symmetric twin is its own mirror image (its two legs share one draw per leg joint, its right
+offsets and links mirror its left ones); an asymmetric twin draws each side apart (B-Human's one
+robot shows its left and right fits of the same joint anywhere in the range).
 A walk on a twin keeps its own placement and floor slope (``task.noise`` and ``seed``).
 """
 
@@ -75,6 +76,37 @@ def _mirror(joint: str) -> str:
     return side + joint[1:]
 
 
+def _partner(actuator: str) -> str:
+    """The actuator whose mirror image ``actuator`` is (itself on the sagittal plane)."""
+    return _mirror(actuator) if actuator[0] in "LR" else actuator
+
+
+def _mirror_body(body: str) -> str | None:
+    """The body's mirror image across the sagittal plane (None: a body on the plane)."""
+    side = {"l_": "r_", "r_": "l_"}.get(body[:2])
+    return None if side is None else side + body[2:]
+
+
+@cache
+def mirror_offset_sign() -> dict[str, float]:
+    """Per right-side actuator with a left partner, and per actuator on the sagittal plane (the
+    head's), the sign that maps its partner's angle (its own, on the plane) to its mirror image:
+    +1 about y (pitch), -1 about x or z (roll, yaw; on the plane only 0 is its own mirror). A
+    reflection across the x-z plane M turns a rotation about a into one about -M a (an axial
+    vector); every joint frame of the model is aligned with the torso's at the zero pose, so the
+    local axes compare. (LHipYawPitch drives both hips through the model's coupling.)"""
+    model = load_model()
+    reflect = np.diag([1.0, -1.0, 1.0])
+    signs: dict[str, float] = {}
+    for name in twin_actuators():
+        partner = _partner(name)
+        if name[0] == "L" or partner not in twin_actuators():
+            continue
+        left_axis, right_axis = model.joint(partner).axis, model.joint(name).axis
+        signs[name] = float(np.round(-(reflect @ left_axis) @ right_axis))
+    return signs
+
+
 class TwinProfile(BaseModel):
     """One twin: its seed, whether its legs are drawn apart, and the drawn unit.
 
@@ -119,16 +151,39 @@ class TwinProfile(BaseModel):
         for body, scale in self.link_mass_scale.items():
             _check_within(f"link_mass_scale.{body}", scale, mass_scale_range(body))
         if not self.asymmetric:
-            for joint in (j for j in NAO.leg_joints if j.startswith("R")):
-                mirror = _mirror(joint)  # (LHipYawPitch: one motor for both hips)
-                for field in ("servo_time_constant_s", "servo_damping_ratio"):
-                    values = getattr(self, field)
-                    if values[joint] != values[mirror]:
-                        raise ValueError(
-                            f"{field}.{joint}: a symmetric twin's legs share one response "
-                            f"({values[joint]:g} against {mirror}'s {values[mirror]:g})"
-                        )
+            self._check_mirrored()
         return self
+
+    def _check_mirrored(self) -> None:
+        """A symmetric twin is its own mirror image: each right joint's response, calibration
+        offset (mirrored) and each right link's mass equal its left partner's."""
+        for name, sign in mirror_offset_sign().items():
+            partner = _partner(name)
+            mirrored = sign * self.joint_offset_rad[partner]
+            if partner == name and sign < 0:
+                mirrored = 0.0
+            if self.joint_offset_rad[name] != mirrored:
+                raise ValueError(
+                    f"joint_offset_rad.{name}: a symmetric twin's offset mirrors "
+                    f"{partner}'s ({mirrored:g}), not {self.joint_offset_rad[name]:g}"
+                )
+        for body, scale in self.link_mass_scale.items():
+            twin_body = _mirror_body(body)
+            mirrored = self.link_mass_scale[twin_body] if twin_body is not None else scale
+            if body.startswith("r_") and scale != mirrored:
+                raise ValueError(
+                    f"link_mass_scale.{body}: a symmetric twin's links weigh as their "
+                    f"mirror's ({mirrored:g}), not {scale:g}"
+                )
+        for joint in (j for j in NAO.leg_joints if j.startswith("R")):
+            mirror = _mirror(joint)  # (LHipYawPitch: one motor for both hips)
+            for field in ("servo_time_constant_s", "servo_damping_ratio"):
+                values = getattr(self, field)
+                if values[joint] != values[mirror]:
+                    raise ValueError(
+                        f"{field}.{joint}: a symmetric twin's legs share one response "
+                        f"({values[joint]:g} against {mirror}'s {values[mirror]:g})"
+                    )
 
     def responses(self) -> dict[str, JointResponse]:
         """Each leg joint's response (time constant and damping ratio; no speed limit)."""
@@ -182,9 +237,20 @@ def draw_twin(seed: int, *, asymmetric: bool) -> TwinProfile:
     drawn = {joint: rng.uniform(size=2) for joint in left}
     for joint in right:
         drawn[joint] = rng.uniform(size=2) if asymmetric else drawn[_mirror(joint)]
-    offsets = rng.normal(0.0, 1.0, len(twin_actuators())) * TWIN_OFFSET_SD_RAD
+    actuators = twin_actuators()
+    offsets = dict(
+        zip(actuators, rng.normal(0.0, 1.0, len(actuators)) * TWIN_OFFSET_SD_RAD, strict=True)
+    )
     friction = _within(TWIN_FRICTION_RANGE, float(rng.uniform()))
-    masses = rng.uniform(size=len(link_masses_kg()))
+    masses = dict(zip(link_masses_kg(), rng.uniform(size=len(link_masses_kg())), strict=True))
+    if not asymmetric:  # the right side is the left's mirror image (its own draws unused)
+        for name, sign in mirror_offset_sign().items():
+            partner = _partner(name)
+            offsets[name] = 0.0 if partner == name and sign < 0 else sign * offsets[partner]
+        for body in masses:
+            twin_body = _mirror_body(body)
+            if body.startswith("r_") and twin_body is not None:
+                masses[body] = masses[twin_body]
     return TwinProfile(
         seed=seed,
         asymmetric=asymmetric,
@@ -194,13 +260,10 @@ def draw_twin(seed: int, *, asymmetric: bool) -> TwinProfile:
         servo_damping_ratio={
             j: _within(TWIN_DAMPING_RATIO_RANGE, drawn[j][1]) for j in NAO.leg_joints
         },
-        joint_offset_rad={
-            name: float(x) for name, x in zip(twin_actuators(), offsets, strict=True)
-        },
+        joint_offset_rad={name: float(x) for name, x in offsets.items()},
         sole_friction=friction,
         link_mass_scale={
-            body: _within(mass_scale_range(body), share)
-            for body, share in zip(link_masses_kg(), masses, strict=True)
+            body: _within(mass_scale_range(body), share) for body, share in masses.items()
         },
     )
 

@@ -94,6 +94,19 @@ def test_an_asymmetric_twins_legs_differ_and_a_symmetric_twins_are_equal() -> No
             a, s = getattr(asymmetric, field), getattr(symmetric, field)
             assert a[joint] != a[left], (field, joint)
             assert s[joint] == s[left], (field, joint)
+    # and it is the mirror image of itself: calibration offsets mirrored (pitch equal, roll and
+    # yaw opposite, the head's yaw none) and each right link as heavy as its left one
+    offsets, masses = symmetric.joint_offset_rad, symmetric.link_mass_scale
+    assert offsets["RHipPitch"] == offsets["LHipPitch"] != 0.0
+    assert offsets["RHipRoll"] == -offsets["LHipRoll"] != 0.0
+    assert offsets["RElbowYaw"] == -offsets["LElbowYaw"] and offsets["HeadYaw"] == 0.0
+    assert all(masses[b] == masses["l_" + b[2:]] for b in masses if b.startswith("r_"))
+    assert asymmetric.joint_offset_rad["RHipRoll"] != -asymmetric.joint_offset_rad["LHipRoll"]
+    for field, key in (("joint_offset_rad", "RAnkleRoll"), ("link_mass_scale", "r_thigh")):
+        off_mirror = symmetric.model_dump()
+        off_mirror[field][key] = asymmetric.model_dump()[field][key]
+        with pytest.raises(ValidationError, match=rf"{field}\.{key}"):
+            TwinProfile.model_validate(off_mirror)
     # a symmetric profile whose legs differ is refused, naming the field
     tampered = symmetric.model_dump()
     tampered["servo_time_constant_s"]["RKneePitch"] = asymmetric.servo_time_constant_s["RKneePitch"]
