@@ -20,7 +20,7 @@ from sqlalchemy import (
     UniqueConstraint,
     text,
 )
-from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column
+from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column, relationship
 
 from backend.db.enums import (
     AttemptOutcome,
@@ -136,10 +136,18 @@ class Campaign(Base):
     notes: Mapped[str] = mapped_column(Text, default="", server_default="")
     tags: Mapped[list[str]] = mapped_column(JSON, default=list, server_default="[]")
     archived_at: Mapped[datetime | None]  # hidden from the lists, kept
+    # read only, for `robot_twin`: loaded with the campaign (one more SELECT, and only where a
+    # loaded campaign names a robot), so a campaign read after its session still answers
+    robot: Mapped[Robot | None] = relationship(viewonly=True, lazy="selectin")
 
     @property
     def n_iter(self) -> int:
         return int(self.spec["n_iter"])
+
+    @property
+    def robot_twin(self) -> bool:
+        """Whether the campaign's robot is a simulated twin (its results are simulated)."""
+        return self.robot is not None and self.robot.twin is not None
 
 
 class Run(Base):

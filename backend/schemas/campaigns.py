@@ -33,6 +33,10 @@ class CampaignOut(OrmModel):
     algorithm: Literal["pg", "pgpr"]
     robot_kind: RobotKind
     robot_id: int | None
+    robot_twin: bool = Field(
+        default=False,
+        description="the robot is a simulated twin: the operator's entries score simulated walks",
+    )
     seed: int
     spec: CampaignSpec = Field(
         description="as created; fields added since are at their defaults in older campaigns"

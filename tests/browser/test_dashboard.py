@@ -216,10 +216,18 @@ def check_rewalked_curve(page: Page, lab: Lab, campaign_id: int) -> None:
     assert saved.value.suggested_filename == f"campaign-{campaign_id}-outcome.json"
     assert kept["parameters"] == campaign["best_values"] and kept["rule"] == "best_rewalked"
     expect(page.get_by_test_id("campaign-x0")).to_contain_text(f"{runs[0]['x0_fitness']:.3f}")
-    # The parameter paths and relevances are one small chart per learned parameter.
+    # The parameter paths are one small chart per learned parameter, and so are the relevances
+    # once an iteration estimated one (p = 4 policies may leave a parameter's +eps or -eps group
+    # empty in every iteration: the form's seed is drawn afresh, so the page says which).
+    estimated = any(
+        value is not None for it in iterations for value in it["report"]["relevance"].values()
+    )
     for name in LEARNED:
         expect(page.get_by_test_id(f"path-{name}")).to_be_visible()
-        expect(page.get_by_test_id(f"relevance-{name}")).to_be_visible()
+        if estimated:
+            expect(page.get_by_test_id(f"relevance-{name}")).to_be_visible()
+    if not estimated:
+        expect(page.get_by_text("No relevance estimate yet.")).to_be_visible()
     # The trial table labels the re-walks.
     rewalk_row = page.locator('[data-testid="trial-table"] tr[data-purpose="rewalk"]').first
     expect(rewalk_row).to_contain_text("re-walk")

@@ -129,6 +129,7 @@ def test_register_hand_off_and_score_in_the_browser(
     real_id = int(page.url.rsplit("/", 1)[1])
     assert real_id != source["id"]
     expect(page.get_by_role("heading", level=1)).to_contain_text(f"PG on {robot}")
+    expect(page.get_by_test_id("twin-banner")).to_have_count(0)  # a real robot: no twin notice
 
     # The operator, on an Italian tablet: lands on the operator page, types a decimal comma.
     tablet = italian_tablet

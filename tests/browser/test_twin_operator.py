@@ -71,3 +71,17 @@ def test_one_iteration_of_a_twin_campaign_is_scored_through_the_operator_page(
             ]
             assert trail[0].applied
         assert client.campaign_out(campaign["id"]).status == "finished"
+
+        # every page of a twin's campaign says that its results are simulated
+        assert client.campaign_out(campaign["id"]).robot_twin
+        first = min(typed)
+        for path in (
+            f"/campaigns/{campaign['id']}",
+            f"/campaigns/{campaign['id']}/analysis",
+            f"/trials/{first}",
+        ):
+            page.goto(lab.url + path)
+            expect(page.get_by_test_id("twin-banner")).to_contain_text("results are simulated")
+        page.goto(lab.url + "/")  # the campaign list
+        row = page.locator(f'tr[data-campaign-id="{campaign["id"]}"]')
+        expect(row.get_by_test_id("twin-mark")).to_be_visible()

@@ -75,7 +75,7 @@ def test_reproduce_runs_the_study_and_writes_the_report(tmp_path: Path) -> None:
         check=False,
     )
     assert rewritten.returncode == 0, rewritten.stderr
-    assert again.read_text() == text.replace("reproduction/", "again/")
+    assert again.read_text() == text.replace("](reproduction/", "](again/")  # figure links
 
 
 def test_a_run_that_stopped_early_keeps_its_last_x() -> None:

@@ -78,6 +78,7 @@ RULES: dict[str, frozenset[str]] = {
     "GET /api/robots": VIEWERS,
     "POST /api/robots": SCIENTISTS,
     "GET /api/robots/{robot_id}": VIEWERS,
+    "GET /api/robots/{robot_id}/twin": OPERATORS,  # the profile, for who walks the twin
     "POST /api/robots/{robot_id}/handoff": SCIENTISTS,
     "GET /api/operator/robots": OPERATORS,
     "GET /api/operator/robots/{robot_id}/next": OPERATORS,

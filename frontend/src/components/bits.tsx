@@ -1,4 +1,5 @@
-/** Small shared pieces: status badge, progress bar, live-connection dot. */
+/** Small shared pieces: status badge, progress bar, live-connection dot, the twin's notice. */
+import type { ReactNode } from "react";
 import type { LiveState } from "../api/live";
 
 export function StatusBadge({ status }: { status: string }) {
@@ -29,4 +30,20 @@ export function LiveDot({ state }: { state: LiveState }) {
       {LIVE_TEXT[state]}
     </span>
   );
+}
+
+/** A twin's results are walked in simulation (docs/real-robot.md, "Twins"): every page that shows
+ * them says so. */
+export function TwinNotice({ children }: { children?: ReactNode }) {
+  return (
+    <div className="notice" role="note" data-testid="twin-banner">
+      <strong>twin: results are simulated.</strong>{" "}
+      {children ?? "This campaign runs on a simulated twin of the NAO: its operator's entries score walks in the simulator, not on a robot."}
+    </div>
+  );
+}
+
+/** The short form, for a row of a list. */
+export function TwinBadge() {
+  return <span className="badge" data-testid="twin-mark" title="a simulated twin of the NAO">twin: results are simulated</span>;
 }

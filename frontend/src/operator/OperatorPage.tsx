@@ -1,7 +1,7 @@
 /** The operator's place beside the field: pick a robot, then run and score its trials one at a time. */
 import { useEffect, useRef, useState, type Ref } from "react";
 import { Link, Route, Routes, useParams } from "react-router-dom";
-import { StatusBadge } from "../components/bits";
+import { StatusBadge, TwinBadge, TwinNotice } from "../components/bits";
 import { CommandedPreview } from "../components/CommandedPreview";
 import { Empty, Loading, QueryView } from "../components/States";
 import { AuditTrail } from "./AuditTrail";
@@ -46,7 +46,7 @@ function RobotList() {
                 <li key={row.robot.id}>
                   <Link className="op-robot card" to={`robots/${row.robot.id}`}>
                     <strong>{row.robot.name}</strong>
-                    {row.robot.twin && <span className="badge" data-testid="twin-mark">twin: results are simulated</span>}
+                    {row.robot.twin && <TwinBadge />}
                     <span>{row.waiting === 0 ? "nothing to run" : `${row.waiting} trial(s) waiting`}</span>
                     {row.next_trial?.stale && <span className="badge status-failed">waiting too long</span>}
                   </Link>
@@ -95,7 +95,12 @@ function RobotQueuePage() {
           return (
             <>
               <h1>{robot.name}</h1>
-              {robot.twin && <TwinBanner />}
+              {robot.twin && (
+                <TwinNotice>
+                  This robot is a simulated twin of the NAO: each of its trials is walked in the simulator by the emulated
+                  operator, and the distance and stability entered are measured there, not on a robot.
+                </TwinNotice>
+              )}
               <CampaignNotices campaigns={campaigns} robotName={robot.name} waiting={trial !== null} />
               {shown && showLast && (
                 <LastEntry
@@ -123,15 +128,6 @@ function RobotQueuePage() {
   );
 }
 
-/** A twin's trials are walked in simulation (docs/real-robot.md, "Twins"): say so above them. */
-function TwinBanner() {
-  return (
-    <div className="notice" role="note" data-testid="twin-banner">
-      <strong>twin: results are simulated.</strong> This robot is a simulated twin of the NAO: each of its trials is walked in
-      the simulator by the emulated operator, and the distance and stability entered are measured there, not on a robot.
-    </div>
-  );
-}
 
 /** Why nothing waits (or what else is going on): paused, finished, draft campaigns of the robot. */
 function CampaignNotices({ campaigns, robotName, waiting }: { campaigns: RobotCampaign[]; robotName: string; waiting: boolean }) {

@@ -14,7 +14,7 @@ import { NumberInput } from "../components/NumberInput";
 import { ParallelCoordinates } from "../components/ParallelCoordinates";
 import { Empty, QueryView } from "../components/States";
 import { TrialTable } from "../components/TrialTable";
-import { LiveDot } from "../components/bits";
+import { LiveDot, TwinNotice } from "../components/bits";
 import { parameterScatter } from "../transforms/analysis";
 import type { ParameterBox } from "../transforms/types";
 import { useUrlView } from "../components/urlView";
@@ -47,6 +47,7 @@ export function AnalysisPage() {
         <div>
           <div className="sub"><Link to={`/campaigns/${id}`}>← {campaign.data?.name ?? `campaign ${id}`}</Link></div>
           <h1>Analysis</h1>
+          {campaign.data?.robot_twin && <TwinNotice />}
           <div className="sub">Every trial of the campaign: sort by a column, filter, and read F against the parameters. <LiveDot state={live} /></div>
         </div>
       </div>

@@ -4,7 +4,7 @@ import { Link, useParams } from "react-router-dom";
 import { parameterBoxes, runSummaries, trialPoint } from "../api/adapters";
 import { useCampaign, useCampaigns, useLearning, useLearningOf, useLive, usePagedTrials, usePrefetchCampaignLists, useTrialPoints } from "../api/queries";
 import type { Campaign, Iteration, Run } from "../api/types";
-import { LiveDot, Progress, StatusBadge } from "../components/bits";
+import { LiveDot, Progress, StatusBadge, TwinNotice } from "../components/bits";
 import { ExperimentsChart, ParameterPathMultiples, RelevanceMultiples, RewalkCurveChart } from "../components/canvasCharts";
 import { BandChart, OverlayChart, SessionsChart } from "../components/charts";
 import { Controls } from "../components/Controls";
@@ -50,6 +50,7 @@ export function CampaignPage() {
               <Lineage campaign={c} />
               {c.tags.length > 0 && <div className="tags" data-testid="campaign-tags">{c.tags.map((t) => <span key={t} className="badge">{t}</span>)}</div>}
               {c.notes && <p className="notes" data-testid="campaign-notes">{c.notes}</p>}
+              {c.robot_twin && <TwinNotice />}
               {c.archived_at && <div className="notice" data-testid="campaign-archived">Archived: hidden from the campaign list, kept.</div>}
               {c.status_reason && <div className="notice">{c.status_reason}</div>}
               <StaleBanner flag={stale.get(c.id)} />

@@ -3,7 +3,7 @@ import { useState } from "react";
 import { Link, useNavigate } from "react-router-dom";
 import { useCampaigns, useLive } from "../api/queries";
 import { can, useSession } from "../auth";
-import { LiveDot, Progress, StatusBadge } from "../components/bits";
+import { LiveDot, Progress, StatusBadge, TwinBadge } from "../components/bits";
 import { etaText, useEtas } from "../components/Eta";
 import { fmt, fmtDate } from "../components/format";
 import { StaleBadge, useStaleFlags } from "../components/Stale";
@@ -102,7 +102,7 @@ export function CampaignsPage() {
                         <input type="checkbox" aria-label={`select ${c.name}`} checked={selected.includes(c.id)} onChange={() => toggle(c.id)} />
                       </td>
                       <td className="num mono">#{c.id}</td>
-                      <td className="wrap campaign-name"><Link to={`/campaigns/${c.id}`}>{c.name}</Link>{c.archived_at && <> <span className="badge" title={`archived ${fmtDate(c.archived_at)}`}>archived</span></>}</td>
+                      <td className="wrap campaign-name"><Link to={`/campaigns/${c.id}`}>{c.name}</Link>{c.archived_at && <> <span className="badge" title={`archived ${fmtDate(c.archived_at)}`}>archived</span></>}{c.robot_twin && <> <TwinBadge /></>}</td>
                       <td>{c.algorithm.toUpperCase()}{c.spec.split ? " + split" : ""}</td>
                       <td className="col-wide">{c.robot_kind}</td>
                       <td className="wrap"><StatusBadge status={c.status} />{c.status_reason && <div className="muted">{c.status_reason}</div>}<StaleBadge flag={stale.get(c.id)} /></td>

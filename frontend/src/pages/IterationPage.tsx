@@ -2,7 +2,7 @@
 import { Link, useParams } from "react-router-dom";
 import { useCampaign, useLearning, useLive, useTrials } from "../api/queries";
 import type { Iteration } from "../api/types";
-import { StatusBadge } from "../components/bits";
+import { StatusBadge, TwinNotice } from "../components/bits";
 import { fmt } from "../components/format";
 import { Empty, QueryView } from "../components/States";
 import { TrialTable } from "../components/TrialTable";
@@ -25,6 +25,7 @@ export function IterationPage() {
         <div>
           <div className="sub"><Link to={`/campaigns/${id}`}>← {campaign.data?.name ?? `campaign ${id}`}</Link></div>
           <h1>Iteration {index}</h1>
+          {campaign.data?.robot_twin && <TwinNotice />}
         </div>
       </div>
       <QueryView query={learning} what="the iteration">

@@ -7,7 +7,7 @@ import { useCampaign, useLive, useTrial, useTrialChanged, useTrials, useTrialSco
 import { realMetrics, simMetrics } from "../api/adapters";
 import type { SimMetrics, Trial } from "../api/types";
 import { can, useSession } from "../auth";
-import { StatusBadge } from "../components/bits";
+import { StatusBadge, TwinNotice } from "../components/bits";
 import { CommandedPreview } from "../components/CommandedPreview";
 import { fmt, fmtDate } from "../components/format";
 import { Empty, QueryView } from "../components/States";
@@ -63,6 +63,7 @@ function TrialView({ trial }: { trial: Trial }) {
             )}
           </div>
           <h1>Trial #{trial.id} <StatusBadge status={trial.status} /></h1>
+          {campaign.data?.robot_twin && <TwinNotice />}
           <div className="sub">
             run {trial.run_key} · {trial.purpose === "rewalk" ? <>re-walk {trial.policy_index} of X<sup>{trial.iteration}</sup> (no perturbation, a held-out seed)</> : <>policy {trial.policy_index}</>} · seed {trial.seed} · {trial.attempts} attempt(s), {trial.failures} failed ·
             finished {fmtDate(trial.finished_at)}
