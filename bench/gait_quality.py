@@ -30,10 +30,11 @@ from concurrent.futures import ProcessPoolExecutor
 from functools import cache
 from pathlib import Path
 from statistics import fmean
-from typing import Any
+from typing import Any, get_args
 
 import mujoco
 import numpy as np
+import yaml
 
 from sim_worker.simulation.batch import spread
 from sim_worker.simulation.diagnostics import walk_diagnostics
@@ -318,17 +319,21 @@ def run_groups(groups: dict[str, list[Job]], workers: int) -> dict[str, list[dic
     return results
 
 
-def fresh_campaign(seed: int, fitness: str, workers: int) -> dict[str, Any]:
+def fresh_campaign(seed: int, fitness: str, noise: str, workers: int) -> dict[str, Any]:
     """A PG campaign with the paper's settings (examples/paper-pg.yaml), seed ``seed``, scored by
-    ``fitness``: its root run's figures (bench/paper_campaigns.py), on-bound parameters included."""
-    from paper_campaigns import check_fitness, load_spec, root_result, run_campaign  # bench/
+    ``fitness`` and walked at ``noise``: its root run's figures (bench/paper_campaigns.py),
+    on-bound parameters included."""
+    from paper_campaigns import EXAMPLES, check_fitness, load_spec, root_result, run_campaign
 
+    task = yaml.safe_load((EXAMPLES / "paper-pg.yaml").read_text())["task"] | {"noise": noise}
     # re-walks are held out (they never steer the learning): left out here to save walks
-    spec = load_spec("paper-pg.yaml", seed, {"weights": {"fitness": fitness}, "rewalks": 0})
+    overrides = {"weights": {"fitness": fitness}, "rewalks": 0, "task": task}
+    spec = load_spec("paper-pg.yaml", seed, overrides)
     result = root_result(spec, run_campaign(spec, workers))
     x0 = {p.name: p.initial for p in spec.complete_parameters() if p.initial is not None}
     result["x0_check_fitness"] = check_fitness(spec, x0)
     result["fitness_name"] = fitness
+    result["noise"] = noise
     result["on_bound"] = spec.on_bound(result["final_values"])
     return result
 
@@ -353,6 +358,12 @@ def main() -> None:
     parser.add_argument("--campaign-seed", type=int, help="run a fresh PG campaign first")
     parser.add_argument("--campaign-fitness", default="paper", choices=("paper", "robot-safe"))
     parser.add_argument(
+        "--campaign-noise",
+        default="sim",
+        choices=get_args(NoiseLevel),
+        help="the noise level the campaign learns (and its check walks are walked) at",
+    )
+    parser.add_argument(
         "--evidence-only",
         action="store_true",
         help="only the circle, servo range, real noise, line geometry and line diagnostics",
@@ -363,7 +374,9 @@ def main() -> None:
     sets = {name: dict(PARAMETER_SETS[name]) for name in args.sets.split(",") if name}
     sets |= {path.stem: resolve_parameters(json.loads(path.read_text())) for path in args.params}
     if args.campaign_seed is not None:
-        report["campaign"] = fresh_campaign(args.campaign_seed, args.campaign_fitness, args.workers)
+        report["campaign"] = fresh_campaign(
+            args.campaign_seed, args.campaign_fitness, args.campaign_noise, args.workers
+        )
         sets["learned"] = resolve_parameters(report["campaign"]["final_values"])
     for name, params in sets.items():
         groups = plan(params, args.seeds, args.perturbations)
