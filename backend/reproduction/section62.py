@@ -77,8 +77,8 @@ DURATION_S = 20.0  # the hand-off's straight walk (section 6.2, docs/real-robot.
 LINE_WALKS = 3  # step 1's straight walks per set and twin (and the nominal model's beside them)
 REWALKS = 3  # each X^i walked again on the twin after the campaign, judged by the operator's rule
 # Split per leg where the twin's asymmetry shows: the straight walks' heading at the end differs
-# from the simulator's nominal model's (noise none: the symmetric NAO with no unit drawn; same
-# sets) by more than ASYMMETRY_SE standard errors of
+# from the simulator's nominal model's (noise none: no unit drawn; same sets; that model itself
+# turns, docs/real-robot.md) by more than ASYMMETRY_SE standard errors of
 # the mean difference and by at least ASYMMETRY_MIN_DEG: a person sees that against a taped line
 # (a steady turn of 5 deg over a 2 m walk ends about 9 cm off it, 2 m x sin(5 deg) / 2).
 # The parameters split are the learned ones that set one leg's stride (SPLIT_CANDIDATES); where
