@@ -18,7 +18,7 @@ from backend.db.enums import Role
 from backend.db.models import User
 from backend.db.session import session_factory
 from backend.queue.leases import QueuePolicy
-from backend.schemas.common import MAX_ID
+from backend.schemas.common import ID_BOUND
 from backend.services import auth
 
 _bearer = HTTPBearer(auto_error=False, description="a login token or an API token")
@@ -144,11 +144,11 @@ Scientist = Annotated[User, Depends(require_role(Role.scientist), scope="functio
 Admin = Annotated[User, Depends(require_role(Role.admin), scope="function")]
 WorkerUser = Annotated[User, Depends(require_role(Role.worker), scope="function")]
 
-CampaignId = Annotated[int, Path(ge=1, le=MAX_ID)]
-TrialId = Annotated[int, Path(ge=1, le=MAX_ID)]
-TokenId = Annotated[int, Path(ge=1, le=MAX_ID)]
-StudyId = Annotated[int, Path(ge=1, le=MAX_ID)]
-QueryIndex = Annotated[int | None, Query(ge=0, le=MAX_ID)]
-QueryOffset = Annotated[int, Query(ge=0, le=MAX_ID)]
+CampaignId = Annotated[int, Path(ge=1, lt=ID_BOUND)]
+TrialId = Annotated[int, Path(ge=1, lt=ID_BOUND)]
+TokenId = Annotated[int, Path(ge=1, lt=ID_BOUND)]
+StudyId = Annotated[int, Path(ge=1, lt=ID_BOUND)]
+QueryIndex = Annotated[int | None, Query(ge=0, lt=ID_BOUND)]
+QueryOffset = Annotated[int, Query(ge=0, lt=ID_BOUND)]
 
-__all__ = ["MAX_ID"]
+__all__ = ["ID_BOUND"]

@@ -51,7 +51,7 @@ class _Run:
 
     @classmethod
     def from_json(cls, data: dict[str, Any]) -> _Run:
-        fields = {k: v for k, v in data.items() if k != "closed"}  # stored before 0013
+        fields = dict(data)  # (a state stored before 0013 lost its "closed" in that migration)
         fields["told"] = {int(m): float(f) for m, f in data["told"]}
         return cls(**fields)
 

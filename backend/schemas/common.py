@@ -11,12 +11,21 @@ from typing import Annotated
 from pydantic import BaseModel, ConfigDict, Field
 
 from sim_worker.simulation.metrics import MAX_WEIGHT, Weight
-from sim_worker.worker.contract import LINE_PATTERN, MAX_ID, TEXT_PATTERN, Id, Line, Text
+from sim_worker.worker.contract import (
+    ID_BOUND,
+    JSON_INTEGER,
+    LINE_PATTERN,
+    TEXT_PATTERN,
+    Id,
+    Line,
+    Text,
+)
 
 # Ids, lines, text and weights come from the worker contract and the simulator (one definition).
 __all__ = [
+    "ID_BOUND",
+    "JSON_INTEGER",
     "LINE_PATTERN",
-    "MAX_ID",
     "MAX_WEIGHT",
     "TEXT_PATTERN",
     "Id",
@@ -28,8 +37,8 @@ __all__ = [
 ]
 
 
-# A count or index stored in a 64-bit column: 0 .. 2^63 - 1.
-Index = Annotated[int, Field(ge=0, le=MAX_ID)]
+# A count or index stored in a 64-bit column, in a request body: a JSON integer, 0 .. 2^63 - 1.
+Index = Annotated[int, Field(ge=0, lt=ID_BOUND), JSON_INTEGER]
 
 
 class OrmModel(BaseModel):

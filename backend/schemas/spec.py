@@ -9,6 +9,7 @@ from pydantic import (
     BaseModel,
     ConfigDict,
     Field,
+    StrictFloat,
     ValidationInfo,
     WithJsonSchema,
     field_validator,
@@ -29,7 +30,7 @@ from backend.engine.spec import (
     DEFAULT_T_R,
     RelevanceRule,
 )
-from backend.schemas.common import LINE_PATTERN, MAX_WEIGHT, Line, Weight
+from backend.schemas.common import JSON_INTEGER, LINE_PATTERN, MAX_WEIGHT, Line, Weight
 from sim_worker.simulation.gait import (
     GAIT_PARAMETERS,
     PARAMETERS_BY_NAME,
@@ -65,7 +66,7 @@ def gait_parameter(name: str) -> GaitParameter | None:
 
 
 # Left out (null) for the default; always a number once validated, so always one in a response.
-Filled = Annotated[float | None, WithJsonSchema({"type": "number"}, mode="serialization")]
+Filled = Annotated[StrictFloat | None, WithJsonSchema({"type": "number"}, mode="serialization")]
 
 
 # The schema names every parameter the spec takes (the validator below says which, on a miss).
@@ -141,16 +142,19 @@ Relevance = Annotated[
     ),
 ]
 Threshold = Annotated[
-    float, Field(ge=0, le=MAX_T_R, allow_inf_nan=False, description="rule 'fixed', fitness units")
+    StrictFloat,
+    Field(ge=0, le=MAX_T_R, allow_inf_nan=False, description="rule 'fixed', fitness units"),
 ]
 NullQuantile = Annotated[
-    float, Field(gt=0, lt=1, allow_inf_nan=False, description="rule 'null-quantile'")
+    StrictFloat, Field(gt=0, lt=1, allow_inf_nan=False, description="rule 'null-quantile'")
 ]
-NullDraws = Annotated[int, Field(ge=1, le=MAX_NULL_DRAWS, description="rule 'null-quantile'")]
+NullDraws = Annotated[
+    int, Field(ge=1, le=MAX_NULL_DRAWS, description="rule 'null-quantile'"), JSON_INTEGER
+]
 
 
 # Bounded so that every term of the real fitness stays finite (|F| <= 3e12).
-StabilityBound = Annotated[float, Field(ge=-MAX_WEIGHT, le=MAX_WEIGHT, allow_inf_nan=False)]
+StabilityBound = Annotated[StrictFloat, Field(ge=-MAX_WEIGHT, le=MAX_WEIGHT, allow_inf_nan=False)]
 
 
 class RealScoring(BaseModel):
@@ -161,7 +165,7 @@ class RealScoring(BaseModel):
 
     stability_min: StabilityBound = 0.0
     stability_max: StabilityBound = Field(default=10.0, validate_default=True)
-    stability_step: float | None = Field(
+    stability_step: StrictFloat | None = Field(
         default=None,
         gt=0,
         le=1e6,
@@ -171,7 +175,7 @@ class RealScoring(BaseModel):
     distance_weight_per_m: Weight = 10.0
     stability_weight: Weight = 5.0
     fall_penalty: Weight = 10.0
-    max_distance_m: float = Field(
+    max_distance_m: StrictFloat = Field(
         default=10.0, gt=0, le=1000, allow_inf_nan=False, description="larger is refused"
     )
 
@@ -196,7 +200,7 @@ class TaskIn(Task):
 
     model_config = ConfigDict(allow_inf_nan=False)
 
-    duration_s: float = Field(
+    duration_s: StrictFloat = Field(
         default=20.0,
         ge=MIN_WALK_S,
         le=120.0,
@@ -215,19 +219,19 @@ class CampaignSpec(BaseModel):
     name: str = Field(min_length=1, max_length=200, pattern=LINE_PATTERN)
     algorithm: Literal["pg", "pgpr"]
     parameters: list[ParameterIn] = Field(default_factory=paper_parameters, max_length=64)
-    eta: float = Field(default=0.05, gt=0, le=MAX_ETA, allow_inf_nan=False)
+    eta: StrictFloat = Field(default=0.05, gt=0, le=MAX_ETA, allow_inf_nan=False)
     eta_mode: Literal["absolute", "fraction"] = "fraction"
-    Lambda: int = Field(default=DEFAULT_LAMBDA, ge=1, le=16)
-    n_iter: int = Field(
-        default=DEFAULT_N_ITER, ge=1, le=500, validation_alias=AliasChoices("n_iter", "N_iter")
+    Lambda: Annotated[int, Field(ge=1, le=16), JSON_INTEGER] = DEFAULT_LAMBDA
+    n_iter: Annotated[int, Field(ge=1, le=500), JSON_INTEGER] = Field(
+        default=DEFAULT_N_ITER, validation_alias=AliasChoices("n_iter", "N_iter")
     )
     # Defaults: the engine's (backend/engine/spec.py; reasoning in docs/engine.md).
     relevance: Relevance = DEFAULT_RELEVANCE
     T_r: Threshold = DEFAULT_T_R
     null_quantile: NullQuantile = DEFAULT_NULL_QUANTILE
     null_draws: NullDraws = DEFAULT_NULL_DRAWS
-    PR_start: int = Field(default=DEFAULT_PR_START, ge=1, le=MAX_PR_START)
-    forgetting: float = Field(
+    PR_start: Annotated[int, Field(ge=1, le=MAX_PR_START), JSON_INTEGER] = DEFAULT_PR_START
+    forgetting: StrictFloat = Field(
         default=DEFAULT_FORGETTING,
         gt=0,
         lt=1,
@@ -237,12 +241,12 @@ class CampaignSpec(BaseModel):
     one_freeze_per_iteration: bool = Field(
         default=False, description="guard beyond Fig. 5: freeze at most the least relevant one"
     )
-    min_policies: int = Field(
-        default=0, ge=0, le=256, description="guard beyond Fig. 5: a floor on p^i (0: none)"
+    min_policies: Annotated[int, Field(ge=0, le=256), JSON_INTEGER] = Field(
+        default=0, description="guard beyond Fig. 5: a floor on p^i (0: none)"
     )
     task: TaskIn = Field(default_factory=lambda: TaskIn(kind="circle", duration_s=20.0))
     weights: FitnessWeights = Field(default_factory=FitnessWeights)
-    seed: int = Field(default=1, ge=0, lt=MAX_SEED)
+    seed: Annotated[int, Field(ge=0, lt=MAX_SEED), JSON_INTEGER] = 1
     robot_kind: RobotKind = RobotKind.simulated
     robot_name: Line | None = Field(
         default=None, max_length=64, validate_default=True, description="required for a real robot"
@@ -250,10 +254,8 @@ class CampaignSpec(BaseModel):
     real: RealScoring = Field(
         default_factory=RealScoring, description="a real robot's fitness and stability scale"
     )
-    rewalks: int | None = Field(
+    rewalks: Annotated[int, Field(ge=0, le=MAX_REWALKS), JSON_INTEGER] | None = Field(
         default=None,
-        ge=0,
-        le=MAX_REWALKS,
         description=(
             "walks of each X^i without perturbation on held-out seeds, after each iteration "
             f"(counted apart from the experiments); default {DEFAULT_REWALKS} for a simulated "

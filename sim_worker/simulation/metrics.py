@@ -7,7 +7,7 @@ from typing import Annotated, Literal
 
 import numpy as np
 import numpy.typing as npt
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, StrictFloat
 
 from sim_worker.simulation.tasks import Task
 
@@ -17,7 +17,7 @@ TURN_REFERENCE_RADIUS_M = 1.0  # a turn is scored as an arc of this radius (docs
 
 
 MAX_WEIGHT = 1e6  # large enough for any sane scale, small enough to keep F finite
-Weight = Annotated[float, Field(ge=0, le=MAX_WEIGHT, allow_inf_nan=False)]
+Weight = Annotated[StrictFloat, Field(ge=0, le=MAX_WEIGHT, allow_inf_nan=False)]
 
 
 # "paper": eq. (6), the reproduction's. "robot-safe": eq. (6) for a walk that does not fall, less

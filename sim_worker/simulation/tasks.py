@@ -7,7 +7,7 @@ from typing import Literal, Self
 
 import numpy as np
 import numpy.typing as npt
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, StrictFloat, model_validator
 
 from sim_worker.simulation.gait import MAX_STEP_TURN_RAD, PARAMETERS_BY_NAME, T_TOT_S
 
@@ -34,13 +34,13 @@ class Task(BaseModel):
     )
 
     kind: Literal["circle", "line", "turn"]
-    duration_s: float = Field(default=20.0, gt=0.0, le=120.0)
-    speed_m_per_s: float | None = None  # circle, line: nominal forward speed v
-    radius_m: float | None = None  # circle: signed, + turns counter-clockwise
-    omega_rad_per_s: float | None = None  # turn: signed yaw rate, + counter-clockwise
+    duration_s: StrictFloat = Field(default=20.0, gt=0.0, le=120.0)
+    speed_m_per_s: StrictFloat | None = None  # circle, line: nominal forward speed v
+    radius_m: StrictFloat | None = None  # circle: signed, + turns counter-clockwise
+    omega_rad_per_s: StrictFloat | None = None  # turn: signed yaw rate, + counter-clockwise
     # circle, line: the gait is commanded for this radius instead of the scored one (to study
     # mis-tracking); the metrics still score the task's own path
-    command_radius_m: float | None = None
+    command_radius_m: StrictFloat | None = None
     noise: NoiseLevel = (
         "sim"  # trial-to-trial variation (sim_worker/simulation/noise.py, docs/fitness.md)
     )

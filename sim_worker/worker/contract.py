@@ -12,7 +12,7 @@ import base64
 from datetime import datetime
 from typing import TYPE_CHECKING, Annotated
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, StrictFloat
 
 from sim_worker.simulation.metrics import FitnessWeights, TrialMetrics
 from sim_worker.simulation.tasks import Task
@@ -22,9 +22,24 @@ if (
 ):  # sim_worker.simulation.trial imports MuJoCo: only the processes that walk need it
     from sim_worker.simulation.trial import TrialOutcome
 
-MAX_ID = 2**63 - 1  # the largest value a BIGINT (and SQLite's INTEGER) holds
-# A database id: 1 .. 2^63 - 1.
-Id = Annotated[int, Field(ge=1, le=MAX_ID)]
+
+def _json_integer(value: object) -> object:
+    """A JSON integer, as JSON Schema counts them (804.0 is one), never a boolean or a string."""
+    if isinstance(value, bool | str | bytes):
+        raise ValueError("must be a JSON integer, not a boolean or a string")
+    return value
+
+
+# An integer in a request body (pydantic alone would take true for 1 and "7" for 7). It goes
+# after the field's bounds in Annotated[int, Field(...), JSON_INTEGER]: bounds after a validator
+# fall out of the JSON schema.
+JSON_INTEGER = BeforeValidator(_json_integer)
+# Every database id is below 2^63 (a BIGINT's, and SQLite's INTEGER's, largest is 2^63 - 1). An
+# exclusive bound, since 2^63 - 1 is no double: a client that reads JSON numbers as doubles reads
+# that inclusive bound as 2^63, which is refused.
+ID_BOUND = 2**63
+# A database id in a request body: a JSON integer (no boolean, no string), 1 .. 2^63 - 1.
+Id = Annotated[int, Field(ge=1, lt=ID_BOUND), JSON_INTEGER]
 # One line of text: no control characters (NUL included).
 LINE_PATTERN = r"^[^\x00-\x1f\x7f]*$"
 Line = Annotated[str, Field(pattern=LINE_PATTERN)]
@@ -48,8 +63,8 @@ class WorkerRegister(BaseModel):
 class ClaimRequest(BaseModel):
     model_config = ConfigDict(extra="forbid")
     worker_id: Id
-    limit: int = Field(default=1, ge=1, le=64)
-    wait_s: float = Field(
+    limit: Annotated[int, Field(ge=1, le=64), JSON_INTEGER] = 1
+    wait_s: StrictFloat = Field(
         default=0.0,
         ge=0.0,
         le=MAX_CLAIM_WAIT_S,

@@ -12,7 +12,7 @@ from fastapi.responses import JSONResponse, PlainTextResponse
 from sqlalchemy import func, select
 
 from backend.api.deps import (
-    MAX_ID,
+    ID_BOUND,
     CampaignId,
     QueryIndex,
     QueryOffset,
@@ -56,7 +56,7 @@ TrialOrder = Literal["id", "-id", "-fitness"]
 # already holds change through the live events, which carry their new state (docs/server.md).
 AfterId = Annotated[
     int | None,
-    Query(ge=0, le=MAX_ID, description="only rows whose id is greater (new since a page)"),
+    Query(ge=0, lt=ID_BOUND, description="only rows whose id is greater (new since a page)"),
 ]
 TRIAL_ORDERS = {
     "id": (Trial.id,),
@@ -108,9 +108,9 @@ def create_campaign(
     session: SessionDep,
     user: Scientist,
     start: bool = Query(default=False, description="start it at once"),
-    study_id: int | None = Query(default=None, ge=1, le=MAX_ID, description="the study it is in"),
+    study_id: int | None = Query(default=None, ge=1, lt=ID_BOUND, description="the study it is in"),
     parent_id: int | None = Query(
-        default=None, ge=1, le=MAX_ID, description="the campaign it is branched from"
+        default=None, ge=1, lt=ID_BOUND, description="the campaign it is branched from"
     ),
 ) -> CampaignOut:
     campaign = campaigns.create_from_spec(session, spec, user.id, study_id, parent_id)

@@ -12,7 +12,7 @@ from fastapi import APIRouter, Depends, Header, Request
 from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import StreamingResponse
 
-from backend.api.deps import MAX_ID, CampaignId, QueryIndex, SessionDep, SettingsDep, Viewer
+from backend.api.deps import ID_BOUND, CampaignId, QueryIndex, SessionDep, SettingsDep, Viewer
 from backend.api.routes.campaigns import get_campaign
 from backend.db.session import database_unavailable, session_scope
 from backend.schemas.events import LiveEvent
@@ -80,7 +80,7 @@ async def _stream(
 
 def _start_id(session: SessionDep, after: int | None, last_event_id_header: str | None) -> int:
     header = last_event_id_header
-    if header is not None and header.isascii() and header.isdigit() and int(header) <= MAX_ID:
+    if header is not None and header.isascii() and header.isdigit() and int(header) < ID_BOUND:
         return int(header)
     return after if after is not None else last_event_id(session)
 

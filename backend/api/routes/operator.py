@@ -12,7 +12,7 @@ from fastapi.responses import JSONResponse
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
-from backend.api.deps import MAX_ID, Operator, SessionDep, SettingsDep, TrialId
+from backend.api.deps import ID_BOUND, Operator, SessionDep, SettingsDep, TrialId
 from backend.db.enums import RobotKind, TrialStatus
 from backend.db.models import Campaign, Robot, Trial, User
 from backend.schemas.campaigns import RobotOut
@@ -31,7 +31,7 @@ from backend.services import scoring
 
 router = APIRouter(prefix="/api/operator", tags=["operator"])
 
-RobotId = Annotated[int, Path(ge=1, le=MAX_ID)]
+RobotId = Annotated[int, Path(ge=1, lt=ID_BOUND)]
 
 
 def trial_out(session: Session, trial: Trial, stale_after: timedelta) -> OperatorTrialOut:

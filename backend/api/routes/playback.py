@@ -15,9 +15,9 @@ from typing import Annotated, Any, Literal
 from fastapi import APIRouter, Depends, HTTPException, Query, Request, Response, status
 from fastapi.responses import FileResponse
 from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, StrictFloat
 
-from backend.api.deps import MAX_ID, SessionDep, SettingsDep, TrialId, Viewer
+from backend.api.deps import ID_BOUND, SessionDep, SettingsDep, TrialId, Viewer
 from backend.api.openapi import answers
 from backend.schemas.common import Id
 from backend.services.playback import (
@@ -104,7 +104,7 @@ def trial_viewer(
 def parse_trial_ids(raw: str) -> list[int]:
     """``"3,7"`` -> ``[3, 7]``; a 422 naming the ``trial_ids`` rule otherwise."""
     parts = raw.split(",")
-    ids = [int(p) for p in parts if p.isascii() and p.isdigit() and 1 <= int(p) <= MAX_ID]
+    ids = [int(p) for p in parts if p.isascii() and p.isdigit() and 1 <= int(p) < ID_BOUND]
     if (
         len(ids) != len(parts)
         or not 2 <= len(ids) <= MAX_COMPARED_TRIALS
@@ -116,7 +116,7 @@ def parse_trial_ids(raw: str) -> list[int]:
                 {
                     "loc": ["query", "trial_ids"],
                     "msg": f"give 2 to {MAX_COMPARED_TRIALS} distinct comma-separated trial ids "
-                    f"(1 to {MAX_ID})",
+                    f"(1 to {ID_BOUND - 1})",
                     "type": "value_error",
                 }
             ],
@@ -211,7 +211,7 @@ class PlaybackLinkIn(BaseModel):
     camera: CameraMode | None = Field(
         default=None, description="default: follow for one trial, free for a comparison"
     )
-    offset_m: float = Field(
+    offset_m: StrictFloat = Field(
         default=0.0,
         ge=0.0,
         le=MAX_OFFSET_M,

@@ -7,7 +7,7 @@ from typing import Annotated
 from fastapi import APIRouter, HTTPException, Path, status
 from sqlalchemy import select
 
-from backend.api.deps import MAX_ID, Operator, Scientist, SessionDep, Viewer
+from backend.api.deps import ID_BOUND, Operator, Scientist, SessionDep, Viewer
 from backend.db.models import Robot
 from backend.db.types import utcnow
 from backend.schemas.campaigns import CampaignOut, RobotIn, RobotOut
@@ -18,7 +18,7 @@ from sim_worker.simulation.twin import TwinProfile
 
 router = APIRouter(prefix="/api/robots", tags=["robots"])
 
-RobotId = Annotated[int, Path(ge=1, le=MAX_ID)]
+RobotId = Annotated[int, Path(ge=1, lt=ID_BOUND)]
 
 
 def get_robot(session: SessionDep, robot_id: int) -> Robot:

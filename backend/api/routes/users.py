@@ -7,7 +7,7 @@ from typing import Annotated
 from fastapi import APIRouter, HTTPException, Path, status
 from sqlalchemy import or_, select
 
-from backend.api.deps import MAX_ID, Admin, CurrentUser, SessionDep, TokenId
+from backend.api.deps import ID_BOUND, Admin, CurrentUser, SessionDep, TokenId
 from backend.db.enums import Role, TokenKind
 from backend.db.models import ApiToken, User
 from backend.db.types import utcnow
@@ -25,7 +25,7 @@ from backend.services import auth
 
 router = APIRouter(prefix="/api", tags=["users"])
 
-UserId = Annotated[int, Path(ge=1, le=MAX_ID)]
+UserId = Annotated[int, Path(ge=1, lt=ID_BOUND)]
 
 
 def _token_out(token: ApiToken, username: str | None) -> TokenOut:

@@ -1,0 +1,119 @@
+"""A number in a request body is a JSON number: a boolean or a numeric string in its place is a
+422 at that field, and an id's bound is one a client reading numbers as doubles agrees with."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from typing import Any
+
+import pytest
+from fastapi.testclient import TestClient
+from pydantic import BaseModel, ValidationError
+
+from backend.api.routes.playback import PlaybackLinkIn
+from backend.core.config import Settings
+from backend.db.enums import Role
+from backend.main import create_app
+from backend.schemas.campaigns import CampaignPatch
+from backend.schemas.robots import HandoffIn, TwinIn
+from server.support import bearer, small_spec
+from sim_worker.worker.contract import ID_BOUND, ClaimRequest
+
+Path = tuple[str | int, ...]
+
+
+def number_leaves(value: Any, path: Path = ()) -> Iterator[Path]:
+    """The path of every number (not a boolean) in a JSON document."""
+    if isinstance(value, dict):
+        for key, item in value.items():
+            yield from number_leaves(item, (*path, key))
+    elif isinstance(value, list):
+        for index, item in enumerate(value):
+            yield from number_leaves(item, (*path, index))
+    elif isinstance(value, int | float) and not isinstance(value, bool):
+        yield path
+
+
+def replaced(document: Any, path: Path, new: Any) -> Any:
+    if not path:
+        return new
+    head, *rest = path
+    copy = list(document) if isinstance(document, list) else dict(document)
+    copy[head] = replaced(document[head], tuple(rest), new)  # type: ignore[index]
+    return copy
+
+
+def spec_with_every_number() -> dict[str, Any]:
+    """A valid spec whose optional numbers are all set (so that each is a leaf to replace)."""
+    spec = small_spec(algorithm="pgpr", rewalks=1).model_dump(mode="json", by_alias=True)
+    spec["real"]["stability_step"] = 0.5
+    return spec
+
+
+EXAMPLES: list[tuple[type[BaseModel], dict[str, Any]]] = [
+    (type(small_spec()), spec_with_every_number()),
+    (ClaimRequest, {"worker_id": 3, "limit": 2, "wait_s": 1.5}),
+    (PlaybackLinkIn, {"trial_ids": [1, 2], "offset_m": 0.5}),
+    (CampaignPatch, {"study_id": 4}),
+    (TwinIn, {"seed": 40, "asymmetric": False}),
+    (
+        HandoffIn,
+        {"source_campaign_id": 1, "run_key": 0, "eta": 0.05, "Lambda": 2, "n_iter": 6, "seed": 1},
+    ),
+]
+
+
+@pytest.mark.parametrize(("model", "example"), EXAMPLES, ids=lambda x: getattr(x, "__name__", ""))
+def test_a_boolean_or_a_string_in_a_numbers_place_is_refused_there(
+    model: type[BaseModel], example: dict[str, Any]
+) -> None:
+    model.model_validate(example)  # the example itself is valid
+    leaves = list(number_leaves(example))
+    assert len(leaves) >= len(example) // 2, "the example has its numbers"
+    for path in leaves:
+        for odd in (True, False, "1"):
+            with pytest.raises(ValidationError) as refused:
+                model.model_validate(replaced(example, path, odd))
+            assert [e["loc"] for e in refused.value.errors()] == [path], (path, odd)
+
+
+def test_the_refusal_reaches_the_client_at_its_field(
+    api: TestClient, make_token: Callable[[Role], str]
+) -> None:
+    body = {"name": "x", "algorithm": "pgpr", "real": {"fall_penalty": False}}
+    headers = bearer(make_token(Role.viewer))
+    answer = api.post("/api/campaigns/estimate", json=body, headers=headers)
+    assert answer.status_code == 422
+    assert [e["loc"] for e in answer.json()["detail"]] == [["body", "real", "fall_penalty"]]
+
+
+def test_an_id_bound_is_exclusive_and_exact() -> None:
+    assert ClaimRequest.model_validate({"worker_id": ID_BOUND - 1}).worker_id == 2**63 - 1
+    with pytest.raises(ValidationError, match="less than"):
+        ClaimRequest.model_validate({"worker_id": ID_BOUND})
+    with pytest.raises(ValidationError, match="exceeded maximum size"):
+        ClaimRequest.model_validate({"worker_id": float(ID_BOUND - 1)})  # 2^63 - 1 as a double
+    # JSON Schema counts 804.0 an integer, and so does the API
+    assert ClaimRequest.model_validate({"worker_id": 804.0, "limit": 38.0}).limit == 38
+    schema = ClaimRequest.model_json_schema()["properties"]["worker_id"]
+    assert schema["exclusiveMaximum"] == ID_BOUND and "maximum" not in schema
+
+
+def test_every_bound_of_a_request_is_in_the_openapi_schema() -> None:
+    """A bound pydantic cannot place in the JSON schema (one after a validator) shows up there
+    as a bare ``ge``/``lt``, which no client reads: there is none."""
+    schema = create_app(Settings(migrate_on_start=False)).openapi()
+
+    def bare_bounds(value: Any, path: str) -> Iterator[str]:
+        if isinstance(value, dict):
+            for key, item in value.items():
+                if key in ("ge", "gt", "le", "lt"):
+                    yield f"{path}/{key}"
+                yield from bare_bounds(item, f"{path}/{key}")
+        elif isinstance(value, list):
+            for index, item in enumerate(value):
+                yield from bare_bounds(item, f"{path}/{index}")
+
+    assert list(bare_bounds(schema, "")) == []
+    claim = schema["components"]["schemas"]["ClaimRequest"]["properties"]
+    assert claim["limit"]["minimum"] == 1 and claim["limit"]["maximum"] == 64
