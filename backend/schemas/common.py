@@ -37,7 +37,7 @@ __all__ = [
 ]
 
 
-# A count or index stored in a 64-bit column, in a request body: a JSON integer, 0 .. 2^63 - 1.
+# A count or index in a request body: a JSON integer, 0 .. 2^53 - 1 (ID_BOUND).
 Index = Annotated[int, Field(ge=0, lt=ID_BOUND), JSON_INTEGER]
 
 

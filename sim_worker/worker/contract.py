@@ -34,11 +34,12 @@ def _json_integer(value: object) -> object:
 # after the field's bounds in Annotated[int, Field(...), JSON_INTEGER]: bounds after a validator
 # fall out of the JSON schema.
 JSON_INTEGER = BeforeValidator(_json_integer)
-# Every database id is below 2^63 (a BIGINT's, and SQLite's INTEGER's, largest is 2^63 - 1). An
-# exclusive bound, since 2^63 - 1 is no double: a client that reads JSON numbers as doubles reads
-# that inclusive bound as 2^63, which is refused.
-ID_BOUND = 2**63
-# A database id in a request body: a JSON integer (no boolean, no string), 1 .. 2^63 - 1.
+# Every id is below 2^53: the largest integers a double holds exactly (JavaScript's
+# Number.MAX_SAFE_INTEGER is 2^53 - 1), so the dashboard and any client that reads JSON numbers
+# as doubles reads every id, and the bound itself, exactly (a BIGINT would hold 2^63 - 1, but the
+# OpenAPI schema writes bounds as doubles, and 2^63 - 1 as a double is 2^63).
+ID_BOUND = 2**53
+# A database id in a request body: a JSON integer (no boolean, no string), 1 .. 2^53 - 1.
 Id = Annotated[int, Field(ge=1, lt=ID_BOUND), JSON_INTEGER]
 # One line of text: no control characters (NUL included).
 LINE_PATTERN = r"^[^\x00-\x1f\x7f]*$"

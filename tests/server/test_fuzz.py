@@ -28,6 +28,7 @@ from backend.main import create_app
 from backend.queue import leases as queue
 from backend.services import auth, campaigns
 from server.support import small_spec
+from sim_worker.worker.contract import MAX_CLAIM_WAIT_S
 
 EXAMPLES = int(os.environ.get("STRIDELAB_FUZZ_EXAMPLES", "15"))
 # `make test` sees the same examples every run; a deeper run (`make fuzz`) explores anew each time.
@@ -58,10 +59,28 @@ def positive_data_acceptance(ctx: Any, response: Any, case: Any) -> bool | None:
     return result
 
 
-CHECKS = [
-    positive_data_acceptance if check is st_checks.positive_data_acceptance else check
-    for check in st_checks.CHECKS.get_all()
-]
+def unsendable_query(case: Any) -> bool:
+    """A query parameter no URL can carry (an empty name, or an empty list of values): the
+    request sent leaves it out, so it is not the one schemathesis judges."""
+    return any(name == "" or value == [] for name, value in (case.query or {}).items())
+
+
+def negative_data_rejection(ctx: Any, response: Any, case: Any) -> bool | None:
+    """schemathesis' check, but not for a violation that never reaches the server."""
+    if unsendable_query(case):
+        return None
+    result: bool | None = st_checks.negative_data_rejection(ctx, response, case)
+    return result
+
+
+OURS = {
+    st_checks.positive_data_acceptance: positive_data_acceptance,
+    st_checks.negative_data_rejection: negative_data_rejection,
+}
+CHECKS = [OURS.get(check, check) for check in st_checks.CHECKS.get_all()]
+# The longest an honest answer takes: a claim may wait MAX_CLAIM_WAIT_S for a trial (schemathesis'
+# own 10 s would call that a failure), and more for a busy machine.
+ANSWER_TIMEOUT_S = MAX_CLAIM_WAIT_S + 60.0
 # Server-sent event streams never end: their parameters are fuzzed by the role and event tests.
 STREAMS = ("/api/events", "/api/campaigns/{campaign_id}/events")
 OPERATIONS = sorted(
@@ -133,7 +152,7 @@ def fuzz(lab: Lab, method: str, path: str, mode: GenerationMode, known: bool) ->
     )
     @given(case=strategy)
     def check(case: Any) -> None:
-        response = case.call(headers=headers)
+        response = case.call(headers=headers, timeout=ANSWER_TIMEOUT_S)
         case.validate_response(response, checks=CHECKS, headers=headers)
 
     check()

@@ -87,16 +87,16 @@ def test_the_refusal_reaches_the_client_at_its_field(
     assert [e["loc"] for e in answer.json()["detail"]] == [["body", "real", "fall_penalty"]]
 
 
-def test_an_id_bound_is_exclusive_and_exact() -> None:
-    assert ClaimRequest.model_validate({"worker_id": ID_BOUND - 1}).worker_id == 2**63 - 1
+def test_an_id_is_one_a_double_holds_exactly() -> None:
+    assert ID_BOUND == 2**53 and float(ID_BOUND - 1) == ID_BOUND - 1
+    assert ClaimRequest.model_validate({"worker_id": ID_BOUND - 1}).worker_id == 2**53 - 1
     with pytest.raises(ValidationError, match="less than"):
         ClaimRequest.model_validate({"worker_id": ID_BOUND})
-    with pytest.raises(ValidationError, match="exceeded maximum size"):
-        ClaimRequest.model_validate({"worker_id": float(ID_BOUND - 1)})  # 2^63 - 1 as a double
     # JSON Schema counts 804.0 an integer, and so does the API
     assert ClaimRequest.model_validate({"worker_id": 804.0, "limit": 38.0}).limit == 38
-    schema = ClaimRequest.model_json_schema()["properties"]["worker_id"]
-    assert schema["exclusiveMaximum"] == ID_BOUND and "maximum" not in schema
+    openapi = create_app(Settings(migrate_on_start=False)).openapi()
+    bound = openapi["components"]["schemas"]["ClaimRequest"]["properties"]["worker_id"]
+    assert bound["exclusiveMaximum"] == ID_BOUND and "maximum" not in bound
 
 
 def test_every_bound_of_a_request_is_in_the_openapi_schema() -> None:
