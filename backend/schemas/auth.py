@@ -5,7 +5,7 @@ from __future__ import annotations
 from datetime import datetime
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, StrictBool
 
 from backend.db.enums import Role, TokenKind
 from backend.schemas.common import Line, OrmModel
@@ -49,7 +49,7 @@ class UserPatch(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
     role: Role | None = None
-    active: bool | None = None
+    active: StrictBool | None = None
 
 
 class TokenCreate(BaseModel):

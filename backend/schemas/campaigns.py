@@ -5,7 +5,7 @@ from __future__ import annotations
 from datetime import datetime
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, computed_field, field_validator
+from pydantic import BaseModel, ConfigDict, Field, StrictBool, computed_field, field_validator
 
 from backend.db.enums import (
     AttemptOutcome,
@@ -100,7 +100,7 @@ class CampaignPatch(BaseModel):
     name: Line | None = Field(default=None, min_length=1, max_length=200)
     notes: Text | None = Field(default=None, max_length=10_000)
     tags: list[Tag] | None = Field(default=None, max_length=20)
-    archived: bool | None = None
+    archived: StrictBool | None = None
     study_id: Id | None = None
 
 

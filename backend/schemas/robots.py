@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, StrictFloat
+from pydantic import BaseModel, ConfigDict, Field, StrictBool, StrictFloat
 
 from backend.schemas.common import JSON_INTEGER, Id, Index, Line, Text
 from backend.schemas.spec import (
@@ -26,7 +26,7 @@ class TwinIn(BaseModel):
     seed: Annotated[int, Field(ge=0, lt=2**62), JSON_INTEGER] = Field(
         description="the twin's unit: the same seed, the same twin"
     )
-    asymmetric: bool = Field(
+    asymmetric: StrictBool = Field(
         description="draw the two legs' servo responses apart (the paper's section 6.2); "
         "false: both legs share one response per joint"
     )
@@ -74,7 +74,7 @@ class HandoffIn(BaseModel):
         default=None, description="rule 'fixed', the real fitness's units"
     )
     null_quantile: NullQuantile | None = None
-    start: bool = Field(default=False, description="start the real campaign at once")
+    start: StrictBool = Field(default=False, description="start the real campaign at once")
 
 
 class RobotPatch(BaseModel):
@@ -83,4 +83,4 @@ class RobotPatch(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
     notes: Text | None = Field(default=None, max_length=4000)
-    retired: bool | None = None
+    retired: StrictBool | None = None

@@ -9,6 +9,7 @@ from pydantic import (
     BaseModel,
     ConfigDict,
     Field,
+    StrictBool,
     StrictFloat,
     ValidationInfo,
     WithJsonSchema,
@@ -87,7 +88,7 @@ class ParameterIn(BaseModel):
     upper: Filled = Field(default=None, allow_inf_nan=False)
     initial: Filled = Field(default=None, allow_inf_nan=False)
     eps: Filled = Field(default=None, allow_inf_nan=False, description="absolute")
-    learned: bool = True
+    learned: StrictBool = True
 
     @field_validator("name")
     @classmethod
@@ -237,8 +238,8 @@ class CampaignSpec(BaseModel):
         lt=1,
         validation_alias=AliasChoices("forgetting", "lambda"),
     )
-    split: bool = False
-    one_freeze_per_iteration: bool = Field(
+    split: StrictBool = False
+    one_freeze_per_iteration: StrictBool = Field(
         default=False, description="guard beyond Fig. 5: freeze at most the least relevant one"
     )
     min_policies: Annotated[int, Field(ge=0, le=256), JSON_INTEGER] = Field(

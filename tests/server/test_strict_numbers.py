@@ -1,5 +1,6 @@
-"""A number in a request body is a JSON number: a boolean or a numeric string in its place is a
-422 at that field, and an id's bound is one a client reading numbers as doubles agrees with."""
+"""A number in a request body is a JSON number and a boolean a JSON boolean: anything else in
+their place is a 422 at that field, and an id's bound is one a client reading numbers as
+doubles agrees with."""
 
 from __future__ import annotations
 
@@ -22,15 +23,15 @@ from sim_worker.worker.contract import ID_BOUND, ClaimRequest
 Path = tuple[str | int, ...]
 
 
-def number_leaves(value: Any, path: Path = ()) -> Iterator[Path]:
-    """The path of every number (not a boolean) in a JSON document."""
+def leaves(value: Any, kind: Any, path: Path = ()) -> Iterator[Path]:
+    """The path of every leaf of ``kind`` in a JSON document (a boolean is no number here)."""
     if isinstance(value, dict):
         for key, item in value.items():
-            yield from number_leaves(item, (*path, key))
+            yield from leaves(item, kind, (*path, key))
     elif isinstance(value, list):
         for index, item in enumerate(value):
-            yield from number_leaves(item, (*path, index))
-    elif isinstance(value, int | float) and not isinstance(value, bool):
+            yield from leaves(item, kind, (*path, index))
+    elif isinstance(value, kind) and (kind is bool or not isinstance(value, bool)):
         yield path
 
 
@@ -47,6 +48,7 @@ def spec_with_every_number() -> dict[str, Any]:
     """A valid spec whose optional numbers are all set (so that each is a leaf to replace)."""
     spec = small_spec(algorithm="pgpr", rewalks=1).model_dump(mode="json", by_alias=True)
     spec["real"]["stability_step"] = 0.5
+    spec["split"] = spec["one_freeze_per_iteration"] = True
     return spec
 
 
@@ -54,11 +56,19 @@ EXAMPLES: list[tuple[type[BaseModel], dict[str, Any]]] = [
     (type(small_spec()), spec_with_every_number()),
     (ClaimRequest, {"worker_id": 3, "limit": 2, "wait_s": 1.5}),
     (PlaybackLinkIn, {"trial_ids": [1, 2], "offset_m": 0.5}),
-    (CampaignPatch, {"study_id": 4}),
+    (CampaignPatch, {"study_id": 4, "archived": True}),
     (TwinIn, {"seed": 40, "asymmetric": False}),
     (
         HandoffIn,
-        {"source_campaign_id": 1, "run_key": 0, "eta": 0.05, "Lambda": 2, "n_iter": 6, "seed": 1},
+        {
+            "source_campaign_id": 1,
+            "run_key": 0,
+            "eta": 0.05,
+            "Lambda": 2,
+            "n_iter": 6,
+            "seed": 1,
+            "start": False,
+        },
     ),
 ]
 
@@ -68,13 +78,18 @@ def test_a_boolean_or_a_string_in_a_numbers_place_is_refused_there(
     model: type[BaseModel], example: dict[str, Any]
 ) -> None:
     model.model_validate(example)  # the example itself is valid
-    leaves = list(number_leaves(example))
-    assert len(leaves) >= len(example) // 2, "the example has its numbers"
-    for path in leaves:
+    numbers = list(leaves(example, int | float))
+    assert len(numbers) >= len(example) // 2, "the example has its numbers"
+    for path in numbers:
         for odd in (True, False, "1"):
             with pytest.raises(ValidationError) as refused:
                 model.model_validate(replaced(example, path, odd))
             assert [e["loc"] for e in refused.value.errors()] == [path], (path, odd)
+    for path in leaves(example, bool):  # and a boolean is a JSON boolean: no 0, 1 or "true"
+        for not_bool in (0, 1, "true"):
+            with pytest.raises(ValidationError) as refused:
+                model.model_validate(replaced(example, path, not_bool))
+            assert [e["loc"] for e in refused.value.errors()] == [path], (path, not_bool)
 
 
 def test_the_refusal_reaches_the_client_at_its_field(
