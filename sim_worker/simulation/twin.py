@@ -107,6 +107,26 @@ def mirror_offset_sign() -> dict[str, float]:
     return signs
 
 
+def mirror_offsets(offsets: Mapping[str, float]) -> dict[str, float]:
+    """``offsets`` with each right-side actuator's the mirror image of its left partner's, and
+    each one on the sagittal plane its own mirror image (0 about x or z)."""
+    mirrored = dict(offsets)
+    for name, sign in mirror_offset_sign().items():
+        partner = _partner(name)
+        mirrored[name] = 0.0 if partner == name and sign < 0 else sign * offsets[partner]
+    return mirrored
+
+
+def mirror_masses(masses: Mapping[str, float]) -> dict[str, float]:
+    """``masses`` (per body) with each right body's its left mirror's."""
+    mirrored = dict(masses)
+    for body in masses:
+        twin_body = _mirror_body(body)
+        if body.startswith("r_") and twin_body is not None:
+            mirrored[body] = masses[twin_body]
+    return mirrored
+
+
 class TwinProfile(BaseModel):
     """One twin: its seed, whether its legs are drawn apart, and the drawn unit.
 
@@ -157,23 +177,17 @@ class TwinProfile(BaseModel):
     def _check_mirrored(self) -> None:
         """A symmetric twin is its own mirror image: each right joint's response, calibration
         offset (mirrored) and each right link's mass equal its left partner's."""
-        for name, sign in mirror_offset_sign().items():
-            partner = _partner(name)
-            mirrored = sign * self.joint_offset_rad[partner]
-            if partner == name and sign < 0:
-                mirrored = 0.0
+        for name, mirrored in mirror_offsets(self.joint_offset_rad).items():
             if self.joint_offset_rad[name] != mirrored:
                 raise ValueError(
                     f"joint_offset_rad.{name}: a symmetric twin's offset mirrors "
-                    f"{partner}'s ({mirrored:g}), not {self.joint_offset_rad[name]:g}"
+                    f"{_partner(name)}'s ({mirrored:g}), not {self.joint_offset_rad[name]:g}"
                 )
-        for body, scale in self.link_mass_scale.items():
-            twin_body = _mirror_body(body)
-            mirrored = self.link_mass_scale[twin_body] if twin_body is not None else scale
-            if body.startswith("r_") and scale != mirrored:
+        for body, mirrored in mirror_masses(self.link_mass_scale).items():
+            if self.link_mass_scale[body] != mirrored:
                 raise ValueError(
                     f"link_mass_scale.{body}: a symmetric twin's links weigh as their "
-                    f"mirror's ({mirrored:g}), not {scale:g}"
+                    f"mirror's ({mirrored:g}), not {self.link_mass_scale[body]:g}"
                 )
         for joint in (j for j in NAO.leg_joints if j.startswith("R")):
             mirror = _mirror(joint)  # (LHipYawPitch: one motor for both hips)
@@ -244,13 +258,7 @@ def draw_twin(seed: int, *, asymmetric: bool) -> TwinProfile:
     friction = _within(TWIN_FRICTION_RANGE, float(rng.uniform()))
     masses = dict(zip(link_masses_kg(), rng.uniform(size=len(link_masses_kg())), strict=True))
     if not asymmetric:  # the right side is the left's mirror image (its own draws unused)
-        for name, sign in mirror_offset_sign().items():
-            partner = _partner(name)
-            offsets[name] = 0.0 if partner == name and sign < 0 else sign * offsets[partner]
-        for body in masses:
-            twin_body = _mirror_body(body)
-            if body.startswith("r_") and twin_body is not None:
-                masses[body] = masses[twin_body]
+        offsets, masses = mirror_offsets(offsets), mirror_masses(masses)
     return TwinProfile(
         seed=seed,
         asymmetric=asymmetric,

@@ -45,7 +45,7 @@ def replaced(document: Any, path: Path, new: Any) -> Any:
 
 
 def spec_with_every_number() -> dict[str, Any]:
-    """A valid spec whose optional numbers are all set (so that each is a leaf to replace)."""
+    """A valid spec whose optional numbers and its booleans are all set (each a leaf to replace)."""
     spec = small_spec(algorithm="pgpr", rewalks=1).model_dump(mode="json", by_alias=True)
     spec["real"]["stability_step"] = 0.5
     spec["split"] = spec["one_freeze_per_iteration"] = True
