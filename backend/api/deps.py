@@ -13,6 +13,7 @@ from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
 from sqlalchemy.orm import Session
 
 from backend.api.openapi import answers, declared_query
+from backend.api.url_values import URL_INTEGER
 from backend.core.config import Settings
 from backend.db.enums import Role
 from backend.db.models import User
@@ -144,11 +145,15 @@ Scientist = Annotated[User, Depends(require_role(Role.scientist), scope="functio
 Admin = Annotated[User, Depends(require_role(Role.admin), scope="function")]
 WorkerUser = Annotated[User, Depends(require_role(Role.worker), scope="function")]
 
-CampaignId = Annotated[int, Path(ge=1, lt=ID_BOUND)]
-TrialId = Annotated[int, Path(ge=1, lt=ID_BOUND)]
-TokenId = Annotated[int, Path(ge=1, lt=ID_BOUND)]
-StudyId = Annotated[int, Path(ge=1, lt=ID_BOUND)]
-QueryIndex = Annotated[int | None, Query(ge=0, lt=ID_BOUND)]
-QueryOffset = Annotated[int, Query(ge=0, lt=ID_BOUND)]
+# A row's id in the path, written in digits (backend/api/url_values.py).
+PathId = Annotated[int, Path(ge=1, lt=ID_BOUND), URL_INTEGER]
+CampaignId = PathId
+TrialId = PathId
+TokenId = PathId
+StudyId = PathId
+UserId = PathId
+RobotId = PathId
+QueryIndex = Annotated[int | None, Query(ge=0, lt=ID_BOUND), URL_INTEGER]
+QueryOffset = Annotated[int, Query(ge=0, lt=ID_BOUND), URL_INTEGER]
 
 __all__ = ["ID_BOUND"]

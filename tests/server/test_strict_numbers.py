@@ -4,8 +4,10 @@ doubles agrees with."""
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable, Iterator
 from typing import Any
+from urllib.parse import quote
 
 import pytest
 from fastapi.testclient import TestClient
@@ -132,3 +134,62 @@ def test_every_bound_of_a_request_is_in_the_openapi_schema() -> None:
     assert list(bare_bounds(schema, "")) == []
     claim = schema["components"]["schemas"]["ClaimRequest"]["properties"]
     assert claim["limit"]["minimum"] == 1 and claim["limit"]["maximum"] == 64
+
+
+# What pydantic's lax parsing would read from a URL string, by the parameter's JSON type.
+ODD_IN_URL = {
+    "integer": ("7 ", " 7", "+7", "7_0", "0x7", "\u0667", "07", "7.5", "1e999999999"),
+    "number": (" 0.5", "0.5 ", "+0.5", "1_0", ".5", "0x1"),
+    "boolean": ("1", "0", "yes", "on", "True", " true"),
+}
+# ... and the JSON spellings it takes (an integer as JSON Schema counts them: 1.0 is one).
+WRITTEN_IN_URL = {"integer": ("1", "1.0", "1e0"), "number": ("0.5", "5e-1"), "boolean": ("false",)}
+
+
+def url_parameters(openapi: dict[str, Any]) -> Iterator[tuple[str, str, dict[str, Any], str]]:
+    """Every (method, path, parameter, JSON type) of a path or query number or boolean."""
+    for path, operations in openapi["paths"].items():
+        for method, operation in operations.items():
+            for parameter in operation.get("parameters", []):
+                schema = parameter["schema"]
+                types = [s.get("type") for s in schema.get("anyOf", [schema])]
+                kind = next((t for t in types if t in ODD_IN_URL), None)
+                if kind is not None and parameter["in"] in ("path", "query"):
+                    yield method, path, parameter, kind
+
+
+def url_with(path: str, parameter: dict[str, Any], value: str) -> str:
+    """``path`` with ``value`` in the parameter's place and 1 in every other path parameter."""
+    quoted = quote(value, safe="")
+    if parameter["in"] == "query":
+        return re.sub(r"{[a-z_]+}", "1", path) + f"?{parameter['name']}={quoted}"
+    return re.sub(r"{[a-z_]+}", "1", path.replace("{" + parameter["name"] + "}", quoted))
+
+
+def test_a_url_number_or_boolean_is_written_as_json_writes_it(
+    api: TestClient, make_token: Callable[[Role], str]
+) -> None:
+    """``/api/operator/robots/7%20/next`` named robot 7 (the third ``make fuzz``): every path and
+    query number and boolean now takes its JSON spelling only, and refuses any other at itself."""
+    openapi = api.app.openapi()  # type: ignore[attr-defined]
+    found = list(url_parameters(openapi))
+    assert {kind for *_, kind in found} == set(ODD_IN_URL)
+    assert ("get", "/api/operator/robots/{robot_id}/next") in {(m, p) for m, p, *_ in found}
+    tokens = [bearer(make_token(role)) for role in (Role.admin, Role.worker)]
+    for method, path, parameter, kind in found:
+        where = [parameter["in"], parameter["name"]]
+        empty = ("",) if parameter["in"] == "query" else ()  # an empty path segment is no route
+        for odd in ODD_IN_URL[kind] + empty:
+            answers = [
+                api.request(method, url_with(path, parameter, odd), headers=h) for h in tokens
+            ]
+            refused = [a for a in answers if a.status_code == 422]
+            assert refused, (method, path, odd, [a.status_code for a in answers])
+            assert where in [e["loc"] for e in refused[0].json()["detail"]], (method, path, odd)
+        streams = "text/event-stream" in str(openapi["paths"][path][method]["responses"])
+        if method == "get" and not streams:  # the JSON spelling itself passes (nothing is changed)
+            for written in WRITTEN_IN_URL[kind]:
+                url = url_with(path, parameter, written)
+                for answer in (api.get(url, headers=h) for h in tokens):
+                    detail = answer.json().get("detail") if answer.status_code == 422 else []
+                    assert where not in [e["loc"] for e in detail], (url, answer.text)

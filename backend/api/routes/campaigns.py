@@ -21,6 +21,7 @@ from backend.api.deps import (
     SessionDep,
     Viewer,
 )
+from backend.api.url_values import URL_BOOLEAN, URL_INTEGER
 from backend.db.enums import CampaignStatus, TrialPurpose, TrialStatus
 from backend.db.models import Campaign, Iteration, Run, Trial
 from backend.schemas.campaigns import (
@@ -57,6 +58,7 @@ TrialOrder = Literal["id", "-id", "-fitness"]
 AfterId = Annotated[
     int | None,
     Query(ge=0, lt=ID_BOUND, description="only rows whose id is greater (new since a page)"),
+    URL_INTEGER,
 ]
 TRIAL_ORDERS = {
     "id": (Trial.id,),
@@ -107,11 +109,15 @@ def create_campaign(
     spec: CampaignSpec,
     session: SessionDep,
     user: Scientist,
-    start: bool = Query(default=False, description="start it at once"),
-    study_id: int | None = Query(default=None, ge=1, lt=ID_BOUND, description="the study it is in"),
-    parent_id: int | None = Query(
-        default=None, ge=1, lt=ID_BOUND, description="the campaign it is branched from"
-    ),
+    start: Annotated[bool, Query(description="start it at once"), URL_BOOLEAN] = False,
+    study_id: Annotated[
+        int | None, Query(ge=1, lt=ID_BOUND, description="the study it is in"), URL_INTEGER
+    ] = None,
+    parent_id: Annotated[
+        int | None,
+        Query(ge=1, lt=ID_BOUND, description="the campaign it is branched from"),
+        URL_INTEGER,
+    ] = None,
 ) -> CampaignOut:
     campaign = campaigns.create_from_spec(session, spec, user.id, study_id, parent_id)
     if start:
@@ -123,7 +129,9 @@ def create_campaign(
 def list_campaigns(
     session: SessionDep,
     _: Viewer,
-    archived: bool = Query(default=False, description="also the archived campaigns"),
+    archived: Annotated[
+        bool, Query(description="also the archived campaigns"), URL_BOOLEAN
+    ] = False,
 ) -> list[CampaignOut]:
     query = select(Campaign).order_by(Campaign.id.desc())
     if not archived:
@@ -233,7 +241,7 @@ def list_trials(
     purpose: Literal["policy", "rewalk"] | None = Query(
         default=None, description="policy trials only, or re-walks of X^i only"
     ),
-    limit: int = Query(default=1000, ge=1, le=10_000),
+    limit: Annotated[int, Query(ge=1, le=10_000), URL_INTEGER] = 1000,
     offset: QueryOffset = 0,
     after: AfterId = None,
     order: TrialOrder = Query(

@@ -7,12 +7,12 @@ from dataclasses import dataclass
 from datetime import timedelta
 from typing import Annotated, TypeVar
 
-from fastapi import APIRouter, Depends, Path
+from fastapi import APIRouter, Depends
 from fastapi.responses import JSONResponse
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
-from backend.api.deps import ID_BOUND, Operator, SessionDep, SettingsDep, TrialId
+from backend.api.deps import Operator, RobotId, SessionDep, SettingsDep, TrialId
 from backend.db.enums import RobotKind, TrialStatus
 from backend.db.models import Campaign, Robot, Trial, User
 from backend.schemas.campaigns import RobotOut
@@ -30,8 +30,6 @@ from backend.schemas.operator import (
 from backend.services import scoring
 
 router = APIRouter(prefix="/api/operator", tags=["operator"])
-
-RobotId = Annotated[int, Path(ge=1, lt=ID_BOUND)]
 
 
 def trial_out(session: Session, trial: Trial, stale_after: timedelta) -> OperatorTrialOut:

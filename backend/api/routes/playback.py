@@ -19,6 +19,7 @@ from pydantic import BaseModel, ConfigDict, Field, StrictFloat
 
 from backend.api.deps import ID_BOUND, SessionDep, SettingsDep, TrialId, Viewer
 from backend.api.openapi import answers
+from backend.api.url_values import URL_NUMBER
 from backend.schemas.common import Id
 from backend.services.playback import (
     MAX_COMPARED_TRIALS,
@@ -147,6 +148,7 @@ def compare_viewer(
             le=MAX_OFFSET_M,
             description="side-by-side spacing along y, in 5 cm steps (rounded); 0 overlays",
         ),
+        URL_NUMBER,
     ] = 0.0,
     camera: CameraQuery = "free",
     token: LinkToken = None,

@@ -2,12 +2,10 @@
 
 from __future__ import annotations
 
-from typing import Annotated
-
-from fastapi import APIRouter, HTTPException, Path, status
+from fastapi import APIRouter, HTTPException, status
 from sqlalchemy import select
 
-from backend.api.deps import ID_BOUND, Operator, Scientist, SessionDep, Viewer
+from backend.api.deps import Operator, RobotId, Scientist, SessionDep, Viewer
 from backend.db.models import Robot
 from backend.db.types import utcnow
 from backend.schemas.campaigns import CampaignOut, RobotIn, RobotOut
@@ -17,8 +15,6 @@ from backend.services import handoff, robots
 from sim_worker.simulation.twin import TwinProfile
 
 router = APIRouter(prefix="/api/robots", tags=["robots"])
-
-RobotId = Annotated[int, Path(ge=1, lt=ID_BOUND)]
 
 
 def get_robot(session: SessionDep, robot_id: int) -> Robot:

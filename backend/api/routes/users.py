@@ -2,12 +2,10 @@
 
 from __future__ import annotations
 
-from typing import Annotated
-
-from fastapi import APIRouter, HTTPException, Path, status
+from fastapi import APIRouter, HTTPException, status
 from sqlalchemy import or_, select
 
-from backend.api.deps import ID_BOUND, Admin, CurrentUser, SessionDep, TokenId
+from backend.api.deps import Admin, CurrentUser, SessionDep, TokenId, UserId
 from backend.db.enums import Role, TokenKind
 from backend.db.models import ApiToken, User
 from backend.db.types import utcnow
@@ -24,8 +22,6 @@ from backend.schemas.auth import (
 from backend.services import auth
 
 router = APIRouter(prefix="/api", tags=["users"])
-
-UserId = Annotated[int, Path(ge=1, lt=ID_BOUND)]
 
 
 def _token_out(token: ApiToken, username: str | None) -> TokenOut:
