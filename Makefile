@@ -36,8 +36,13 @@ $(API_TYPES): $(STAMP) $(FRONTEND_STAMP) $(shell find backend -name '*.py' 2>/de
 $(STATIC_STAMP): $(API_TYPES) $(shell find frontend/src -type f -not -name schema.d.ts 2>/dev/null) frontend/index.html
 	cd frontend && npm run -s build
 
+# Two `make test` on a fresh machine both get here: one installs at a time (flock), and the other
+# finds it installed once it has the lock; apt waits for an apt run that is not ours.
+APT := apt-get -qq -o DPkg::Lock::Timeout=600
 chromium:
-	@test -x $(CHROMIUM) || { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends chromium fonts-liberation >/dev/null; }
+	@test -x $(CHROMIUM) || flock /tmp/stridelab-apt.lock sh -c 'test -x $(CHROMIUM) || { \
+	  $(APT) update && DEBIAN_FRONTEND=noninteractive $(APT) install -y --no-install-recommends \
+	  chromium fonts-liberation >/dev/null; }'
 
 postgres:
 	@pg_isready -q -h 127.0.0.1 -p 5432 || { pg_ctlcluster --skip-systemctl-redirect $$(ls /etc/postgresql) main start && sleep 2; }
