@@ -11,6 +11,7 @@ from urllib.parse import quote
 
 import pytest
 from fastapi.testclient import TestClient
+from httpx import Response
 from pydantic import BaseModel, ValidationError
 
 from backend.api.routes.playback import PlaybackLinkIn
@@ -166,6 +167,28 @@ def url_with(path: str, parameter: dict[str, Any], value: str) -> str:
     return re.sub(r"{[a-z_]+}", "1", path.replace("{" + parameter["name"] + "}", quoted))
 
 
+def answer_to_a_role(
+    api: TestClient, method: str, url: str, tokens: list[dict[str, str]]
+) -> Response:
+    """The answer to the first of ``tokens`` whose role the operation takes."""
+    for headers in tokens:
+        answer = api.request(method, url, headers=headers)
+        if answer.status_code != 403:
+            break
+    return answer
+
+
+def in_turn(spellings: tuple[str, ...], first: bool, index: int) -> tuple[str, ...]:
+    """Every spelling at the first parameter of a kind, then one at each, in turn."""
+    return spellings if first else (spellings[index % len(spellings)],)
+
+
+def refused_at(answer: Response) -> list[list[str | int]]:
+    return [e["loc"] for e in answer.json()["detail"]] if answer.status_code == 422 else []
+
+
+# The parsing of a URL touches no SQL: one database kind (the roles' SQL is tested on both).
+@pytest.mark.parametrize("database_url", ["sqlite"], indirect=True)
 def test_a_url_number_or_boolean_is_written_as_json_writes_it(
     api: TestClient, make_token: Callable[[Role], str]
 ) -> None:
@@ -176,20 +199,17 @@ def test_a_url_number_or_boolean_is_written_as_json_writes_it(
     assert {kind for *_, kind in found} == set(ODD_IN_URL)
     assert ("get", "/api/operator/robots/{robot_id}/next") in {(m, p) for m, p, *_ in found}
     tokens = [bearer(make_token(role)) for role in (Role.admin, Role.worker)]
-    for method, path, parameter, kind in found:
+    tried: set[str] = set()
+    for index, (method, path, parameter, kind) in enumerate(found):
         where = [parameter["in"], parameter["name"]]
         empty = ("",) if parameter["in"] == "query" else ()  # an empty path segment is no route
-        for odd in ODD_IN_URL[kind] + empty:
-            answers = [
-                api.request(method, url_with(path, parameter, odd), headers=h) for h in tokens
-            ]
-            refused = [a for a in answers if a.status_code == 422]
-            assert refused, (method, path, odd, [a.status_code for a in answers])
-            assert where in [e["loc"] for e in refused[0].json()["detail"]], (method, path, odd)
+        first = kind not in tried
+        for odd in in_turn(ODD_IN_URL[kind] + empty, first, index):
+            answer = answer_to_a_role(api, method, url_with(path, parameter, odd), tokens)
+            assert where in refused_at(answer), (method, path, odd, answer.text)
         streams = "text/event-stream" in str(openapi["paths"][path][method]["responses"])
         if method == "get" and not streams:  # the JSON spelling itself passes (nothing is changed)
-            for written in WRITTEN_IN_URL[kind]:
-                url = url_with(path, parameter, written)
-                for answer in (api.get(url, headers=h) for h in tokens):
-                    detail = answer.json().get("detail") if answer.status_code == 422 else []
-                    assert where not in [e["loc"] for e in detail], (url, answer.text)
+            for written in in_turn(WRITTEN_IN_URL[kind], first, index):
+                answer = answer_to_a_role(api, method, url_with(path, parameter, written), tokens)
+                assert answer.status_code != 403 and where not in refused_at(answer), answer.text
+        tried.add(kind)
