@@ -172,7 +172,7 @@ def answer_to_a_role(
 ) -> Response:
     """The answer to the first of ``tokens`` whose role the operation takes."""
     for headers in tokens:
-        answer = api.request(method, url, headers=headers)
+        answer: Response = api.request(method, url, headers=headers)
         if answer.status_code != 403:
             break
     return answer
