@@ -31,11 +31,14 @@ def _checked(pattern: re.Pattern[str], rule: str) -> Callable[[object], object]:
     return check
 
 
+_written_as_json_number = _checked(
+    _JSON_NUMBER, "an integer written as a JSON number (no sign +, space or separator)"
+)
+
+
 def _integer(value: object) -> object:
     """A JSON number without a fraction, as an int; anything else left to pydantic."""
-    number = _checked(
-        _JSON_NUMBER, "an integer written as a JSON number (no sign +, space or separator)"
-    )(value)
+    number = _written_as_json_number(value)
     if not isinstance(number, str):
         return number
     exact = Decimal(number)

@@ -4,14 +4,17 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, StrictBool, StrictFloat
+from pydantic import BaseModel, ConfigDict, Field, StrictBool
 
-from backend.schemas.common import JSON_INTEGER, Id, Index, Line, Text
+from backend.schemas.common import Id, Index, Line, Text
 from backend.schemas.spec import (
-    MAX_ETA,
+    Eta,
+    IterationCount,
+    LambdaCount,
     NullQuantile,
     RealScoring,
     Relevance,
+    Seed,
     TaskIn,
     Threshold,
 )
@@ -23,9 +26,7 @@ class TwinIn(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
 
-    seed: Annotated[int, Field(ge=0, lt=2**62), JSON_INTEGER] = Field(
-        description="the twin's unit: the same seed, the same twin"
-    )
+    seed: Seed = Field(description="the twin's unit: the same seed, the same twin")
     asymmetric: StrictBool = Field(
         description="draw the two legs' servo responses apart (the paper's section 6.2); "
         "false: both legs share one response per joint"
@@ -61,12 +62,12 @@ class HandoffIn(BaseModel):
         description="parameters to split into _left / _right copies",
     )
     algorithm: Literal["pg", "pgpr"] = "pg"
-    eta: StrictFloat = Field(default=0.05, gt=0, le=MAX_ETA, allow_inf_nan=False)
-    Lambda: Annotated[int, Field(ge=1, le=16), JSON_INTEGER] = 2
-    n_iter: Annotated[int, Field(ge=1, le=500), JSON_INTEGER] = 6
+    eta: Eta = 0.05
+    Lambda: LambdaCount = 2
+    n_iter: IterationCount = 6
     task: TaskIn = Field(default_factory=_straight_walk)
     real: RealScoring = Field(default_factory=RealScoring)
-    seed: Annotated[int, Field(ge=0, lt=2**62), JSON_INTEGER] = 1
+    seed: Seed = 1
     # Left out: the lab's defaults (the campaign spec's), not the source's: a fixed T_r of the
     # simulated fitness means nothing on the real robot's scale.
     relevance: Relevance | None = Field(default=None, description="default: the lab's rule")

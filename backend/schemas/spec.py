@@ -152,6 +152,11 @@ NullQuantile = Annotated[
 NullDraws = Annotated[
     int, Field(ge=1, le=MAX_NULL_DRAWS, description="rule 'null-quantile'"), JSON_INTEGER
 ]
+# A run's settings, as a campaign spec and a hand-off (backend/schemas/robots.py) take them.
+Eta = Annotated[StrictFloat, Field(gt=0, le=MAX_ETA, allow_inf_nan=False)]
+LambdaCount = Annotated[int, Field(ge=1, le=16), JSON_INTEGER]
+IterationCount = Annotated[int, Field(ge=1, le=500), JSON_INTEGER]
+Seed = Annotated[int, Field(ge=0, lt=MAX_SEED), JSON_INTEGER]
 
 
 # Bounded so that every term of the real fitness stays finite (|F| <= 3e12).
@@ -220,10 +225,10 @@ class CampaignSpec(BaseModel):
     name: str = Field(min_length=1, max_length=200, pattern=LINE_PATTERN)
     algorithm: Literal["pg", "pgpr"]
     parameters: list[ParameterIn] = Field(default_factory=paper_parameters, max_length=64)
-    eta: StrictFloat = Field(default=0.05, gt=0, le=MAX_ETA, allow_inf_nan=False)
+    eta: Eta = 0.05
     eta_mode: Literal["absolute", "fraction"] = "fraction"
-    Lambda: Annotated[int, Field(ge=1, le=16), JSON_INTEGER] = DEFAULT_LAMBDA
-    n_iter: Annotated[int, Field(ge=1, le=500), JSON_INTEGER] = Field(
+    Lambda: LambdaCount = DEFAULT_LAMBDA
+    n_iter: IterationCount = Field(
         default=DEFAULT_N_ITER, validation_alias=AliasChoices("n_iter", "N_iter")
     )
     # Defaults: the engine's (backend/engine/spec.py; reasoning in docs/engine.md).
@@ -247,7 +252,7 @@ class CampaignSpec(BaseModel):
     )
     task: TaskIn = Field(default_factory=lambda: TaskIn(kind="circle", duration_s=20.0))
     weights: FitnessWeights = Field(default_factory=FitnessWeights)
-    seed: Annotated[int, Field(ge=0, lt=MAX_SEED), JSON_INTEGER] = 1
+    seed: Seed = 1
     robot_kind: RobotKind = RobotKind.simulated
     robot_name: Line | None = Field(
         default=None, max_length=64, validate_default=True, description="required for a real robot"
