@@ -155,12 +155,16 @@ def sqlite_database_url(sqlite_template: Path, tmp_path: Path) -> str:
     return _sqlite_copy(sqlite_template, tmp_path)
 
 
+@pytest.fixture
+def postgresql_database_url(pg_database: str) -> str:
+    """The session's migrated PostgreSQL database, emptied."""
+    return _emptied(pg_database)
+
+
 @pytest.fixture(params=["sqlite", "postgresql"])
-def database_url(request: pytest.FixtureRequest, tmp_path: Path) -> str:
+def database_url(request: pytest.FixtureRequest) -> str:
     """A fresh, migrated database: each test using it runs on SQLite and on PostgreSQL."""
-    if request.param == "sqlite":
-        return _sqlite_copy(request.getfixturevalue("sqlite_template"), tmp_path)
-    return _emptied(request.getfixturevalue("pg_database"))
+    return str(request.getfixturevalue(f"{request.param}_database_url"))
 
 
 @pytest.fixture(scope="module", params=["sqlite", "postgresql"])
@@ -209,6 +213,12 @@ def _test_settings(database_url: str, folder: Path) -> Settings:
 def settings(database_url: str, tmp_path: Path) -> Settings:
     """Settings for tests: long leases, quick sweeps, no dashboard."""
     return _test_settings(database_url, tmp_path)
+
+
+@pytest.fixture
+def settings_on(tmp_path: Path) -> Callable[[str], Settings]:
+    """``settings_on(url)``: ``settings`` on that database (for a test that uses two)."""
+    return lambda url: _test_settings(url, tmp_path / make_url(url).get_backend_name())
 
 
 @pytest.fixture(scope="module")

@@ -6,6 +6,7 @@ import re
 import time
 from collections.abc import Callable, Iterator
 from io import BytesIO
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -53,19 +54,24 @@ def orange_pixels(png: bytes) -> int:
     return int(np.count_nonzero((r > 150) & (r - g > 50) & (g - b > 40)))
 
 
-def orange_pixels_once(page: Page, clip: FloatRect, shown: Callable[[int], bool]) -> int:
+def orange_pixels_once(
+    page: Page, clip: FloatRect, shown: Callable[[int], bool], kept: Path
+) -> int:
     """Screenshots of ``clip`` until its orange pixels satisfy ``shown`` (what the page shows
-    once it has drawn the change; CPU-rendered WebGL takes its time), their count then."""
+    once it has drawn the change; CPU-rendered WebGL takes its time), their count then. On a
+    miss the last screenshot of the page is kept at ``kept``."""
     deadline = time.monotonic() + DRAW_TIMEOUT_S
     counts = [orange_pixels(page.screenshot(clip=clip))]
     while not shown(counts[-1]) and time.monotonic() < deadline:
         page.wait_for_timeout(250)
         counts.append(orange_pixels(page.screenshot(clip=clip)))
-    assert shown(counts[-1]), f"orange pixels in each screenshot: {counts}"
+    if not shown(counts[-1]):
+        page.screenshot(path=kept)
+    assert shown(counts[-1]), f"orange pixels in each screenshot: {counts}; the page: {kept}"
     return counts[-1]
 
 
-def test_trial_page_plays_the_walk_in_viser(lab: Lab, webgl_page: Page) -> None:
+def test_trial_page_plays_the_walk_in_viser(lab: Lab, webgl_page: Page, tmp_path: Path) -> None:
     trial_id = succeeded_trial(lab, SPEC)
     page = webgl_page
     loaded: list[str] = []
@@ -122,11 +128,15 @@ def test_trial_page_plays_the_walk_in_viser(lab: Lab, webgl_page: Page) -> None:
         "width": box["width"] * 0.6,
         "height": box["height"] * 0.7,
     }
-    drawn = orange_pixels_once(page, centre, lambda count: count > 100)  # the robot is drawn
-    # Hide the robot's node in viser's scene tree: its orange parts go with it.
-    frame.locator(f'[data-scene-node="{robot}"] svg').nth(1).click()
+    # the robot is drawn
+    drawn = orange_pixels_once(page, centre, lambda count: count > 100, tmp_path / "drawn.png")
+    # Hide the robot's node in viser's scene tree (its eye icon, which acts on mouse-down, turns
+    # to eye-off): its orange parts go with it.
+    eye = frame.locator(f'[data-scene-node="{robot}"] svg').nth(1)
+    eye.click()
+    expect(eye).to_have_class(re.compile(r"\btabler-icon-eye-off\b"))
     page.mouse.move(0, 0)
-    orange_pixels_once(page, centre, lambda count: count < drawn / 20)
+    orange_pixels_once(page, centre, lambda count: count < drawn / 20, tmp_path / "hidden.png")
     # The Content-Security-Policy lets the dashboard and viser's client do all of this.
     refused = [t for t in loaded if "Content Security Policy" in t or "Refused to" in t]
     assert not refused, refused

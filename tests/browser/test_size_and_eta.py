@@ -14,13 +14,18 @@ from .lab import Lab
 
 pytestmark = pytest.mark.browser
 
-LONG = {  # ~40 trials of 2 s walks: still running while the pages are read
+# 500 iterations of 2 policies + 2 re-walks, 60 s walks: 2,002 trials. The lab's one worker
+# walks at most about 103 simulated s per wall s (docs/benchmarks.md, the fastest model yet), so
+# they take over 1,100 s, beyond all of this test's waits (120 s + 8 page waits of 60 s): the
+# campaign is still running when the list is read (10 iterations of 2 s walks once finished
+# first, in CI). The test cancels it.
+LONG = {
     "name": "eta",
     "algorithm": "pg",
     "parameters": [{"name": "X_tot"}],
-    "n_iter": 10,
+    "n_iter": 500,
     "rewalks": 2,
-    "task": {"kind": "circle", "duration_s": 2},
+    "task": {"kind": "circle", "duration_s": 60},
 }
 
 

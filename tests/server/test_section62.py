@@ -1,6 +1,7 @@
 """`stridelab reproduce --section 6.2` on a tiny section 6.1 source: the whole study through the
-lab (its server, the hand-off, the emulated operator on two twins), twice with the same seeds:
-the same tables; every entry in the audit trail; and a clear failure without a source."""
+lab (its server, the hand-off, the emulated operator on two twins), on SQLite and on PostgreSQL
+with the same seeds: the same tables; every entry in the audit trail; and a clear failure without
+a source."""
 
 from __future__ import annotations
 
@@ -8,15 +9,20 @@ import json
 import os
 import subprocess
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
 
 from backend.core.config import Settings
+from backend.db.session import session_scope
 from backend.reproduction import run as reproduction
 from backend.reproduction import section62
 from backend.reproduction.section62_report import render, tables
+from backend.schemas.campaigns import RobotIn
+from backend.schemas.robots import TwinIn
 from backend.schemas.spec import CampaignSpec
+from backend.services import robots
 
 TINY_TASK = {"kind": "circle", "duration_s": 2.0, "radius_m": 1.0, "speed_m_per_s": 0.15}
 LEARNED = ("X_tot", "Z_sw", "K_R")
@@ -61,12 +67,27 @@ def study(settings: Settings, source: int | None, out: Path) -> tuple[str, dict[
     return text, data
 
 
-def test_a_tiny_study_twice_gives_the_same_tables(settings: Settings, tmp_path: Path) -> None:
-    source = tiny_source(settings.database_url)
-    first, data = study(settings, None, tmp_path / "first.md")  # the latest 6.1 study: ours
-    second, again = study(settings, source, tmp_path / "second.md")
-    assert data["source_study_id"] == again["source_study_id"] == source
-    assert data["study_id"] != again["study_id"]
+def test_a_tiny_study_on_each_database_gives_the_same_tables(
+    sqlite_database_url: str,
+    postgresql_database_url: str,
+    settings_on: Callable[[str], Settings],
+    tmp_path: Path,
+) -> None:
+    """The same seeds on SQLite, then on PostgreSQL: one study's tables, whatever stores it.
+    SQLite: the study finds the latest 6.1 study (ours) and registers the twins; PostgreSQL:
+    the source named, the twins registered before (as a second run on one lab finds them)."""
+    with session_scope(postgresql_database_url) as session:
+        for t in section62.TWINS:
+            twin = TwinIn(seed=t.twin_seed, asymmetric=t.asymmetric)
+            robots.register(session, RobotIn(name=t.name, twin=twin))
+    found = []
+    for url, kind in ((sqlite_database_url, "sqlite"), (postgresql_database_url, "postgresql")):
+        source = tiny_source(url)
+        named = None if kind == "sqlite" else source
+        text, data = study(settings_on(url), named, tmp_path / f"{kind}.md")
+        assert data["source_study_id"] == source
+        found.append((text, data))
+    (first, data), (second, _) = found
     assert tables(first) == tables(second)
     assert json.dumps(data["arms"], sort_keys=True) != ""  # the data is JSON
 
