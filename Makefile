@@ -66,7 +66,11 @@ pytest: install frontend chromium postgres
 	STRIDELAB_CHROMIUM=$(CHROMIUM) $(BIN)/pytest -n $(PYTEST_WORKERS) --dist loadgroup -m "not alone" --durations=15
 	STRIDELAB_CHROMIUM=$(CHROMIUM) $(BIN)/pytest -m alone --durations=5
 
-test: lint typecheck vitest pytest
+# The checks and pytest's prerequisites side by side (each target's output kept together), then
+# pytest: on a fresh clone, mypy, tsc and vitest, the dashboard build and Chromium's install overlap.
+test:
+	$(MAKE) -j3 --output-sync=target lint typecheck vitest frontend chromium postgres
+	$(MAKE) pytest
 
 lock:
 	$(BIN)/python -m pip install -q uv
