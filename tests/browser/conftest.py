@@ -1,7 +1,12 @@
-"""Shared browser fixtures: a real lab and headless Debian Chromium per test module, and a page.
+"""Shared browser fixtures: a real lab for the process's browser tests, headless Debian
+Chromium per test module, and a page.
 
-Module scope: each module's lab and browser are closed before the next module starts, so a
-module may also drive Playwright its own way."""
+The lab is one per pytest process (`make test` runs all the browser tests in one process): each
+test makes its own campaigns, users and robots (random or its own names), waits for the
+simulated campaigns it starts or cancels them, and reads only what it made, so no test depends on
+another's data or on their order. A module that needs a lab of its own (other settings, a server
+it restarts) defines its own ``lab``. The browser is closed at each module's end, so a module may
+also drive Playwright its own way."""
 
 from __future__ import annotations
 
@@ -16,7 +21,7 @@ from .lab import CHROMIUM_ARGS, PAGE_DEADLINE_MS, Lab, chromium_path, running_la
 expect.set_options(timeout=PAGE_DEADLINE_MS)  # Playwright's default is 5 s
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def lab(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Lab]:
     if not Path(chromium_path()).exists():
         pytest.fail(f"no Chromium at {chromium_path()}: `make chromium`, or set STRIDELAB_CHROMIUM")
