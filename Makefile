@@ -10,7 +10,7 @@ API_TYPES := frontend/src/api/schema.d.ts
 CHROMIUM ?= /usr/bin/chromium
 # This machine sets PYTHONDONTWRITEBYTECODE=1: every Python process would compile each module it
 # imports anew (a server's start took 8.8 s of CPU, 4.0 s from cached bytecode; `make test` starts
-# hundreds of them). Our Pythons cache their bytecode (in .venv and in __pycache__/, ignored by git).
+# many of them). Our Pythons cache their bytecode (in .venv and in __pycache__/, ignored by git).
 unexport PYTHONDONTWRITEBYTECODE
 # pytest processes: the suite mostly waits on the servers, workers and browsers it starts
 PYTEST_WORKERS ?= 3
