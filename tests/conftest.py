@@ -19,7 +19,7 @@ import signal
 import subprocess
 import time
 from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -48,6 +48,7 @@ PG_ADMIN_URL = os.environ.get("STRIDELAB_TEST_PG_URL", "postgresql://postgres@12
 # then reports) holds its lease without heartbeats, for as long as a loaded machine makes it take.
 # Tests of expiry set their own lease (tests/server/test_faults.py, test_queue.py, test_worker.py).
 TEST_LEASE_S = 600.0
+DATABASE_KINDS = ("sqlite", "postgresql")
 # Cheap password hashes for this process and every server, worker and CLI it starts (argon2id
 # with 1 pass over 8 KiB: microseconds, where the production cost takes 0.3 to 0.7 s a hash);
 # tests/server/test_password_hashing.py checks the production cost. Read at the first hash.
@@ -161,19 +162,19 @@ def postgresql_database_url(pg_database: str) -> str:
     return _emptied(pg_database)
 
 
-@pytest.fixture(params=["sqlite", "postgresql"])
+@pytest.fixture(params=DATABASE_KINDS)
 def database_url(request: pytest.FixtureRequest) -> str:
     """A fresh, migrated database: each test using it runs on SQLite and on PostgreSQL."""
     return str(request.getfixturevalue(f"{request.param}_database_url"))
 
 
-@pytest.fixture(scope="module", params=["sqlite", "postgresql"])
-def module_database_url(
-    request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory
+@contextmanager
+def _module_database(
+    kind: str, request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory
 ) -> Iterator[str]:
-    """A fresh, migrated database shared by a module's tests (its own PostgreSQL database, so
-    that the tests using ``database_url`` meanwhile leave it alone), on SQLite and PostgreSQL."""
-    if request.param == "sqlite":
+    """A fresh, migrated database of that kind for a module (on PostgreSQL its own database, so
+    that the tests using ``database_url`` meanwhile leave it alone), dropped at the end."""
+    if kind == "sqlite":
         yield _sqlite_copy(
             request.getfixturevalue("sqlite_template"), tmp_path_factory.mktemp("db")
         )
@@ -185,7 +186,16 @@ def module_database_url(
         _drop_pg_database(url)
 
 
-@pytest.fixture(params=["sqlite", "postgresql"])
+@pytest.fixture(scope="module", params=DATABASE_KINDS)
+def module_database_url(
+    request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory
+) -> Iterator[str]:
+    """A fresh, migrated database shared by a module's tests, on SQLite and PostgreSQL."""
+    with _module_database(request.param, request, tmp_path_factory) as url:
+        yield url
+
+
+@pytest.fixture(params=DATABASE_KINDS)
 def blank_database_url(request: pytest.FixtureRequest, tmp_path: Path) -> Iterator[str]:
     """An empty, unmigrated database (for migration tests), on SQLite and on PostgreSQL."""
     if request.param == "sqlite":
@@ -225,6 +235,22 @@ def settings_on(tmp_path: Path) -> Callable[[str], Settings]:
 def module_settings(module_database_url: str, tmp_path_factory: pytest.TempPathFactory) -> Settings:
     """``settings`` on the module's shared database (``module_database_url``)."""
     return _test_settings(module_database_url, tmp_path_factory.mktemp("module"))
+
+
+@pytest.fixture(scope="module")
+def module_settings_by_kind(
+    request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory
+) -> Iterator[dict[str, Settings]]:
+    """``module_settings`` on a SQLite and a PostgreSQL database at once, by kind: for a module
+    whose tests send each request to both (tests/server/test_fuzz.py)."""
+    with ExitStack() as stack:
+        yield {
+            kind: _test_settings(
+                stack.enter_context(_module_database(kind, request, tmp_path_factory)),
+                tmp_path_factory.mktemp(kind),
+            )
+            for kind in DATABASE_KINDS
+        }
 
 
 @pytest.fixture

@@ -1,6 +1,7 @@
 """Schemathesis over the whole OpenAPI schema, on SQLite and PostgreSQL: no answer is a 5xx and
 every answer matches the schema (its status is documented, its body and content type too). One
-app and database per database kind serve all the operations' tests.
+app and database per database kind serve all the operations' tests, and each generated request
+is sent to both apps (generating it is half the work).
 
 Each operation is fuzzed with data that fits the schema and with data that does not, and once
 more with the ids of rows that exist. Bounded for `make test` (STRIDELAB_FUZZ_EXAMPLES examples
@@ -10,6 +11,8 @@ from __future__ import annotations
 
 import os
 import secrets
+from collections.abc import Iterator
+from contextlib import ExitStack
 from dataclasses import dataclass
 from typing import Any
 
@@ -19,6 +22,7 @@ from hypothesis import HealthCheck, Phase, given
 from hypothesis import settings as hypothesis_settings
 from schemathesis import GenerationMode
 from schemathesis import checks as st_checks
+from schemathesis.python import asgi
 
 from backend.core.config import Settings
 from backend.db.enums import Role, TokenKind
@@ -92,25 +96,48 @@ OPERATIONS = sorted(
 
 
 @dataclass(frozen=True)
+class App:
+    """One database kind's app in process, and one client of it for all the module's requests."""
+
+    kind: str
+    app: Any
+    client: asgi.ASGIClient
+
+
+@dataclass(frozen=True)
 class Lab:
-    schema: Any
-    token: str
+    """An app and, for one test, its admin's headers and the ids of rows that exist."""
+
+    served: App
+    headers: dict[str, str]
     known_ids: dict[str, int]
+
+    def known_path_parameters(self, path: str) -> dict[str, int]:
+        return {name: id for name, id in self.known_ids.items() if "{" + name + "}" in path}
 
 
 @pytest.fixture(scope="module")
-def schema(module_settings: Settings) -> Any:
-    """A schemathesis schema of the app in process, made once per database for all operations."""
-    app = create_app(module_settings.model_copy(update={"migrate_on_start": False}))
-    return schemathesis.openapi.from_asgi("/api/openapi.json", app)
+def apps(module_settings_by_kind: dict[str, Settings]) -> Iterator[list[App]]:
+    """Each database kind's app (its lifespan run once) and client. The clients take no proxy
+    from the environment: none lies between a test and an app in process."""
+    with ExitStack() as stack:
+        served = []
+        for kind, settings in module_settings_by_kind.items():
+            app: Any = create_app(settings.model_copy(update={"migrate_on_start": False}))
+            client = stack.enter_context(asgi.get_client(app))
+            client.trust_env = False
+            served.append(App(kind, app, client))
+        yield served
 
 
-@pytest.fixture
-def lab(schema: Any, module_settings: Settings) -> Lab:
-    """The module's app and database, and for each test a new admin and token, a running
-    campaign, a robot, a worker and a spare token (what an earlier test did to its own rows,
-    such as revoking its token, does not reach this one)."""
-    with session_scope(module_settings.database_url) as session:
+@pytest.fixture(scope="module")
+def schema(apps: list[App]) -> Any:
+    """A schemathesis schema, read once from the first app (they all serve the same one)."""
+    return schemathesis.openapi.from_asgi("/api/openapi.json", apps[0].app)
+
+
+def _lab(served: App, settings: Settings) -> Lab:
+    with session_scope(settings.database_url) as session:
         name = f"fuzz-admin-{secrets.token_hex(8)}"
         admin = auth.create_user(session, name, Role.admin, "fuzz-password")
         token = auth.issue_token(session, admin, "fuzz", TokenKind.api).token
@@ -129,18 +156,38 @@ def lab(schema: Any, module_settings: Settings) -> Lab:
             "robot_id": robot.id,
             "token_id": spare,
         }
-    return Lab(schema, token, known)
+    return Lab(served, {"Authorization": f"Bearer {token}"}, known)
 
 
-def fuzz(lab: Lab, method: str, path: str, mode: GenerationMode, known: bool) -> None:
-    operation = lab.schema[path][method]
-    path_parameters = (
-        {name: lab.known_ids[name] for name in lab.known_ids if "{" + name + "}" in path}
-        if known
-        else None
-    )
+@pytest.fixture
+def labs(apps: list[App], module_settings_by_kind: dict[str, Settings]) -> list[Lab]:
+    """For each test, in each database: a new admin and token, a running campaign, a robot, a
+    worker and a spare token (what an earlier test did to its own rows, such as revoking its
+    token, does not reach this one)."""
+    return [_lab(served, module_settings_by_kind[served.kind]) for served in apps]
+
+
+def send_and_check(case: Any, lab: Lab, known: bool) -> None:
+    """Send the case to the lab's app and run every check on the answer."""
+    if known:  # the ids of this database's rows (the same names on each)
+        case.path_parameters.update(lab.known_path_parameters(case.path))
+    app, client = lab.served.app, lab.served.client
+    response = case.call(session=client, headers=lab.headers, app=app, timeout=ANSWER_TIMEOUT_S)
+    try:
+        case.validate_response(
+            response, checks=CHECKS, headers=lab.headers, transport_kwargs={"app": app}
+        )
+    except Exception as failure:
+        failure.add_note(f"(on {lab.served.kind})")
+        raise
+
+
+def fuzz(
+    schema: Any, labs: list[Lab], method: str, path: str, mode: GenerationMode, known: bool
+) -> None:
+    operation = schema[path][method]
+    path_parameters = labs[0].known_path_parameters(path) if known else None
     strategy = operation.as_strategy(generation_mode=mode, path_parameters=path_parameters)
-    headers = {"Authorization": f"Bearer {lab.token}"}
 
     @hypothesis_settings(
         max_examples=EXAMPLES,
@@ -152,20 +199,22 @@ def fuzz(lab: Lab, method: str, path: str, mode: GenerationMode, known: bool) ->
     )
     @given(case=strategy)
     def check(case: Any) -> None:
-        response = case.call(headers=headers, timeout=ANSWER_TIMEOUT_S)
-        case.validate_response(response, checks=CHECKS, headers=headers)
+        for lab in labs:
+            send_and_check(case, lab, known)
 
     check()
 
 
 @pytest.mark.parametrize(("method", "path"), OPERATIONS, ids=[f"{m} {p}" for m, p in OPERATIONS])
-def test_no_operation_answers_a_5xx_or_off_its_schema(lab: Lab, method: str, path: str) -> None:
-    operation = lab.schema[path][method]
+def test_no_operation_answers_a_5xx_or_off_its_schema(
+    schema: Any, labs: list[Lab], method: str, path: str
+) -> None:
+    operation = schema[path][method]
     takes_input = bool(
         operation.path_parameters or operation.query or operation.body or operation.headers
     )
-    fuzz(lab, method, path, GenerationMode.POSITIVE, known=False)
+    fuzz(schema, labs, method, path, GenerationMode.POSITIVE, known=False)
     if takes_input:
-        fuzz(lab, method, path, GenerationMode.NEGATIVE, known=False)
+        fuzz(schema, labs, method, path, GenerationMode.NEGATIVE, known=False)
     if "{" in path:
-        fuzz(lab, method, path, GenerationMode.POSITIVE, known=True)
+        fuzz(schema, labs, method, path, GenerationMode.POSITIVE, known=True)
