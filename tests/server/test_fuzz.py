@@ -100,6 +100,7 @@ class App:
     """One database kind's app in process, and one client of it for all the module's requests."""
 
     kind: str
+    database_url: str
     app: Any
     client: asgi.ASGIClient
 
@@ -126,7 +127,7 @@ def apps(module_settings_by_kind: dict[str, Settings]) -> Iterator[list[App]]:
             app: Any = create_app(settings.model_copy(update={"migrate_on_start": False}))
             client = stack.enter_context(asgi.get_client(app))
             client.trust_env = False
-            served.append(App(kind, app, client))
+            served.append(App(kind, settings.database_url, app, client))
         yield served
 
 
@@ -136,8 +137,8 @@ def schema(apps: list[App]) -> Any:
     return schemathesis.openapi.from_asgi("/api/openapi.json", apps[0].app)
 
 
-def _lab(served: App, settings: Settings) -> Lab:
-    with session_scope(settings.database_url) as session:
+def _lab(served: App) -> Lab:
+    with session_scope(served.database_url) as session:
         name = f"fuzz-admin-{secrets.token_hex(8)}"
         admin = auth.create_user(session, name, Role.admin, "fuzz-password")
         token = auth.issue_token(session, admin, "fuzz", TokenKind.api).token
@@ -160,11 +161,11 @@ def _lab(served: App, settings: Settings) -> Lab:
 
 
 @pytest.fixture
-def labs(apps: list[App], module_settings_by_kind: dict[str, Settings]) -> list[Lab]:
+def labs(apps: list[App]) -> list[Lab]:
     """For each test, in each database: a new admin and token, a running campaign, a robot, a
     worker and a spare token (what an earlier test did to its own rows, such as revoking its
     token, does not reach this one)."""
-    return [_lab(served, module_settings_by_kind[served.kind]) for served in apps]
+    return [_lab(served) for served in apps]
 
 
 def send_and_check(case: Any, lab: Lab, known: bool) -> None:
@@ -182,11 +183,8 @@ def send_and_check(case: Any, lab: Lab, known: bool) -> None:
         raise
 
 
-def fuzz(
-    schema: Any, labs: list[Lab], method: str, path: str, mode: GenerationMode, known: bool
-) -> None:
-    operation = schema[path][method]
-    path_parameters = labs[0].known_path_parameters(path) if known else None
+def fuzz(operation: Any, labs: list[Lab], mode: GenerationMode, known: bool) -> None:
+    path_parameters = labs[0].known_path_parameters(operation.path) if known else None
     strategy = operation.as_strategy(generation_mode=mode, path_parameters=path_parameters)
 
     @hypothesis_settings(
@@ -213,8 +211,8 @@ def test_no_operation_answers_a_5xx_or_off_its_schema(
     takes_input = bool(
         operation.path_parameters or operation.query or operation.body or operation.headers
     )
-    fuzz(schema, labs, method, path, GenerationMode.POSITIVE, known=False)
+    fuzz(operation, labs, GenerationMode.POSITIVE, known=False)
     if takes_input:
-        fuzz(schema, labs, method, path, GenerationMode.NEGATIVE, known=False)
+        fuzz(operation, labs, GenerationMode.NEGATIVE, known=False)
     if "{" in path:
-        fuzz(schema, labs, method, path, GenerationMode.POSITIVE, known=True)
+        fuzz(operation, labs, GenerationMode.POSITIVE, known=True)
