@@ -70,9 +70,12 @@ typecheck: install
 vitest: $(API_TYPES)
 	cd frontend && npm run -s typecheck && npx vitest run
 
+# The second phase collects only the files that mark a test `alone` (the whole suite's collection,
+# to select two tests, took 6.6 s of CPU; these two files 3.9 s).
+ALONE_FILES = $(shell grep -rlE --include='*.py' 'mark\.alone' tests)
 pytest: install frontend chromium postgres
 	STRIDELAB_CHROMIUM=$(CHROMIUM) $(BIN)/pytest -n $(PYTEST_WORKERS) --dist loadgroup -m "not alone" --durations=15
-	STRIDELAB_CHROMIUM=$(CHROMIUM) $(BIN)/pytest -m alone --durations=5
+	STRIDELAB_CHROMIUM=$(CHROMIUM) $(BIN)/pytest -m alone --durations=5 $(ALONE_FILES)
 
 # The checks and pytest's prerequisites side by side (each target's output kept together), then
 # pytest: on a fresh clone, mypy, tsc and vitest, the dashboard build and Chromium's install overlap.
