@@ -71,7 +71,7 @@ vitest: $(API_TYPES)
 	cd frontend && npm run -s typecheck && npx vitest run
 
 # The second phase collects only the files that mark a test `alone` (the whole suite's collection,
-# to select two tests, took 6.6 s of CPU; these two files 3.9 s).
+# to select two tests, took 6.7 s of CPU; these two files 4.1 s).
 ALONE_FILES = $(shell grep -rlE --include='*.py' 'mark\.alone' tests)
 pytest: install frontend chromium postgres
 	STRIDELAB_CHROMIUM=$(CHROMIUM) $(BIN)/pytest -n $(PYTEST_WORKERS) --dist loadgroup -m "not alone" --durations=15
