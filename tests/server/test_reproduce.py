@@ -1,4 +1,4 @@
-"""`stridelab reproduce` (shortened: 2 sessions, 2 iterations, 1 s walks): the paper's section
+"""`stridelab reproduce` (shortened: 2 sessions, 2 iterations, 1.5 s walks): the paper's section
 6.1 through the lab's database as one study, and a report with the paper's tables and figures."""
 
 from __future__ import annotations
