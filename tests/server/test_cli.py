@@ -1,5 +1,6 @@
-"""`stridelab campaign create | watch | export` against a live server, `stridelab openapi`, and
-the dashboard's SPA fallback."""
+"""`stridelab campaign create | watch | export` and the account commands against a live server
+(one per database kind, shared by the module's tests), `stridelab openapi`, and the dashboard's
+SPA fallback."""
 
 from __future__ import annotations
 
@@ -34,12 +35,16 @@ def stridelab(*args: str, env: dict[str, str]) -> str:
     return done.stdout
 
 
-def test_create_watch_and_export_a_campaign(live_lab: Any, tmp_path: Path) -> None:
+def test_create_watch_and_export_a_campaign(shared_lab: Any, tmp_path: Path) -> None:
     spec = tmp_path / "spec.yaml"
     spec.write_text(yaml.safe_dump(SPEC))
-    env = {**os.environ, "STRIDELAB_SERVER": live_lab.url, "STRIDELAB_TOKEN": live_lab.admin_token}
+    env = {
+        **os.environ,
+        "STRIDELAB_SERVER": shared_lab.url,
+        "STRIDELAB_TOKEN": shared_lab.admin_token,
+    }
     campaign_id = stridelab("campaign", "create", str(spec), env=env).strip()
-    live_lab.start_worker("--exit-when-idle")
+    shared_lab.start_worker("--exit-when-idle")
     watched = stridelab("campaign", "watch", campaign_id, env=env).splitlines()
     lines = [line for line in watched if line.startswith("run 0 iteration")]
     assert len(lines) == 2 and "experiments 4" in lines[-1], watched
@@ -86,8 +91,8 @@ def test_the_dashboard_is_served_with_an_spa_fallback(
         assert client.get("/viser/").status_code == 200
 
 
-def test_account_commands_log_in_change_the_password_log_out_and_reset(live_lab: Any) -> None:
-    env = {**live_lab.env(), "STRIDELAB_SERVER": live_lab.url}
+def test_account_commands_log_in_change_the_password_log_out_and_reset(shared_lab: Any) -> None:
+    env = {**shared_lab.env(), "STRIDELAB_SERVER": shared_lab.url}
 
     def run(
         *args: str, stdin: str = "", token: str | None = None

@@ -119,12 +119,16 @@ class Lab:
 
 @pytest.fixture(scope="module")
 def apps(module_settings_by_kind: dict[str, Settings]) -> Iterator[list[App]]:
-    """Each database kind's app (its lifespan run once) and client. The clients take no proxy
-    from the environment: none lies between a test and an app in process."""
+    """Each database kind's app and client. The clients take no proxy from the environment:
+    none lies between a test and an app in process. schemathesis ends an app's lifespan at each
+    test's teardown and starts it again at the next request, so the apps skip the start-up's
+    migration and recovery (``prepare_on_start``): the fixture migrated the database, no crash
+    interrupts this module's requests, and a recovery per test would go over every campaign the
+    earlier tests created."""
     with ExitStack() as stack:
         served = []
         for kind, settings in module_settings_by_kind.items():
-            app: Any = create_app(settings.model_copy(update={"migrate_on_start": False}))
+            app: Any = create_app(settings.model_copy(update={"prepare_on_start": False}))
             client = stack.enter_context(asgi.get_client(app))
             client.trust_env = False
             served.append(App(kind, settings.database_url, app, client))
