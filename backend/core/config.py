@@ -74,7 +74,11 @@ class Settings(BaseSettings):
         default=10.0, gt=0, description="The longest wait for a request's headers to complete."
     )
     keep_alive_s: int = Field(
-        default=5, ge=1, description="How long an idle keep-alive connection stays open."
+        default=10,
+        ge=1,
+        description="How long an idle keep-alive connection stays open: longer than httpx's "
+        "default keepalive_expiry (5 s), so that a client never sends on a connection the "
+        "server is closing.",
     )
     max_connections: int = Field(
         default=4096,

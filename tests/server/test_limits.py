@@ -90,6 +90,16 @@ def chunked(size_bytes: int, chunk_bytes: int = MIB) -> Iterator[bytes]:
     yield b"0\r\n\r\n"
 
 
+def test_idle_connections_outlive_the_clients_keepalive_expiry() -> None:
+    """The server closes an idle connection (keep-alive, and the header-read timer that also
+    runs between requests) later than httpx, the CLI's and the workers' client, stops reusing
+    one: equal ages let the server's close cross the client's next request (docs/server.md)."""
+    expiry = httpx.Limits().keepalive_expiry
+    settings = Settings(migrate_on_start=False)
+    assert expiry is not None
+    assert settings.keep_alive_s > expiry and settings.header_read_s > expiry
+
+
 def test_bodies_over_their_bound_are_refused_before_they_are_read(
     sqlite_database_url: str, tmp_path: Path
 ) -> None:
