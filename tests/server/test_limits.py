@@ -94,6 +94,7 @@ def test_idle_connections_outlive_the_clients_keepalive_expiry() -> None:
     """The server closes an idle connection (keep-alive, and the header-read timer that also
     runs between requests) later than httpx, the CLI's and the workers' client, stops reusing
     one: equal ages let the server's close cross the client's next request (docs/server.md)."""
+    # Two configured ages compared, no clock read: a busy machine cannot change the outcome.
     expiry = httpx.Limits().keepalive_expiry
     settings = Settings(migrate_on_start=False)
     assert expiry is not None
