@@ -30,7 +30,6 @@ from backend.serving import uvicorn_options
 
 ADMIN_USERNAME = "admin"
 LAB_WORKER_USER = "lab-workers"
-WORKERS_STOP_S = 8.0  # a worker's stop: the request in flight (a claim waits up to 5 s), release
 SERVER_STOP_S = 2  # open streams (the dashboard's live events) are cut after this
 
 
@@ -115,9 +114,12 @@ class LabServer(uvicorn.Server):
     """uvicorn, whose stop signal stops the lab's workers first (they hand their trials back to
     this server), then the server. A second signal stops at once."""
 
-    def __init__(self, config: uvicorn.Config, workers: list[subprocess.Popen[bytes]]) -> None:
+    def __init__(
+        self, config: uvicorn.Config, workers: list[subprocess.Popen[bytes]], worker_stop_s: float
+    ) -> None:
         super().__init__(config)
         self.workers = workers
+        self.worker_stop_s = worker_stop_s
         self._stopping: threading.Thread | None = None
 
     def handle_exit(self, sig: int, frame: FrameType | None) -> None:
@@ -130,22 +132,23 @@ class LabServer(uvicorn.Server):
         self._stopping.start()
 
     def _stop_workers(self) -> None:
-        stop_workers(self.workers)
+        stop_workers(self.workers, self.worker_stop_s)
         self.should_exit = True
 
 
-def stop_workers(workers: list[subprocess.Popen[bytes]]) -> None:
+def stop_workers(workers: list[subprocess.Popen[bytes]], within_s: float) -> None:
     """SIGTERM to each worker (each hands its trial back), then SIGKILL any that outlasts
-    WORKERS_STOP_S."""
+    ``within_s`` (its trial is queued again when its lease expires)."""
     for process in workers:
         if process.poll() is None:
             process.terminate()
     for process in workers:
         try:
-            process.wait(timeout=WORKERS_STOP_S)
+            process.wait(timeout=within_s)
         except subprocess.TimeoutExpired:
             process.kill()
             process.wait()
+            print(f"worker {process.pid} still ran {within_s} s after SIGTERM: killed", flush=True)
 
 
 def run_lab(settings: Settings, host: str | None, port: int | None, workers: int | None) -> None:
@@ -175,7 +178,7 @@ def run_lab(settings: Settings, host: str | None, port: int | None, workers: int
         **uvicorn_options(settings),
     )
     try:
-        LabServer(config, processes).run()
+        LabServer(config, processes, settings.lab_worker_stop_s).run()
     finally:
-        stop_workers(processes)
+        stop_workers(processes, settings.lab_worker_stop_s)
     print("StrideLab stopped")

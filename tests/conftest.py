@@ -29,7 +29,7 @@ import psycopg
 import pytest
 from browser.lab import free_port, start_process, stop_processes, wait_healthy
 from fastapi.testclient import TestClient
-from server.support import lab_tokens
+from server.support import DEADLINE_S, lab_tokens
 from sqlalchemy import text
 from sqlalchemy.engine import make_url
 
@@ -310,7 +310,7 @@ class LiveLab:
     def kill_server(self) -> None:
         assert self.server is not None
         self.server.send_signal(signal.SIGKILL)
-        self.server.wait(timeout=10)
+        self.server.wait(timeout=DEADLINE_S)
         self.server = None
 
     def start_worker(self, *args: str) -> subprocess.Popen[bytes]:

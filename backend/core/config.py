@@ -96,6 +96,12 @@ class Settings(BaseSettings):
         description="Migrate and recover at start-up; `serve --processes N` does it once, "
         "before its processes start, and turns it off in them.",
     )
+    lab_worker_stop_s: float = Field(
+        default=8.0,
+        gt=0,
+        description="`stridelab lab`'s stop: how long a worker may take to hand its trial back "
+        "(it finishes the request in flight; a claim waits up to 5 s) before it is killed.",
+    )
     host: str = "127.0.0.1"
     port: int = 8000
 

@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 import httpx
+from server.support import REQUEST_TIMEOUT_S
 
 from backend.db.enums import Role
 from backend.db.migrate import upgrade
@@ -64,7 +65,7 @@ class Lab:
         answer = httpx.post(
             f"{self.url}/api/auth/login",
             json={"username": self.username, "password": self.password},
-            timeout=10,
+            timeout=REQUEST_TIMEOUT_S,
         )
         answer.raise_for_status()
         token: str = answer.json()["access_token"]

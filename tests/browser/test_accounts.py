@@ -6,6 +6,7 @@ from __future__ import annotations
 import httpx
 import pytest
 from playwright.sync_api import Browser, Page, expect
+from server.support import REQUEST_TIMEOUT_S
 
 from .conftest import log_in
 from .lab import PAGE_DEADLINE_MS, Lab
@@ -15,18 +16,25 @@ pytestmark = pytest.mark.browser
 
 def _me(lab: Lab, token: str) -> int:
     headers = {"Authorization": f"Bearer {token}"}
-    return httpx.get(f"{lab.url}/api/auth/me", headers=headers, timeout=10).status_code
+    return httpx.get(
+        f"{lab.url}/api/auth/me", headers=headers, timeout=REQUEST_TIMEOUT_S
+    ).status_code
 
 
 def _logs_in(lab: Lab, username: str, password: str) -> bool:
     body = {"username": username, "password": password}
-    return httpx.post(f"{lab.url}/api/auth/login", json=body, timeout=10).status_code == 200
+    return (
+        httpx.post(f"{lab.url}/api/auth/login", json=body, timeout=REQUEST_TIMEOUT_S).status_code
+        == 200
+    )
 
 
 def test_change_password_log_out_and_reset(browser: Browser, page: Page, lab: Lab) -> None:
     headers = {"Authorization": f"Bearer {lab.api_token()}"}
     body = {"username": "carol", "password": "carol-first", "role": "scientist"}
-    httpx.post(f"{lab.url}/api/users", json=body, headers=headers, timeout=10).raise_for_status()
+    httpx.post(
+        f"{lab.url}/api/users", json=body, headers=headers, timeout=REQUEST_TIMEOUT_S
+    ).raise_for_status()
 
     context = browser.new_context(viewport={"width": 1024, "height": 768})
     carol = context.new_page()

@@ -17,6 +17,7 @@ from typing import Any
 import httpx
 import pytest
 from playwright.sync_api import Browser, Locator, Page, expect
+from server.support import REQUEST_TIMEOUT_S
 
 from .conftest import log_in
 from .lab import PAGE_DEADLINE_MS, Lab
@@ -43,7 +44,7 @@ Trial = dict[str, Any]
 def finished(lab: Lab) -> Iterator[tuple[int, list[Trial]]]:
     """The finished campaign's id and every one of its trials, as the API gives them."""
     headers = {"Authorization": f"Bearer {lab.api_token()}"}
-    with httpx.Client(base_url=lab.url, headers=headers, timeout=10) as api:
+    with httpx.Client(base_url=lab.url, headers=headers, timeout=REQUEST_TIMEOUT_S) as api:
         made = api.post("/api/campaigns", params={"start": True}, json=SPEC)
         made.raise_for_status()
         campaign_id = made.json()["id"]
@@ -283,7 +284,7 @@ def test_show_archived_on_the_campaign_list(
     page: Page, lab: Lab, finished: tuple[int, list[Trial]]
 ) -> None:
     headers = {"Authorization": f"Bearer {lab.api_token()}"}
-    with httpx.Client(base_url=lab.url, headers=headers, timeout=10) as api:
+    with httpx.Client(base_url=lab.url, headers=headers, timeout=REQUEST_TIMEOUT_S) as api:
         made = api.post("/api/campaigns", json={**SPEC, "name": "kept but archived"})
         made.raise_for_status()
         archived_id = made.json()["id"]

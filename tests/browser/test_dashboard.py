@@ -12,6 +12,7 @@ from collections.abc import Iterator
 import httpx
 import pytest
 from playwright.sync_api import Page, expect
+from server.support import REQUEST_TIMEOUT_S
 
 from .conftest import log_in
 from .lab import Lab, running_lab
@@ -36,7 +37,9 @@ def lab(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Lab]:
 
 def api_get(lab: Lab, path: str) -> object:
     answer = httpx.get(
-        f"{lab.url}{path}", headers={"Authorization": f"Bearer {lab.api_token()}"}, timeout=10
+        f"{lab.url}{path}",
+        headers={"Authorization": f"Bearer {lab.api_token()}"},
+        timeout=REQUEST_TIMEOUT_S,
     )
     answer.raise_for_status()
     return answer.json()
@@ -247,7 +250,7 @@ def test_compare_overlays_selected_campaigns(page: Page, lab: Lab) -> None:
                 "seed": seed,
             },
             headers={"Authorization": f"Bearer {token}"},
-            timeout=10,
+            timeout=REQUEST_TIMEOUT_S,
         )
         answer.raise_for_status()
         ids.append(answer.json()["id"])
@@ -272,7 +275,9 @@ def test_compare_overlays_selected_campaigns(page: Page, lab: Lab) -> None:
 def test_a_viewer_sees_campaigns_but_no_controls(browser_page: Page, lab: Lab) -> None:
     headers = {"Authorization": f"Bearer {lab.api_token()}"}
     viewer = {"username": "viewer-1", "password": "viewer-password", "role": "viewer"}
-    httpx.post(f"{lab.url}/api/users", json=viewer, headers=headers, timeout=10).raise_for_status()
+    httpx.post(
+        f"{lab.url}/api/users", json=viewer, headers=headers, timeout=REQUEST_TIMEOUT_S
+    ).raise_for_status()
     draft = httpx.post(
         f"{lab.url}/api/campaigns", json={"name": "viewed", "algorithm": "pg"}, headers=headers
     )
@@ -292,7 +297,7 @@ def test_a_trial_left_awaiting_is_flagged_on_the_list_and_the_campaign(
     page: Page, lab: Lab
 ) -> None:
     headers = {"Authorization": f"Bearer {lab.api_token()}"}
-    with httpx.Client(base_url=lab.url, headers=headers, timeout=10) as admin:
+    with httpx.Client(base_url=lab.url, headers=headers, timeout=REQUEST_TIMEOUT_S) as admin:
         robot = admin.post("/api/robots", json={"name": "Nao-stale"}).json()
         spec = {
             "name": "left waiting",

@@ -14,7 +14,7 @@ from urllib.parse import urlparse
 import httpx
 import pytest
 from playwright.sync_api import Page, Request, expect
-from server.support import SHORT_TASK, metrics
+from server.support import REQUEST_TIMEOUT_S, SHORT_TASK, metrics
 
 from backend.db.session import session_scope
 from backend.queue import leases as queue
@@ -93,7 +93,9 @@ class Walker:
 
     def __init__(self, lab: Lab) -> None:
         self.http = httpx.Client(
-            base_url=lab.url, headers={"Authorization": f"Bearer {lab.api_token()}"}, timeout=10
+            base_url=lab.url,
+            headers={"Authorization": f"Bearer {lab.api_token()}"},
+            timeout=REQUEST_TIMEOUT_S,
         )
         self.worker_id = self.call("POST", "/api/workers", json={"name": "browser-test"})["id"]
 

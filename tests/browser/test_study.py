@@ -9,6 +9,7 @@ import time
 import httpx
 import pytest
 from playwright.sync_api import Page, expect
+from server.support import REQUEST_TIMEOUT_S
 
 from .lab import Lab
 
@@ -34,7 +35,7 @@ def small_spec(name: str, seed: int) -> dict[str, object]:
 
 def test_the_study_page_shows_the_sessions_mean_and_sd(page: Page, lab: Lab) -> None:
     headers = {"Authorization": f"Bearer {lab.api_token()}"}
-    with httpx.Client(base_url=lab.url, headers=headers, timeout=10) as api:
+    with httpx.Client(base_url=lab.url, headers=headers, timeout=REQUEST_TIMEOUT_S) as api:
         study = api.post("/api/studies", json={"name": "two sessions", "description": "PG twice"})
         study.raise_for_status()
         study_id = study.json()["id"]

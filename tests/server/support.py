@@ -85,6 +85,8 @@ def bearer(token: str) -> dict[str, str]:
 # deadline for a state that never comes, not a speed bound, so it is far above what a loaded
 # machine takes (pyproject's pytest timeout is above it).
 DEADLINE_S = 300.0
+# How long a test's HTTP request may take to be answered: a hang guard, as DEADLINE_S is.
+REQUEST_TIMEOUT_S = 60.0
 
 
 def wait_for(condition: Callable[[], T | None], what: str, timeout_s: float = DEADLINE_S) -> T:
@@ -115,6 +117,7 @@ def start_lab(
         "STRIDELAB_DATABASE_URL": settings.database_url,
         "STRIDELAB_VAR_DIR": str(var),
         "STRIDELAB_STATIC_DIR": str(settings.static_dir),
+        "STRIDELAB_LAB_WORKER_STOP_S": str(settings.lab_worker_stop_s),
     }
     args = ["lab", "--host", "127.0.0.1", "--port", str(port), "--workers", str(workers)]
     with log.open("wb") as out:

@@ -10,7 +10,7 @@ from typing import Any
 import httpx
 
 from backend.schemas.spec import CampaignSpec
-from server.support import example_spec, wait_for
+from server.support import DEADLINE_S, example_spec, wait_for
 from sim_worker.simulation.metrics import FitnessWeights
 from sim_worker.simulation.recording import Recording
 from sim_worker.simulation.tasks import Task
@@ -58,7 +58,7 @@ def test_a_paper_pg_campaign_finishes_through_the_server_and_two_workers(live_la
         done = [w["trials_done"] for w in api.get("/api/workers").json()]
         recording = api.get(f"/api/trials/{trials[0]['id']}/recording")
         csv_rows = api.get(f"/api/campaigns/{campaign_id}/export.csv").text.splitlines()
-    listener.join(timeout=10)
+    listener.join(timeout=DEADLINE_S)
 
     p = 16  # Lambda k = 2 * 8
     rewalks = 4 * (N_ITER + 1)  # X^0 .. X^N_ITER, 4 held-out walks each (the default)

@@ -15,7 +15,7 @@ import pytest
 from backend.core.config import Settings
 from backend.queue.local_run import LocalRun
 from backend.schemas.spec import CampaignSpec
-from server.support import SHORT_TASK, wait_for
+from server.support import DEADLINE_S, SHORT_TASK, wait_for
 
 # The killed worker's lease must run out for its trial to be retried; the live workers heartbeat
 # every third of it, so only a stall of two thirds of a lease (6.7 s) would let one of theirs lapse.
@@ -98,7 +98,7 @@ def test_a_worker_killed_mid_trial_loses_nothing(shared_lab: Any, expected: dict
         doomed = shared_lab.start_worker()
         wait_for(lambda: experiments(api, campaign_id) >= 2, "two results")
         doomed.send_signal(signal.SIGKILL)  # it holds the lease of the trial it is running
-        doomed.wait(timeout=10)
+        doomed.wait(timeout=DEADLINE_S)
         shared_lab.start_worker()
         trials = check_counted_once_and_final(api, campaign_id, expected, shared_lab.logs())
         attempts = [a for t in trials for a in api.get(f"/api/trials/{t['id']}/attempts").json()]

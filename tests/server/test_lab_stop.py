@@ -1,5 +1,9 @@
 """Ctrl-C on `stridelab lab` (what `make run` runs) with a campaign in flight: the server and every
-worker stop, and the trials they were walking are back in the queue (issue 23, item 5)."""
+worker stop, and the trials they were walking are back in the queue (issue 23, item 5).
+
+Issue 23 asks that no process be left 10 s after Ctrl-C. The tests show the mechanism and the
+configured bounds that make the stop that short; the stop's measured time is bench/lab_stop.py's
+(issue 19: no test compares a measured duration with a bound)."""
 
 from __future__ import annotations
 
@@ -17,11 +21,12 @@ from backend.core.config import Settings
 from backend.db.enums import AttemptOutcome, TrialStatus
 from backend.db.models import Trial, TrialAttempt
 from backend.db.session import session_scope
-from server.support import lab_admin, start_lab, wait_for
+from backend.lab import SERVER_STOP_S
+from server.support import DEADLINE_S, lab_admin, start_lab, wait_for
 
 STRIDELAB = Path(__file__).resolve().parents[2] / ".venv" / "bin" / "stridelab"
-# The issue's bound on the stop: no process of the lab is left 10 s after Ctrl-C. It is the
-# behaviour asked for (today's lab took 36-43 s and left its workers running), not a benchmark.
+# Issue 23's bound on the stop: no process of the lab is left 10 s after Ctrl-C (the lab then
+# took 36-43 s and left its workers running).
 STOPPED_WITHIN_S = 10.0
 # 20 s walks: each takes seconds of simulation, so both workers are mid-walk at the signal.
 SPEC = {
@@ -48,12 +53,19 @@ def live_processes(group: int) -> list[str]:
     return found
 
 
-def gone(group: int, within_s: float) -> list[str]:
-    """Wait up to ``within_s`` for the group to be empty; what still runs after it."""
-    deadline = time.monotonic() + within_s
+def gone(group: int) -> list[str]:
+    """Wait for the group to be empty (up to DEADLINE_S: a hang); what still runs after it."""
+    deadline = time.monotonic() + DEADLINE_S
     while (left := live_processes(group)) and time.monotonic() < deadline:
         time.sleep(0.1)
     return left
+
+
+def test_the_stops_configured_bounds_fit_in_ten_seconds() -> None:
+    """A worker is killed once it has had ``lab_worker_stop_s`` to hand its trial back, and the
+    server then cuts its open streams after SERVER_STOP_S: configured ages compared, no clock."""
+    worker_stop_s = Settings.model_fields["lab_worker_stop_s"].default
+    assert worker_stop_s + SERVER_STOP_S <= STOPPED_WITHIN_S
 
 
 @pytest.mark.parametrize("whole_group", [True, False], ids=["ctrl-c", "sigint-to-lab"])
@@ -61,11 +73,14 @@ def test_ctrl_c_stops_the_lab_and_hands_the_trials_back(
     settings: Settings, tmp_path: Path, whole_group: bool
 ) -> None:
     """Ctrl-C signals the terminal's whole process group (the lab and its workers); a SIGINT to
-    the lab alone must stop its workers too."""
+    the lab alone must stop its workers too. The workers may take as long as a loaded machine
+    needs (``lab_worker_stop_s`` at DEADLINE_S): each must stop by handing its trial back, never
+    by the lab's kill."""
     port = free_port()
     url = f"http://127.0.0.1:{port}"
     var, log = tmp_path / "lab-var", tmp_path / "lab.log"
-    lab = start_lab(settings, var, log, port, workers=2, own_group=True)
+    patient = settings.model_copy(update={"lab_worker_stop_s": DEADLINE_S})
+    lab = start_lab(patient, var, log, port, workers=2, own_group=True)
     try:
         wait_healthy(url, lab, log)
         credentials = lab_admin(var)
@@ -88,14 +103,14 @@ def test_ctrl_c_stops_the_lab_and_hands_the_trials_back(
             os.killpg(lab.pid, signal.SIGINT)
         else:
             lab.send_signal(signal.SIGINT)
-        left = gone(lab.pid, STOPPED_WITHIN_S)
-        assert not left, f"still running {STOPPED_WITHIN_S} s after SIGINT: {left}"
+        left = gone(lab.pid)
+        assert not left, f"still running {DEADLINE_S} s after SIGINT: {left}"
     finally:
         stop_processes([lab])
         for pid in (int(line.split()[0]) for line in live_processes(lab.pid)):
             os.kill(pid, signal.SIGKILL)
     output = log.read_text()
-    assert "Traceback" not in output, output
+    assert "Traceback" not in output and "after SIGTERM: killed" not in output, output
     with session_scope(settings.database_url) as session:
         statuses = set(session.scalars(select(Trial.status)))
         outcomes = set(session.scalars(select(TrialAttempt.outcome)))

@@ -21,7 +21,7 @@ from sqlalchemy.engine import make_url
 
 from backend.db.migrate import upgrade
 from backend.db.session import is_sqlite
-from server.support import SHORT_TASK, bearer, lab_tokens, wait_for
+from server.support import DEADLINE_S, SHORT_TASK, bearer, lab_tokens, wait_for
 
 STRIDELAB = Path(__file__).resolve().parents[2] / ".venv" / "bin" / "stridelab"
 SPEC = {"name": "outage", "algorithm": "pg", "parameters": [{"name": "X_tot"}], "n_iter": 1}
@@ -96,7 +96,7 @@ def test_an_outage_answers_503_with_retry_after_and_one_log_line(
             assert made.status_code == 201, made.text
     finally:
         stop_processes([server])
-        reader.join(timeout=10)
+        reader.join(timeout=DEADLINE_S)
     log = "".join(lines[before:])
     assert "Traceback" not in log, log[-3000:]
     unavailable = [line for line in log.splitlines() if "database unavailable" in line]

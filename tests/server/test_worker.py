@@ -12,7 +12,7 @@ from typing import Any
 import pytest
 
 from backend.core.config import Settings
-from server.support import wait_for
+from server.support import DEADLINE_S, wait_for
 
 # The heartbeat test holds a walk for PAUSE_S, several leases: heartbeats (every third of a
 # lease) must keep it. Its margins are seconds, in proportion to the lease, not fractions of a
@@ -103,7 +103,7 @@ def test_sigterm_hands_the_trial_back(live_lab: Any) -> None:
 
         wait_for(leased, f"a leased trial\n{live_lab.logs()}")
         worker.send_signal(signal.SIGTERM)
-        assert worker.wait(timeout=10) == 0, live_lab.logs()
+        assert worker.wait(timeout=DEADLINE_S) == 0, live_lab.logs()
         outcomes = [a["outcome"] for a in attempts_of(api, campaign_id)]
         trials = api.get(f"/api/campaigns/{campaign_id}/trials").json()
     assert "released" in outcomes and "expired" not in outcomes, outcomes
