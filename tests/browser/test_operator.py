@@ -98,7 +98,7 @@ def commanded_preview_loads(page: Page, open_page: Callable[[], None]) -> None:
     expect(preview.get_by_role("heading", name=COMMANDED_LABEL)).to_be_visible()
     frame = preview.get_by_test_id("commanded-frame").content_frame
     frame.locator("canvas").first.wait_for()
-    deadline = time.monotonic() + 30
+    deadline = time.monotonic() + PAGE_DEADLINE_MS / 1000
     while not any("File loaded" in text for text in loaded) and time.monotonic() < deadline:
         page.wait_for_timeout(250)
     assert any("File loaded" in text for text in loaded), loaded
