@@ -31,6 +31,7 @@ from backend.serving import uvicorn_options
 ADMIN_USERNAME = "admin"
 LAB_WORKER_USER = "lab-workers"
 SERVER_STOP_S = 2  # open streams (the dashboard's live events) are cut after this
+WORKER_KILLED = "after SIGTERM: killed"  # the end of the line the lab prints for each it kills
 
 
 def first_admin(settings: Settings) -> tuple[str, str | None]:
@@ -148,7 +149,7 @@ def stop_workers(workers: list[subprocess.Popen[bytes]], within_s: float) -> Non
         except subprocess.TimeoutExpired:
             process.kill()
             process.wait()
-            print(f"worker {process.pid} still ran {within_s} s after SIGTERM: killed", flush=True)
+            print(f"worker {process.pid} still ran {within_s} s {WORKER_KILLED}", flush=True)
 
 
 def run_lab(settings: Settings, host: str | None, port: int | None, workers: int | None) -> None:

@@ -16,11 +16,14 @@ import statistics
 import subprocess
 import tempfile
 import time
+from contextlib import closing
 from pathlib import Path
 from typing import Any
 
-import httpx
-from bench_common import machine, report
+from bench_common import admin_client, machine, report, tokens
+
+from backend.db.migrate import upgrade
+from backend.lab import WORKER_KILLED
 
 ROOT = Path(__file__).resolve().parents[1]
 STRIDELAB = ROOT / ".venv" / "bin" / "stridelab"
@@ -36,13 +39,6 @@ SPEC = {
 }
 
 
-def answering(base: str) -> bool:
-    try:
-        return httpx.get(f"{base}/api/health", timeout=5).status_code == 200
-    except httpx.TransportError:
-        return False
-
-
 def wait(condition: Any, what: str, timeout_s: float = 300.0) -> None:
     deadline = time.monotonic() + timeout_s
     while not condition():
@@ -54,9 +50,12 @@ def wait(condition: Any, what: str, timeout_s: float = 300.0) -> None:
 def one_stop(folder: Path) -> tuple[float, int]:
     """Start a lab with two workers, start a campaign, SIGINT the group once both walk; seconds
     from the signal to the lab's exit, and how many workers the lab had to kill."""
+    url = f"sqlite:///{folder / 'lab.db'}"
+    upgrade(url)
+    admin_token, _ = tokens(url)
     env = {
         **os.environ,
-        "STRIDELAB_DATABASE_URL": f"sqlite:///{folder / 'lab.db'}",
+        "STRIDELAB_DATABASE_URL": url,
         "STRIDELAB_VAR_DIR": str(folder / "var"),
         "STRIDELAB_STATIC_DIR": str(folder / "none"),
     }
@@ -65,13 +64,8 @@ def one_stop(folder: Path) -> tuple[float, int]:
         lab = subprocess.Popen(
             args, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True
         )
-    base = f"http://127.0.0.1:{PORT}"
     try:
-        wait(lambda: answering(base), "healthy lab")
-        lines = (folder / "var" / "initial-admin.txt").read_text().splitlines()
-        login = httpx.post(f"{base}/api/auth/login", json=dict(ln.split(": ", 1) for ln in lines))
-        headers = {"Authorization": f"Bearer {login.json()['access_token']}"}
-        with httpx.Client(base_url=base, headers=headers, timeout=60) as api:
+        with closing(admin_client(f"http://127.0.0.1:{PORT}", admin_token, 300.0)) as api:
             made = api.post("/api/campaigns", params={"start": "true"}, json=SPEC).json()
             trials = f"/api/campaigns/{made['id']}/trials"
             wait(lambda: len(api.get(trials, params={"status": "leased"}).json()) == 2, "walks")
@@ -79,7 +73,7 @@ def one_stop(folder: Path) -> tuple[float, int]:
         os.killpg(lab.pid, signal.SIGINT)
         lab.wait(timeout=120)
         stop_s = time.perf_counter() - started
-        return stop_s, (folder / "lab.log").read_text().count("after SIGTERM: killed")
+        return stop_s, (folder / "lab.log").read_text().count(WORKER_KILLED)
     finally:
         if lab.poll() is None:
             os.killpg(lab.pid, signal.SIGKILL)

@@ -21,7 +21,7 @@ from backend.core.config import Settings
 from backend.db.enums import AttemptOutcome, TrialStatus
 from backend.db.models import Trial, TrialAttempt
 from backend.db.session import session_scope
-from backend.lab import SERVER_STOP_S
+from backend.lab import SERVER_STOP_S, WORKER_KILLED
 from server.support import DEADLINE_S, lab_admin, start_lab, wait_for
 
 STRIDELAB = Path(__file__).resolve().parents[2] / ".venv" / "bin" / "stridelab"
@@ -110,7 +110,7 @@ def test_ctrl_c_stops_the_lab_and_hands_the_trials_back(
         for pid in (int(line.split()[0]) for line in live_processes(lab.pid)):
             os.kill(pid, signal.SIGKILL)
     output = log.read_text()
-    assert "Traceback" not in output and "after SIGTERM: killed" not in output, output
+    assert "Traceback" not in output and WORKER_KILLED not in output, output
     with session_scope(settings.database_url) as session:
         statuses = set(session.scalars(select(Trial.status)))
         outcomes = set(session.scalars(select(TrialAttempt.outcome)))
